@@ -1,0 +1,124 @@
+//! The one error type of the crate: every variant names the file (or the parameter) at fault.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong while decoding a song or computing its features.
+#[derive(Debug, thiserror::Error)]
+pub enum AudioError {
+    /// The file does not exist.
+    #[error("{path}: no such file")]
+    NotFound {
+        /// The file that was asked for.
+        path: PathBuf,
+    },
+    /// The file could not be read (permissions, a directory, an I/O failure).
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        /// The file being read.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+    /// The file has zero bytes.
+    #[error("{path}: the file is empty (0 bytes), expected WAV, MP3, FLAC or OGG/Vorbis audio")]
+    EmptyFile {
+        /// The empty file.
+        path: PathBuf,
+    },
+    /// The file is a valid audio container but holds no samples.
+    #[error("{path}: the audio stream has no samples (zero length)")]
+    NoSamples {
+        /// The file without samples.
+        path: PathBuf,
+    },
+    /// The bytes are not a format this crate recognises.
+    #[error("{path}: not an audio file (expected WAV, MP3, FLAC or OGG/Vorbis): {detail}")]
+    NotAudio {
+        /// The file that was probed.
+        path: PathBuf,
+        /// What the probe said.
+        detail: String,
+    },
+    /// The container is recognised but its codec or sample format is not supported.
+    #[error("{path}: unsupported codec or sample format: {detail}")]
+    UnsupportedCodec {
+        /// The file whose codec is unsupported.
+        path: PathBuf,
+        /// Which codec or format was found.
+        detail: String,
+    },
+    /// The file ends in the middle of the stream (for example an MP3 cut mid-frame).
+    #[error("{path}: truncated: the stream ends early after {seconds_decoded:.3} s ({detail})")]
+    Truncated {
+        /// The truncated file.
+        path: PathBuf,
+        /// How much audio was decoded before the end, in seconds.
+        seconds_decoded: f64,
+        /// What the decoder reported.
+        detail: String,
+    },
+    /// A packet could not be decoded and strict decoding was asked for.
+    #[error("{path}: corrupt audio packet at {seconds:.3} s: {detail}")]
+    CorruptPacket {
+        /// The file with the corrupt packet.
+        path: PathBuf,
+        /// Position of the packet, in seconds from the start.
+        seconds: f64,
+        /// What the decoder reported.
+        detail: String,
+    },
+    /// A floating-point file holds a NaN or an infinity.
+    #[error("{path}: sample {index} (channel {channel}) is {value}, expected a finite number")]
+    NonFiniteSample {
+        /// The file holding the sample.
+        path: PathBuf,
+        /// Frame index of the sample.
+        index: u64,
+        /// Channel of the sample.
+        channel: usize,
+        /// The offending value.
+        value: f32,
+    },
+    /// The header declares a sample rate of 0 Hz (or no rate at all).
+    #[error("{path}: invalid sample rate {rate} Hz in the header")]
+    InvalidSampleRate {
+        /// The file with the bad header.
+        path: PathBuf,
+        /// The declared rate.
+        rate: u32,
+    },
+    /// The header declares zero channels.
+    #[error("{path}: the header declares no channels")]
+    NoChannels {
+        /// The file with the bad header.
+        path: PathBuf,
+    },
+    /// A parameter passed by the caller is out of range.
+    #[error("invalid parameter {name} = {value}: {expected}")]
+    InvalidParameter {
+        /// The parameter's name, as in the API.
+        name: &'static str,
+        /// Its value, formatted.
+        value: String,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// Writing an output file failed.
+    #[error("{path}: cannot write: {detail}")]
+    Write {
+        /// The file being written.
+        path: PathBuf,
+        /// What went wrong.
+        detail: String,
+    },
+}
+
+impl AudioError {
+    pub(crate) fn invalid(name: &'static str, value: impl ToString, expected: &'static str) -> Self {
+        AudioError::InvalidParameter {
+            name,
+            value: value.to_string(),
+            expected,
+        }
+    }
+}

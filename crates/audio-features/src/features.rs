@@ -1,0 +1,205 @@
+//! The thesis's `stft755` features (design §3): one short STFT per motion frame.
+//!
+//! Motion frame `i` (at `fps` frames per second) takes the slice of `floor(sr / fps)` samples
+//! starting at sample `floor(i * sr / fps)` — computed per frame, so the slices never drift
+//! against the motion — zero-padded past the end of the signal. Each slice gets a centred
+//! STFT (`n_fft`, `hop_length`, periodic Hann, `n_fft / 2` zeros on both sides), whose
+//! magnitudes are flattened bin-major, exactly like
+//! `np.abs(librosa.stft(slice, n_fft=300, hop_length=150)).reshape(-1)`.
+
+use crate::error::AudioError;
+use crate::spectrum::StftPlan;
+
+/// Parameters of the `stft755` features. [`Default`] is the thesis's configuration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FeatureConfig {
+    /// Sample rate the audio is resampled to, in Hz (thesis: 16 000).
+    pub sample_rate: u32,
+    /// Motion frames per second (thesis: 26).
+    pub fps: u32,
+    /// FFT size of the per-slice STFT, in samples (thesis: 300).
+    pub n_fft: usize,
+    /// Hop between STFT frames inside a slice, in samples (thesis: 150).
+    pub hop_length: usize,
+}
+
+impl Default for FeatureConfig {
+    fn default() -> Self {
+        FeatureConfig {
+            sample_rate: 16_000,
+            fps: 26,
+            n_fft: 300,
+            hop_length: 150,
+        }
+    }
+}
+
+impl FeatureConfig {
+    /// Checks that every parameter is usable.
+    ///
+    /// # Errors
+    /// [`AudioError::InvalidParameter`] naming the first bad parameter.
+    pub fn validate(&self) -> Result<(), AudioError> {
+        if self.sample_rate == 0 {
+            return Err(AudioError::invalid("sample_rate", self.sample_rate, "> 0 Hz"));
+        }
+        if self.fps == 0 || self.fps > self.sample_rate {
+            return Err(AudioError::invalid("fps", self.fps, "between 1 and sample_rate"));
+        }
+        if self.n_fft < 2 {
+            return Err(AudioError::invalid("n_fft", self.n_fft, ">= 2"));
+        }
+        if self.hop_length == 0 {
+            return Err(AudioError::invalid("hop_length", self.hop_length, ">= 1"));
+        }
+        Ok(())
+    }
+
+    /// Samples per slice: `floor(sample_rate / fps)` (615 for the thesis).
+    pub fn slice_len(&self) -> usize {
+        (self.sample_rate / self.fps) as usize
+    }
+
+    /// Frequency bins per STFT frame: `n_fft / 2 + 1` (151).
+    pub fn bins(&self) -> usize {
+        self.n_fft / 2 + 1
+    }
+
+    /// STFT frames per slice with centring: `1 + slice_len / hop_length` (5).
+    pub fn stft_frames(&self) -> usize {
+        1 + self.slice_len() / self.hop_length
+    }
+
+    /// Values per motion frame: `bins() * stft_frames()` (755).
+    pub fn dim(&self) -> usize {
+        self.bins() * self.stft_frames()
+    }
+
+    /// Motion frames for a signal of `samples` samples: `ceil(samples * fps / sample_rate)`.
+    pub fn frame_count(&self, samples: usize) -> usize {
+        (samples as u64 * u64::from(self.fps)).div_ceil(u64::from(self.sample_rate)) as usize
+    }
+
+    /// First sample of motion frame `frame`: `floor(frame * sample_rate / fps)`, in exact
+    /// integer arithmetic.
+    pub fn slice_start(&self, frame: usize) -> usize {
+        (frame as u64 * u64::from(self.sample_rate) / u64::from(self.fps)) as usize
+    }
+}
+
+/// A `(frames, dim)` matrix of features, row-major `f32`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Features {
+    /// Number of motion frames (rows).
+    pub frames: usize,
+    /// Values per frame (columns), [`FeatureConfig::dim`].
+    pub dim: usize,
+    /// `frames * dim` values, row `i` at `data[i * dim..(i + 1) * dim]`.
+    pub data: Vec<f32>,
+}
+
+impl Features {
+    /// The features of motion frame `frame`.
+    ///
+    /// # Panics
+    /// If `frame >= self.frames`, like slice indexing.
+    pub fn row(&self, frame: usize) -> &[f32] {
+        &self.data[frame * self.dim..(frame + 1) * self.dim]
+    }
+}
+
+/// `stft755` features of a whole mono signal sampled at `config.sample_rate`:
+/// [`FeatureConfig::frame_count`] frames.
+///
+/// # Errors
+/// [`AudioError::InvalidParameter`] if the configuration is invalid.
+///
+/// # Example
+/// ```
+/// use audio_features::{stft_features, FeatureConfig};
+/// let config = FeatureConfig::default();
+/// let one_second = vec![0.0f32; 16_000];
+/// let features = stft_features(&one_second, &config)?;
+/// assert_eq!((features.frames, features.dim), (26, 755));
+/// # Ok::<(), audio_features::AudioError>(())
+/// ```
+pub fn stft_features(samples: &[f32], config: &FeatureConfig) -> Result<Features, AudioError> {
+    config.validate()?;
+    let frames = config.frame_count(samples.len());
+    compute(samples, config, frames, |frame| config.slice_start(frame))
+}
+
+/// Features of `frames` motion frames of a window starting `offset_seconds` into `samples`
+/// (mono, at `config.sample_rate`): frame `i` is the slice starting at sample
+/// `floor((offset_seconds + i / fps) * sample_rate)`. This is what a data-set loader needs to
+/// cut a training window at an arbitrary time; with `offset_seconds = 0` the rows equal those
+/// of [`stft_features`]. Samples past the end of the signal are zeros.
+///
+/// # Errors
+/// [`AudioError::InvalidParameter`] if the configuration is invalid or the offset is negative
+/// or not finite.
+///
+/// # Example
+/// ```
+/// use audio_features::{features_from, stft_features, FeatureConfig};
+/// let config = FeatureConfig::default();
+/// let signal: Vec<f32> = (0..48_000).map(|n| (n as f32 * 0.05).sin()).collect();
+/// let whole = stft_features(&signal, &config)?;
+/// // One second in: motion frame 26 of the whole song.
+/// let window = features_from(&signal, 1.0, 4, &config)?;
+/// assert_eq!(window.row(0), whole.row(26));
+/// # Ok::<(), audio_features::AudioError>(())
+/// ```
+pub fn features_from(
+    samples: &[f32],
+    offset_seconds: f64,
+    frames: usize,
+    config: &FeatureConfig,
+) -> Result<Features, AudioError> {
+    config.validate()?;
+    if !offset_seconds.is_finite() || offset_seconds < 0.0 {
+        return Err(AudioError::invalid(
+            "offset_seconds",
+            offset_seconds,
+            "a finite time >= 0 s",
+        ));
+    }
+    let fps = f64::from(config.fps);
+    let rate = f64::from(config.sample_rate);
+    compute(samples, config, frames, |frame| {
+        // (offset * fps + i) * sr / fps: exact for offset 0, so it agrees with slice_start.
+        ((offset_seconds * fps + frame as f64) * rate / fps).floor() as usize
+    })
+}
+
+fn compute(
+    samples: &[f32],
+    config: &FeatureConfig,
+    frames: usize,
+    slice_start: impl Fn(usize) -> usize,
+) -> Result<Features, AudioError> {
+    let dim = config.dim();
+    let slice_len = config.slice_len();
+    let stft_frames = config.stft_frames();
+    let bins = config.bins();
+    let pad = config.n_fft / 2;
+    let mut plan = StftPlan::new(config.n_fft);
+    // The zero-padded slice: pad zeros, the slice, pad zeros (plus room for the last frame).
+    let last_frame_end = (stft_frames - 1) * config.hop_length + config.n_fft;
+    let mut padded = vec![0.0f32; last_frame_end.max(2 * pad + slice_len)];
+    let mut data = vec![0.0f32; frames * dim];
+    for (frame, row) in data.chunks_exact_mut(dim).enumerate() {
+        let start = slice_start(frame).min(samples.len());
+        let end = (start + slice_len).min(samples.len());
+        padded.fill(0.0);
+        padded[pad..pad + (end - start)].copy_from_slice(&samples[start..end]);
+        for t in 0..stft_frames {
+            let spectrum = plan.magnitudes(&padded[t * config.hop_length..][..config.n_fft]);
+            // Bin-major: value (bin, t) at bin * stft_frames + t.
+            for (bin, &magnitude) in spectrum.iter().enumerate().take(bins) {
+                row[bin * stft_frames + t] = magnitude;
+            }
+        }
+    }
+    Ok(Features { frames, dim, data })
+}

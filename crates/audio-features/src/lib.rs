@@ -1,0 +1,53 @@
+//! The music side of choreo: decode a song (WAV, MP3, FLAC, OGG/Vorbis), mix it to mono,
+//! resample it, and compute the thesis's `stft755` features — the same numbers as librosa,
+//! faster. Also a phase-vocoder time stretch, onset strength, tempo and beat tracking in the
+//! manner of librosa.
+//!
+//! One obvious way in: [`features_from_file`] for a song on disk, [`stft_features`] (or
+//! [`features_from`] for a window at an offset) for samples you already have.
+//!
+//! ```
+//! use audio_features::{stft_features, FeatureConfig};
+//!
+//! // Two seconds of a 1 kHz tone at the thesis's 16 kHz.
+//! let config = FeatureConfig::default();
+//! let tone: Vec<f32> = (0..32_000)
+//!     .map(|n| (2.0 * std::f32::consts::PI * 1000.0 * n as f32 / 16_000.0).sin())
+//!     .collect();
+//! let features = stft_features(&tone, &config)?;
+//! assert_eq!(features.frames, 52); // ceil(32 000 * 26 / 16 000)
+//! assert_eq!(features.dim, config.dim()); // 151 bins x 5 STFT frames = 755
+//!
+//! // Bin-major rows: bin k of STFT frame t is at k * 5 + t. 1 kHz is bin 1000 / (16000 / 300)
+//! // = 18.75, so the loudest value of a middle STFT frame is in bin 19 (or 18).
+//! let row = features.row(10);
+//! let loudest = (0..151).max_by(|&a, &b| row[a * 5 + 2].total_cmp(&row[b * 5 + 2])).unwrap();
+//! assert!(loudest == 19 || loudest == 18);
+//! # Ok::<(), audio_features::AudioError>(())
+//! ```
+//!
+//! Decoding a file returns a [`DecodeReport`] beside the signal: the source rate and channel
+//! count, and the corrupt packets that were skipped (lenient mode, the default) — with
+//! [`DecodeOptions::strict`] they are errors instead.
+#![warn(missing_docs)]
+
+mod beat;
+mod decode;
+mod error;
+mod features;
+mod load;
+mod onset;
+mod output;
+mod resample;
+mod spectrum;
+mod stretch;
+
+pub use beat::{Beats, beat_track, estimate_tempo, track_beats};
+pub use decode::{DecodeOptions, DecodeReport, DecodeWarning, StreamInfo, decode_mono_chunks};
+pub use error::AudioError;
+pub use features::{FeatureConfig, Features, features_from, stft_features};
+pub use load::{Audio, features_from_file, load_mono};
+pub use onset::{Aggregate, ONSET_HOP, ONSET_MELS, ONSET_N_FFT, onset_strength};
+pub use resample::{StreamResampler, resample};
+pub use spectrum::{Spectrogram, StftPlan, hann_periodic, istft, stft};
+pub use stretch::{STRETCH_HOP, STRETCH_N_FFT, phase_vocoder, time_stretch};

@@ -1,0 +1,117 @@
+//! The whole path from a file to a mono signal at the wanted rate: decoding runs on its own
+//! thread and hands mono chunks to the resampler, so decoding (the slow part for MP3)
+//! overlaps with resampling and memory stays at a few chunks plus the output.
+
+use crate::decode::{DecodeOptions, DecodeReport, StreamInfo, decode_mono_chunks};
+use crate::error::AudioError;
+use crate::features::{FeatureConfig, Features, stft_features};
+use crate::resample::StreamResampler;
+use std::path::Path;
+use std::sync::mpsc;
+
+/// A mono signal and its sample rate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Audio {
+    /// Samples, nominally in [-1, 1].
+    pub samples: Vec<f32>,
+    /// Sample rate, in Hz.
+    pub sample_rate: u32,
+}
+
+impl Audio {
+    /// Duration in seconds.
+    pub fn duration_seconds(&self) -> f64 {
+        self.samples.len() as f64 / f64::from(self.sample_rate)
+    }
+}
+
+/// Chunks in flight between the decoding thread and the resampler: bounds memory.
+const CHANNEL_CHUNKS: usize = 32;
+
+enum Message {
+    Start(StreamInfo),
+    Chunk(Vec<f32>),
+}
+
+/// Decodes `path`, mixes it to mono and resamples it to `sample_rate` Hz (the file's own
+/// rate when `None`), like `librosa.load(path, sr=sample_rate)`.
+///
+/// # Errors
+/// See [`AudioError`]; [`AudioError::InvalidParameter`] for `Some(0)`.
+pub fn load_mono(
+    path: &Path,
+    sample_rate: Option<u32>,
+    options: &DecodeOptions,
+) -> Result<(Audio, DecodeReport), AudioError> {
+    if sample_rate == Some(0) {
+        return Err(AudioError::invalid("sample_rate", 0, "> 0 Hz"));
+    }
+    let (sender, receiver) = mpsc::sync_channel::<Message>(CHANNEL_CHUNKS);
+    std::thread::scope(|scope| {
+        let decoder = scope.spawn(move || {
+            let start_sender = sender.clone();
+            decode_mono_chunks(
+                path,
+                options,
+                // A send only fails when the receiver is gone, i.e. it already failed.
+                |info| {
+                    let _ = start_sender.send(Message::Start(info));
+                },
+                |chunk| {
+                    let _ = sender.send(Message::Chunk(chunk.to_vec()));
+                },
+            )
+        });
+        let mut resampler: Option<StreamResampler> = None;
+        let mut resample_error = None;
+        for message in receiver.iter() {
+            match message {
+                Message::Start(info) => {
+                    match StreamResampler::new(info.sample_rate, sample_rate.unwrap_or(info.sample_rate)) {
+                        Ok(created) => resampler = Some(created),
+                        Err(error) => {
+                            resample_error = Some(error);
+                            break;
+                        }
+                    }
+                }
+                Message::Chunk(chunk) => {
+                    if let Some(resampler) = resampler.as_mut() {
+                        resampler.push(&chunk);
+                    }
+                }
+            }
+        }
+        drop(receiver);
+        let report = match decoder.join() {
+            Ok(result) => result?,
+            Err(panic) => std::panic::resume_unwind(panic),
+        };
+        if let Some(error) = resample_error {
+            return Err(error);
+        }
+        let resampler = resampler.ok_or_else(|| AudioError::NoSamples {
+            path: path.to_owned(),
+        })?;
+        let audio = Audio {
+            samples: resampler.finish(),
+            sample_rate: sample_rate.unwrap_or(report.source_sample_rate),
+        };
+        Ok((audio, report))
+    })
+}
+
+/// The whole `stft755` pipeline for one file: decode, mono, resample to
+/// `config.sample_rate`, features.
+///
+/// # Errors
+/// See [`AudioError`].
+pub fn features_from_file(
+    path: &Path,
+    config: &FeatureConfig,
+    options: &DecodeOptions,
+) -> Result<(Features, DecodeReport), AudioError> {
+    config.validate()?;
+    let (audio, report) = load_mono(path, Some(config.sample_rate), options)?;
+    Ok((stft_features(&audio.samples, config)?, report))
+}

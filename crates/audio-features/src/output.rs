@@ -1,0 +1,72 @@
+//! Writing results: features as a NumPy `.npy` file (`numpy.load` returns a `(frames, dim)`
+//! float32 array) and audio as a 32-bit float WAV. Both are written atomically: a temporary
+//! file in the same folder, then a rename.
+
+use crate::error::AudioError;
+use crate::features::Features;
+use crate::load::Audio;
+use npyz::WriterBuilder;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+impl Features {
+    /// Writes the matrix to `path` as a `(frames, dim)` little-endian `float32` `.npy`.
+    ///
+    /// # Errors
+    /// [`AudioError::Write`] if the file cannot be created, written or renamed into place.
+    pub fn write_npy(&self, path: &Path) -> Result<(), AudioError> {
+        write_atomically(path, |writer| {
+            let mut npy = npyz::WriteOptions::<f32>::new()
+                .default_dtype()
+                .shape(&[self.frames as u64, self.dim as u64])
+                .writer(writer)
+                .begin_nd()?;
+            npy.extend(self.data.iter().copied())?;
+            npy.finish()
+        })
+    }
+}
+
+impl Audio {
+    /// Writes the signal to `path` as a mono 32-bit float WAV.
+    ///
+    /// # Errors
+    /// [`AudioError::Write`] if the file cannot be created, written or renamed into place.
+    pub fn write_wav(&self, path: &Path) -> Result<(), AudioError> {
+        let spec = hound::WavSpec {
+            channels: 1,
+            sample_rate: self.sample_rate,
+            bits_per_sample: 32,
+            sample_format: hound::SampleFormat::Float,
+        };
+        write_atomically(path, |writer| {
+            let mut wav = hound::WavWriter::new(writer, spec).map_err(std::io::Error::other)?;
+            for &sample in &self.samples {
+                wav.write_sample(sample).map_err(std::io::Error::other)?;
+            }
+            wav.finalize().map_err(std::io::Error::other)
+        })
+    }
+}
+
+/// Runs `write` on a buffered temporary file next to `path`, then renames it to `path`.
+pub(crate) fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), AudioError> {
+    let failed = |error: std::io::Error| AudioError::Write {
+        path: path.to_owned(),
+        detail: error.to_string(),
+    };
+    let folder = match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent,
+        _ => Path::new("."),
+    };
+    let temporary = tempfile::NamedTempFile::new_in(folder).map_err(failed)?;
+    let mut writer = BufWriter::new(temporary.reopen().map_err(failed)?);
+    write(&mut writer).map_err(failed)?;
+    writer.flush().map_err(failed)?;
+    drop(writer);
+    temporary.persist(path).map_err(|error| failed(error.error))?;
+    Ok(())
+}

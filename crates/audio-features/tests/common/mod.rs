@@ -1,0 +1,95 @@
+//! Shared helpers of the integration tests: where the shared songs are, the Python that
+//! computes librosa's reference values, and reading `.npy` files.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+/// Songs the librosa comparisons run on (folders of `dance-with-melody/`).
+pub const SONGS: [&str; 3] = ["DANCE_C_2", "DANCE_R_3", "DANCE_W_3"];
+
+fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| v == "true")
+}
+
+/// Prints why a test is skipped, or fails when running in CI (`CI=true`).
+pub fn skip(why: &str) {
+    assert!(!in_ci(), "CI=true but {why}");
+    eprintln!("skipped: {why}");
+}
+
+/// The shared data folder: `CHOREO_DATA`, else `<workspace>/../shared/data`.
+pub fn data_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("CHOREO_DATA").map(PathBuf::from).unwrap_or_else(|| {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
+    });
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        skip(&format!("no shared data at {} (set CHOREO_DATA)", dir.display()));
+        None
+    }
+}
+
+/// `dance-with-melody/<song>/audio.mp3`, or `None` (skipped) without the shared data.
+pub fn song(name: &str) -> Option<PathBuf> {
+    let path = data_dir()?.join("dance-with-melody").join(name).join("audio.mp3");
+    if path.is_file() {
+        Some(path)
+    } else {
+        skip(&format!("{} is missing (set CHOREO_DATA)", path.display()));
+        None
+    }
+}
+
+/// The folder where `scripts/librosa_reference.py` wrote its values for [`SONGS`], running it
+/// once per test process (and not again while the script and songs are unchanged).
+pub fn librosa_reference() -> Option<PathBuf> {
+    static REFERENCE: OnceLock<Option<PathBuf>> = OnceLock::new();
+    REFERENCE.get_or_init(compute_reference).clone()
+}
+
+fn compute_reference() -> Option<PathBuf> {
+    let Some(python) = std::env::var_os("CHOREO_PYTHON") else {
+        skip("CHOREO_PYTHON is not set (a python with librosa, see requirements-dev.txt)");
+        return None;
+    };
+    let songs: Vec<PathBuf> = SONGS.iter().map(|name| song(name)).collect::<Option<_>>()?;
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/librosa_reference.py");
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("librosa-reference");
+    let script_text = std::fs::read(&script).expect("scripts/librosa_reference.py is readable");
+    let stamp = out.join("script.py");
+    let up_to_date = std::fs::read(&stamp).is_ok_and(|old| old == script_text)
+        && SONGS.iter().all(|name| out.join(name).join("beats.json").is_file());
+    if !up_to_date {
+        let status = Command::new(&python)
+            .arg(&script)
+            .arg(&out)
+            .args(&songs)
+            .status()
+            .expect("CHOREO_PYTHON runs");
+        assert!(status.success(), "librosa_reference.py failed: {status}");
+        std::fs::write(&stamp, &script_text).expect("reference folder is writable");
+    }
+    Some(out)
+}
+
+/// A float32 `.npy` file: its shape and values.
+pub fn read_npy(path: &Path) -> (Vec<u64>, Vec<f32>) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let npy = npyz::NpyFile::new(&bytes[..]).expect("a valid .npy");
+    let shape = npy.shape().to_vec();
+    (shape, npy.into_vec::<f32>().expect("float32 data"))
+}
+
+/// `sqrt(sum (a - b)^2 / sum b^2)` over the common length.
+pub fn relative_rms(a: &[f32], b: &[f32]) -> f64 {
+    let (mut error, mut energy) = (0.0f64, 0.0f64);
+    for (&x, &y) in a.iter().zip(b) {
+        error += (f64::from(x) - f64::from(y)).powi(2);
+        energy += f64::from(y).powi(2);
+    }
+    (error / energy).sqrt()
+}

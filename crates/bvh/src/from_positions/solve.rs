@@ -1,0 +1,245 @@
+//! The solver: per frame, a world rotation for each joint from its bone and twist reference,
+//! then local rotations and continuous Euler angles.
+
+use super::FromPositionsError;
+use super::spec::{BoneLengths, JointSpec, PointSkeleton, RootTranslation, TwistRef};
+use crate::Skeleton;
+use crate::{Bvh, Motion};
+use rotations::{DMat3, DQuat, DVec3, geodesic_angle, quat_to_euler_degrees_near};
+
+/// Bones shorter than this (in input units) have no direction.
+const MIN_BONE_LENGTH: f64 = 1e-6;
+
+/// How often the solver could not use a frame's points as they were.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SolveReport {
+    /// Number of frames solved.
+    pub frames: usize,
+    /// Per joint: frames whose twist reference was (nearly) along the bone, so the previous
+    /// frame's twist was kept.
+    pub twist_fallbacks: Vec<usize>,
+    /// Per joint: frames whose twist reference jumped by more than
+    /// [`PointSkeleton::max_twist_step_deg`], so the previous frame's twist was kept.
+    pub twist_jumps: Vec<usize>,
+    /// Per joint: frames whose bone had no length (coincident points), so the previous frame's
+    /// local rotation was kept.
+    pub bone_fallbacks: Vec<usize>,
+}
+
+impl SolveReport {
+    /// All fallbacks of all joints.
+    pub fn total_fallbacks(&self) -> usize {
+        [
+            &self.twist_fallbacks,
+            &self.twist_jumps,
+            &self.bone_fallbacks,
+        ]
+        .iter()
+        .map(|counts| counts.iter().sum::<usize>())
+        .sum()
+    }
+}
+
+/// Solves joint rotations for every frame of `points` (frame-major world positions,
+/// [`PointSkeleton::point_count`] per frame) and returns the BVH with the rest skeleton of
+/// `lengths`, root translation from the root's point, and `frame_time` seconds per frame.
+///
+/// Each joint's world rotation turns its rest bone direction exactly onto the observed one; the
+/// twist about the bone follows the joint's [`TwistRef`]. Frames where that is impossible
+/// (coincident points, a twist reference along the bone) keep the previous frame's twist and
+/// are counted in the [`SolveReport`]; nothing produces NaN. Euler angles continue from frame to
+/// frame (no 359 -> -1 jumps).
+pub fn solve(
+    spec: &PointSkeleton,
+    lengths: &BoneLengths,
+    points: &[DVec3],
+    frame_time: f64,
+) -> Result<(Bvh, SolveReport), FromPositionsError> {
+    spec.validate()?;
+    let frame_count = spec.frame_count(points)?;
+    if !(frame_time.is_finite() && frame_time > 0.0) {
+        return Err(FromPositionsError::FrameTime(frame_time));
+    }
+    let skeleton = spec.rest_skeleton(lengths);
+    let channels = skeleton.channel_count();
+    let joint_count = spec.joints.len();
+    let min_twist_sine = spec.min_twist_angle_deg.to_radians().sin();
+
+    let mut report = SolveReport {
+        frames: frame_count,
+        twist_fallbacks: vec![0; joint_count],
+        twist_jumps: vec![0; joint_count],
+        bone_fallbacks: vec![0; joint_count],
+    };
+    let mut values = Vec::with_capacity(frame_count * channels);
+    let mut previous_world: Option<Vec<DQuat>> = None;
+    let mut previous_local = vec![DQuat::IDENTITY; joint_count];
+    let mut previous_angles = vec![[0.0; 3]; joint_count];
+    for frame in points.chunks_exact(spec.point_count) {
+        let mut world = vec![DQuat::IDENTITY; joint_count];
+        for (index, joint) in spec.joints.iter().enumerate() {
+            let parent_world = joint.parent.map_or(DQuat::IDENTITY, |parent| world[parent]);
+            let context = JointContext {
+                joint,
+                frame,
+                parent_world,
+                previous_world: previous_world.as_ref().map(|world| world[index]),
+                previous_local: previous_local[index],
+                min_twist_sine,
+                max_twist_step: spec.max_twist_step_deg.to_radians(),
+            };
+            let (rotation, fallback) = context.world_rotation();
+            match fallback {
+                Some(Fallback::Bone) => report.bone_fallbacks[index] += 1,
+                Some(Fallback::Twist) => report.twist_fallbacks[index] += 1,
+                Some(Fallback::TwistJump) => report.twist_jumps[index] += 1,
+                None => {}
+            }
+            world[index] = rotation;
+            previous_local[index] = (parent_world.inverse() * rotation).normalize();
+        }
+        let root_position = match spec.root_translation {
+            RootTranslation::RootPoint => spec.joints[0].at.locate(frame),
+            RootTranslation::BestFit => best_fit_root(spec, &skeleton, &world, frame),
+        };
+        values.extend(root_position.to_array());
+        for index in 0..joint_count {
+            let angles = quat_to_euler_degrees_near(
+                spec.order,
+                previous_local[index],
+                previous_angles[index],
+            );
+            previous_angles[index] = angles;
+            values.extend(angles);
+        }
+        previous_world = Some(world);
+    }
+    let motion = Motion {
+        frame_time,
+        channels,
+        values,
+    };
+    Ok((Bvh { skeleton, motion }, report))
+}
+
+/// Why a joint's rotation in one frame did not come from its points alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fallback {
+    /// The bone had no length.
+    Bone,
+    /// The twist reference was along the bone.
+    Twist,
+    /// The twist reference jumped.
+    TwistJump,
+}
+
+/// What solving one joint in one frame needs to know.
+struct JointContext<'a> {
+    joint: &'a JointSpec,
+    frame: &'a [DVec3],
+    parent_world: DQuat,
+    previous_world: Option<DQuat>,
+    previous_local: DQuat,
+    min_twist_sine: f64,
+    max_twist_step: f64,
+}
+
+impl JointContext<'_> {
+    /// The joint's world rotation in this frame, and the fallback used if any.
+    fn world_rotation(&self) -> (DQuat, Option<Fallback>) {
+        let joint = self.joint;
+        let bone = joint.aim.locate(self.frame) - joint.at.locate(self.frame);
+        if bone.length() < MIN_BONE_LENGTH {
+            return (
+                self.parent_world * self.previous_local,
+                Some(Fallback::Bone),
+            );
+        }
+        let bone = bone.normalize();
+        let rest_aim = joint.rest_aim.normalize();
+        let (reference, rest) = match &joint.twist {
+            TwistRef::LeastRotation => return (self.least_rotation(rest_aim, bone), None),
+            TwistRef::Towards { from, to, rest } => {
+                (to.locate(self.frame) - from.locate(self.frame), *rest)
+            }
+            TwistRef::ParentAxis { rest } => (self.parent_world * *rest, *rest),
+        };
+        let across = reference - reference.dot(bone) * bone;
+        if across.length() <= self.min_twist_sine * reference.length()
+            || across.length() < MIN_BONE_LENGTH
+        {
+            return (
+                self.keep_previous_twist(rest_aim, bone),
+                Some(Fallback::Twist),
+            );
+        }
+        let measured = frame_rotation(rest_aim, rest, bone, across);
+        if self.previous_world.is_some() {
+            let kept = self.keep_previous_twist(rest_aim, bone);
+            if geodesic_angle(measured, kept) > self.max_twist_step {
+                return (kept, Some(Fallback::TwistJump));
+            }
+        }
+        (measured, None)
+    }
+
+    /// The smallest rotation, relative to the parent, that aims the bone.
+    fn least_rotation(&self, rest_aim: DVec3, bone: DVec3) -> DQuat {
+        let local_bone = self.parent_world.inverse() * bone;
+        self.parent_world * DQuat::from_rotation_arc(rest_aim, local_bone)
+    }
+
+    /// Aims the bone with the smallest change from the previous frame's world rotation, so the
+    /// twist carries over; in the first frame, the smallest rotation relative to the parent.
+    fn keep_previous_twist(&self, rest_aim: DVec3, bone: DVec3) -> DQuat {
+        match self.previous_world {
+            Some(previous) => {
+                let swing = DQuat::from_rotation_arc((previous * rest_aim).normalize(), bone);
+                (swing * previous).normalize()
+            }
+            None => self.least_rotation(rest_aim, bone),
+        }
+    }
+}
+
+/// The rotation that takes the rest frame (bone `rest_aim`, twist reference `rest_reference`)
+/// onto the observed frame (`bone`, `across`); both references are made perpendicular to their
+/// bones first.
+fn frame_rotation(rest_aim: DVec3, rest_reference: DVec3, bone: DVec3, across: DVec3) -> DQuat {
+    let rest = orthonormal_frame(rest_aim, rest_reference);
+    let observed = orthonormal_frame(bone, across);
+    DQuat::from_mat3(&(observed * rest.transpose())).normalize()
+}
+
+/// Columns: `primary`, the part of `secondary` perpendicular to it, and their cross product.
+fn orthonormal_frame(primary: DVec3, secondary: DVec3) -> DMat3 {
+    let x = primary.normalize();
+    let y = (secondary - secondary.dot(x) * x).normalize();
+    DMat3::from_cols(x, y, x.cross(y))
+}
+
+/// The root position that minimises the squared distances of all joints and end sites to their
+/// points, given the frame's world rotations: the mean of `point - position relative to the
+/// root` (the root's own offset is zero).
+fn best_fit_root(
+    spec: &PointSkeleton,
+    skeleton: &Skeleton,
+    world: &[DQuat],
+    frame: &[DVec3],
+) -> DVec3 {
+    let mut relative = vec![DVec3::ZERO; spec.joints.len()];
+    let mut sum = DVec3::ZERO;
+    let mut count = 0.0;
+    for (index, (joint, spec_joint)) in skeleton.joints.iter().zip(&spec.joints).enumerate() {
+        if let Some(parent) = joint.parent {
+            relative[index] = relative[parent] + world[parent] * joint.offset;
+        }
+        sum += spec_joint.at.locate(frame) - relative[index];
+        count += 1.0;
+        if let Some(end) = joint.end_site {
+            sum += spec_joint.aim.locate(frame) - (relative[index] + world[index] * end);
+            count += 1.0;
+        }
+    }
+    sum / count
+}

@@ -1,0 +1,137 @@
+//! A Keras-layout LSTM layer, written for speed on CPU backends.
+//!
+//! burn's `nn::Lstm` projects the input inside the time loop with eight small matmuls per step,
+//! and the backward of each per-step slice allocates a zero tensor as large as the whole
+//! sequence, so training cost grows with the square of the sequence length. This layer instead
+//! (a) projects all frames with one matmul, (b) does one fused `[H, 4H]` recurrent matmul per
+//! step and (c) slices the projected input in blocks of about `sqrt(T)` steps, then single steps
+//! inside a block, so the zero tensors of the slice backwards total `O(T^1.5)` instead of `O(T^2)`.
+//!
+//! The parameters are Keras's: `kernel [input, 4H]`, `recurrent_kernel [H, 4H]` and a single
+//! `bias [4H]`, gates in the order input, forget, cell, output.
+
+use burn::module::{Module, Param};
+use burn::nn::Initializer;
+use burn::tensor::activation::sigmoid;
+use burn::tensor::{Device, Tensor, TensorData};
+
+/// The recurrent state of an [`KerasLstm`] layer: hidden and cell, each `[batch, hidden]`.
+#[derive(Clone, Debug)]
+pub struct LstmState {
+    /// The hidden state `h`, the layer's last output.
+    pub hidden: Tensor<2>,
+    /// The cell state `c`.
+    pub cell: Tensor<2>,
+}
+
+/// One LSTM layer with Keras's parameter layout (one bias per gate).
+#[derive(Module, Debug)]
+pub struct KerasLstm {
+    /// Input weights `[input, 4 * hidden]`, gates `i, f, c, o` side by side.
+    pub kernel: Param<Tensor<2>>,
+    /// Recurrent weights `[hidden, 4 * hidden]`.
+    pub recurrent_kernel: Param<Tensor<2>>,
+    /// Gate biases `[4 * hidden]`.
+    pub bias: Param<Tensor<1>>,
+}
+
+impl KerasLstm {
+    /// A layer initialised like Keras: Glorot-uniform kernel, orthogonal recurrent kernel, zero
+    /// biases except the forget gate's, which start at one.
+    pub fn new(input: usize, hidden: usize, device: &Device) -> Self {
+        let kernel = Initializer::XavierUniform { gain: 1.0 }.init_with(
+            [input, 4 * hidden],
+            Some(input),
+            Some(4 * hidden),
+            device,
+        );
+        let recurrent_kernel = Initializer::Orthogonal { gain: 1.0 }.init_with(
+            [hidden, 4 * hidden],
+            Some(hidden),
+            Some(4 * hidden),
+            device,
+        );
+        let mut bias = vec![0.0f32; 4 * hidden];
+        bias[hidden..2 * hidden].fill(1.0);
+        let bias = Tensor::from_data(TensorData::new(bias, [4 * hidden]), device);
+        Self {
+            kernel,
+            recurrent_kernel,
+            bias: Param::from_tensor(bias),
+        }
+    }
+
+    /// Width of the hidden state.
+    pub fn hidden_size(&self) -> usize {
+        let [hidden, _] = self.recurrent_kernel.shape().dims();
+        hidden
+    }
+
+    /// Runs the layer over `input [batch, time, features]`, starting from `state` (zeros when
+    /// `None`), and returns the hidden states of every step `[batch, time, hidden]` and the
+    /// final state.
+    pub fn forward(&self, input: Tensor<3>, state: Option<LstmState>) -> (Tensor<3>, LstmState) {
+        let [batch, time, features] = input.dims();
+        let hidden = self.hidden_size();
+        let device = input.device();
+        let projected = input.reshape([batch * time, features]).matmul(self.kernel.val())
+            + self.bias.val().unsqueeze_dim::<2>(0);
+        let projected = projected.reshape([batch, time, 4 * hidden]);
+
+        let LstmState {
+            hidden: mut h,
+            cell: mut c,
+        } = state.unwrap_or_else(|| LstmState {
+            hidden: Tensor::zeros([batch, hidden], &device),
+            cell: Tensor::zeros([batch, hidden], &device),
+        });
+        let recurrent = self.recurrent_kernel.val();
+        let block = block_length(time);
+        let mut blocks = Vec::with_capacity(time.div_ceil(block.max(1)));
+        for start in (0..time).step_by(block.max(1)) {
+            let len = block.min(time - start);
+            let chunk = projected
+                .clone()
+                .slice([0..batch, start..start + len, 0..4 * hidden]);
+            let mut steps = Vec::with_capacity(len);
+            for step in 0..len {
+                let x = chunk
+                    .clone()
+                    .slice([0..batch, step..step + 1, 0..4 * hidden])
+                    .reshape([batch, 4 * hidden]);
+                let gates = x + h.matmul(recurrent.clone());
+                (h, c) = cell_step(gates, c, batch, hidden);
+                steps.push(h.clone().unsqueeze_dim::<3>(1));
+            }
+            blocks.push(Tensor::cat(steps, 1));
+        }
+        let output = if blocks.is_empty() {
+            Tensor::zeros([batch, 0, hidden], &device)
+        } else {
+            Tensor::cat(blocks, 1)
+        };
+        (output, LstmState { hidden: h, cell: c })
+    }
+}
+
+/// About `sqrt(time)` steps per block balances the two levels of slicing.
+fn block_length(time: usize) -> usize {
+    ((time as f64).sqrt().ceil() as usize).max(1)
+}
+
+/// The LSTM equations for one step from the pre-activations `gates [batch, 4 * hidden]`.
+fn cell_step(
+    gates: Tensor<2>,
+    cell: Tensor<2>,
+    batch: usize,
+    hidden: usize,
+) -> (Tensor<2>, Tensor<2>) {
+    let gate = |k: usize| gates.clone().slice([0..batch, k * hidden..(k + 1) * hidden]);
+    let input_gate = sigmoid(gate(0));
+    let forget_gate = sigmoid(gate(1));
+    let candidate = gate(2).tanh();
+    let output_gate = sigmoid(gate(3));
+    let cell = forget_gate * cell + input_gate * candidate;
+    let hidden_state = output_gate * cell.clone().tanh();
+    (hidden_state, cell)
+}

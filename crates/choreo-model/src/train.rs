@@ -1,0 +1,381 @@
+//! The training loop: masked MSE, Adam, validation every epoch, early stopping, checkpoints.
+//!
+//! Written by hand rather than on `burn-train`'s `Learner` because a kill at any moment must
+//! leave a directory that loads: the Learner's file checkpointer writes the model, optimizer
+//! and scheduler records as separate files with no pointer that switches them together, and it
+//! records no data-loader position, so a resumed run would replay the epoch from its start.
+//! The loop below keeps everything of one step in one snapshot directory (see [`crate::store`]).
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use burn::module::Module;
+use burn::optim::grad_clipping::GradientClippingConfig;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::Device;
+
+use crate::config::ChoreoConfig;
+use crate::data::{Sequence, Shuffler, Window, make_batch, masked_mse, plan_windows};
+use crate::error::{ModelError, Result};
+use crate::model::DanceModel;
+use crate::normaliser::Normaliser;
+use crate::report::write_loss_history;
+use crate::skeleton::SkeletonHeader;
+use crate::store::{
+    HistoryRow, Pointer, SnapshotParts, TrainState, load_optimizer, load_snapshot,
+    remove_unreferenced, set_pointer, write_snapshot,
+};
+
+/// Paired data for training: the training and validation splits and their skeleton.
+#[derive(Clone, Debug)]
+pub struct TrainingData {
+    /// Sequences the model learns from (and the normaliser is fitted on).
+    pub train: Vec<Sequence>,
+    /// Sequences for the validation loss and early stopping (may be empty).
+    pub validation: Vec<Sequence>,
+    /// The skeleton of every target sequence.
+    pub skeleton: SkeletonHeader,
+}
+
+/// What happened when a [`TrainProgress`] was reported.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrainEvent {
+    /// An optimizer step finished.
+    Step,
+    /// An epoch finished and the validation loss was computed.
+    EpochEnd,
+    /// A checkpoint was written.
+    Checkpoint,
+    /// Training finished (all epochs, early stop or step limit).
+    Finished,
+}
+
+/// A progress report, handed to the callback of [`train`].
+#[derive(Clone, Debug)]
+pub struct TrainProgress {
+    /// Why this report was made.
+    pub event: TrainEvent,
+    /// Optimizer steps done.
+    pub step: usize,
+    /// Current epoch (0-based).
+    pub epoch: usize,
+    /// Epochs configured.
+    pub epochs: usize,
+    /// Batches done in the current epoch.
+    pub batch: usize,
+    /// Batches per epoch.
+    pub batches_per_epoch: usize,
+    /// Loss of the last batch.
+    pub train_loss: Option<f64>,
+    /// Last validation loss.
+    pub val_loss: Option<f64>,
+    /// Training time so far, over all runs.
+    pub elapsed: Duration,
+    /// Estimated time to the last epoch at the current speed.
+    pub eta: Option<Duration>,
+}
+
+/// Options of one training run that are not hyper-parameters.
+#[derive(Clone, Debug)]
+pub struct TrainOptions {
+    /// The device to train on (autodiff is enabled on it by [`train`]).
+    pub device: Device,
+    /// Continue from the directory's checkpoint instead of starting afresh.
+    pub resume: bool,
+    /// Stop after this many optimizer steps in total (for tests and time-boxed runs).
+    pub max_steps: Option<usize>,
+}
+
+impl Default for TrainOptions {
+    fn default() -> Self {
+        Self {
+            device: crate::default_device(),
+            resume: false,
+            max_steps: None,
+        }
+    }
+}
+
+/// The outcome of [`train`].
+#[derive(Clone, Debug)]
+pub struct TrainSummary {
+    /// Optimizer steps done in total.
+    pub steps: usize,
+    /// Epochs completed.
+    pub epochs: usize,
+    /// Best validation loss, if there was validation data.
+    pub best_val_loss: Option<f64>,
+    /// Mean training loss of the last epoch (or of the steps of an unfinished one).
+    pub final_train_loss: Option<f64>,
+    /// Whether early stopping ended training.
+    pub stopped_early: bool,
+    /// The whole loss history.
+    pub history: Vec<HistoryRow>,
+}
+
+/// Trains a model into `dir` (created if missing), reporting progress to `on_progress`.
+///
+/// With `options.resume`, training continues from the directory's checkpoint: weights,
+/// optimizer state, loss history and the position in the epoch are restored, and the
+/// configuration stored there is used.
+pub fn train(
+    dir: &Path,
+    data: &TrainingData,
+    config: &ChoreoConfig,
+    options: &TrainOptions,
+    mut on_progress: impl FnMut(&TrainProgress),
+) -> Result<TrainSummary> {
+    std::fs::create_dir_all(dir).map_err(|e| ModelError::io(dir, e))?;
+    let device = options.device.clone().autodiff();
+    let resumed = if options.resume {
+        Some(load_snapshot(dir, Pointer::Checkpoint, &device)?)
+    } else {
+        None
+    };
+    let config = resumed.as_ref().map_or(config, |r| &r.config).clone();
+    config.model.validate()?;
+    config.training.validate()?;
+    check_data(data, &config)?;
+
+    let mut optimizer = adam(&config);
+    let (mut model, normaliser, mut state) = match resumed {
+        Some(snapshot) => {
+            optimizer = load_optimizer(&snapshot.path, optimizer)?;
+            (snapshot.model, snapshot.normaliser, snapshot.state)
+        }
+        None => {
+            device.seed(config.training.seed);
+            let model = DanceModel::new(&config.model, &device);
+            let normaliser = Normaliser::fit(&data.train, config.model.input_dim)?;
+            (model, normaliser, TrainState::default())
+        }
+    };
+    let train_set = standardised(&data.train, &normaliser);
+    let val_set = standardised(&data.validation, &normaliser);
+    let frames: Vec<usize> = train_set.iter().map(|s| s.frames).collect();
+    let windows = plan_windows(&frames, &config.training.windows);
+    let batches_per_epoch = windows.len().div_ceil(config.training.windows.batch_size);
+
+    let save = |model: &DanceModel,
+                optimizer: &ModuleOptimizer,
+                state: &TrainState,
+                pointers: &[Pointer]|
+     -> Result<()> {
+        let parts = SnapshotParts {
+            config: &config,
+            normaliser: &normaliser,
+            skeleton: &data.skeleton,
+            optimizer: Some(optimizer),
+            state,
+        };
+        let name = write_snapshot(dir, model, &parts)?;
+        for &pointer in pointers {
+            set_pointer(dir, pointer, &name)?;
+        }
+        remove_unreferenced(dir)?;
+        write_loss_history(dir, &state.history)
+    };
+    if !options.resume {
+        save(&model, &optimizer, &state, &[Pointer::Checkpoint, Pointer::Model])?;
+    }
+
+    let run_start = Instant::now();
+    let elapsed_before = state.elapsed_seconds;
+    let steps_at_start = state.step;
+    let elapsed = || Duration::from_secs_f64(elapsed_before) + run_start.elapsed();
+    let total_steps = config.training.epochs * batches_per_epoch;
+    let eta = |state: &TrainState| {
+        let done = state.step.saturating_sub(steps_at_start);
+        (done > 0).then(|| {
+            run_start.elapsed().mul_f64(total_steps.saturating_sub(state.step) as f64 / done as f64)
+        })
+    };
+    let report = |event, state: &TrainState| TrainProgress {
+        event,
+        step: state.step,
+        epoch: state.epoch,
+        epochs: config.training.epochs,
+        batch: state.next_batch,
+        batches_per_epoch,
+        train_loss: state.history.last().map(|r| r.train_loss),
+        val_loss: state.history.iter().rev().find_map(|r| r.val_loss),
+        elapsed: elapsed(),
+        eta: eta(state),
+    };
+
+    let mut stopped_early = false;
+    let mut steps_since_checkpoint = 0;
+    while !state.finished && state.epoch < config.training.epochs {
+        let order = epoch_order(&windows, config.training.seed, state.epoch);
+        let batches: Vec<&[Window]> = order.chunks(config.training.windows.batch_size).collect();
+        while state.next_batch < batches.len() {
+            if options.max_steps.is_some_and(|max| state.step >= max) {
+                break;
+            }
+            // Seeding every step from (seed, step) makes dropout masks independent of where a
+            // run was interrupted, so a resumed run continues exactly as an uninterrupted one.
+            device.seed(config.training.seed ^ (state.step as u64 + 1).wrapping_mul(0x2545_F491_4F6C_DD1D));
+            let batch = make_batch(
+                &train_set,
+                batches[state.next_batch],
+                config.model.input_dim,
+                config.model.output_dim(),
+                &device,
+            );
+            let loss = masked_mse(model.forward(batch.features.clone()), &batch);
+            let loss_value = f64::from(loss.clone().into_scalar::<f32>());
+            let gradients = GradientsParams::from_grads(loss.backward(), &model);
+            model = optimizer.step(config.training.learning_rate, model, gradients);
+            state.step += 1;
+            state.next_batch += 1;
+            state.history.push(HistoryRow {
+                step: state.step,
+                epoch: state.epoch,
+                train_loss: loss_value,
+                val_loss: None,
+            });
+            on_progress(&report(TrainEvent::Step, &state));
+            steps_since_checkpoint += 1;
+            let every = config.training.checkpoint_every_steps;
+            if every > 0 && steps_since_checkpoint >= every && state.next_batch < batches.len() {
+                state.elapsed_seconds = elapsed().as_secs_f64();
+                save(&model, &optimizer, &state, &[Pointer::Checkpoint])?;
+                steps_since_checkpoint = 0;
+                on_progress(&report(TrainEvent::Checkpoint, &state));
+            }
+        }
+        if state.next_batch < batches.len() {
+            break; // the step limit was reached mid-epoch
+        }
+        let val_loss = validation_loss(&model.valid(), &val_set, &config, &options.device);
+        if let (Some(val), Some(last)) = (val_loss, state.history.last_mut()) {
+            last.val_loss = Some(val);
+        }
+        let improved = match (val_loss, state.best_val_loss) {
+            (Some(val), Some(best)) => val < best - config.training.early_stopping_min_delta,
+            (Some(_), None) => true,
+            (None, _) => true,
+        };
+        if improved {
+            state.best_val_loss = val_loss.or(state.best_val_loss);
+            state.epochs_without_improvement = 0;
+        } else {
+            state.epochs_without_improvement += 1;
+        }
+        state.epoch += 1;
+        state.next_batch = 0;
+        let patience = config.training.early_stopping_patience;
+        stopped_early = patience > 0 && state.epochs_without_improvement >= patience;
+        state.finished = stopped_early || state.epoch >= config.training.epochs;
+        state.elapsed_seconds = elapsed().as_secs_f64();
+        let pointers: &[Pointer] = if improved {
+            &[Pointer::Checkpoint, Pointer::Model]
+        } else {
+            &[Pointer::Checkpoint]
+        };
+        save(&model, &optimizer, &state, pointers)?;
+        steps_since_checkpoint = 0;
+        on_progress(&report(TrainEvent::EpochEnd, &state));
+    }
+    if steps_since_checkpoint > 0 {
+        state.elapsed_seconds = elapsed().as_secs_f64();
+        save(&model, &optimizer, &state, &[Pointer::Checkpoint])?;
+    }
+    on_progress(&report(TrainEvent::Finished, &state));
+    Ok(TrainSummary {
+        steps: state.step,
+        epochs: state.epoch,
+        best_val_loss: state.best_val_loss,
+        final_train_loss: last_epoch_mean(&state.history),
+        stopped_early,
+        history: state.history,
+    })
+}
+
+fn adam(config: &ChoreoConfig) -> ModuleOptimizer {
+    let clip = config.training.gradient_clip_norm;
+    AdamConfig::new()
+        .with_epsilon(config.training.adam_epsilon)
+        .with_grad_clipping((clip > 0.0).then_some(GradientClippingConfig::Norm(clip)))
+        .init()
+}
+
+fn check_data(data: &TrainingData, config: &ChoreoConfig) -> Result<()> {
+    if data.train.is_empty() {
+        return Err(ModelError::NoData("the training split holds no sequence".into()));
+    }
+    let joints = data.skeleton.joint_count();
+    if joints != config.model.joints {
+        return Err(ModelError::Mismatch {
+            path: "training data".into(),
+            what: "joints of the skeleton vs joints of the model config".into(),
+            expected: config.model.joints.to_string(),
+            found: joints.to_string(),
+        });
+    }
+    for sequence in data.train.iter().chain(&data.validation) {
+        sequence.check_feature_dim(config.model.input_dim)?;
+        sequence.check_target_dim(config.model.output_dim())?;
+    }
+    Ok(())
+}
+
+fn standardised(sequences: &[Sequence], normaliser: &Normaliser) -> Vec<Sequence> {
+    sequences
+        .iter()
+        .map(|s| {
+            let mut s = s.clone();
+            normaliser.apply(&mut s.features);
+            s
+        })
+        .collect()
+}
+
+/// The windows of an epoch in their shuffled order, a pure function of seed and epoch.
+fn epoch_order(windows: &[Window], seed: u64, epoch: usize) -> Vec<Window> {
+    let mut order = windows.to_vec();
+    Shuffler::new(seed, epoch as u64).shuffle(&mut order);
+    order
+}
+
+/// Frame-weighted MSE over whole validation sequences, one at a time.
+fn validation_loss(
+    model: &DanceModel,
+    sequences: &[Sequence],
+    config: &ChoreoConfig,
+    device: &Device,
+) -> Option<f64> {
+    if sequences.is_empty() {
+        return None;
+    }
+    let mut squared = 0.0;
+    let mut counted = 0;
+    for (index, sequence) in sequences.iter().enumerate() {
+        let window = [Window {
+            sequence: index,
+            start: 0,
+            len: sequence.frames,
+        }];
+        let batch = make_batch(
+            sequences,
+            &window,
+            config.model.input_dim,
+            config.model.output_dim(),
+            device,
+        );
+        let mse = masked_mse(model.forward(batch.features.clone()), &batch);
+        squared += f64::from(mse.into_scalar::<f32>()) * batch.counted as f64;
+        counted += batch.counted;
+    }
+    Some(squared / counted as f64)
+}
+
+fn last_epoch_mean(history: &[HistoryRow]) -> Option<f64> {
+    let last = history.last()?.epoch;
+    let losses: Vec<f64> = history
+        .iter()
+        .filter(|r| r.epoch == last)
+        .map(|r| r.train_loss)
+        .collect();
+    Some(losses.iter().sum::<f64>() / losses.len() as f64)
+}

@@ -1,0 +1,49 @@
+"""choreo: turn music into dance.
+
+Motion capture (BVH) in and out, the thesis's music features, and the music-to-motion model,
+with numpy arrays in and out. The work is done by a Rust core (``choreo._choreo``); long calls
+release the GIL.
+
+>>> import choreo
+>>> motion = choreo.read_bvh("dance.bvh")              # doctest: +SKIP
+>>> motion.resample(26).center().write_bvh("out.bvh")  # doctest: +SKIP
+>>> features = choreo.audio_features("song.mp3")       # (frames, 755) float32  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from ._choreo import (
+    Motion,
+    __version__,
+    audio_features,
+    beat_track,
+    load_audio,
+    read_bvh,
+    time_stretch,
+)
+from ._errors import (
+    AudioError,
+    AudioFileNotFoundError,
+    BvhError,
+    BvhFileNotFoundError,
+    ChoreoError,
+    ModelError,
+    ModelFileNotFoundError,
+)
+
+__all__ = [
+    "AudioError",
+    "AudioFileNotFoundError",
+    "BvhError",
+    "BvhFileNotFoundError",
+    "ChoreoError",
+    "ModelError",
+    "ModelFileNotFoundError",
+    "Motion",
+    "__version__",
+    "audio_features",
+    "beat_track",
+    "load_audio",
+    "read_bvh",
+    "time_stretch",
+]

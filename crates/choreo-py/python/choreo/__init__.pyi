@@ -1,0 +1,128 @@
+"""Type stubs of choreo. Arrays are numpy arrays; shapes are in the docstrings."""
+
+import os
+from typing import Literal, final, overload
+
+import numpy as np
+import numpy.typing as npt
+
+from ._errors import (
+    AudioError as AudioError,
+    AudioFileNotFoundError as AudioFileNotFoundError,
+    BvhError as BvhError,
+    BvhFileNotFoundError as BvhFileNotFoundError,
+    ChoreoError as ChoreoError,
+    ModelError as ModelError,
+    ModelFileNotFoundError as ModelFileNotFoundError,
+)
+
+__version__: str
+__all__: list[str]
+
+_Path = str | os.PathLike[str]
+_Float32Array = npt.NDArray[np.float32]
+
+@final
+class Motion:
+    """A motion-capture clip: a skeleton (joint hierarchy with rest offsets) and its frames."""
+
+    @staticmethod
+    def from_bvh_string(text: str) -> Motion:
+        """Parses the text of a BVH file; raises :class:`BvhError` with ``line`` set."""
+    @property
+    def fps(self) -> float:
+        """Frames per second (``1 / frame_time``)."""
+    @property
+    def frame_time(self) -> float:
+        """Seconds between two frames."""
+    @property
+    def frame_count(self) -> int:
+        """Number of frames."""
+    def __len__(self) -> int: ...
+    @property
+    def duration(self) -> float:
+        """Duration in seconds, ``frame_count * frame_time``."""
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of all joints, in file (depth-first) order."""
+    @property
+    def parents(self) -> list[int]:
+        """Index of each joint's parent in ``joint_names``; ``-1`` for a root."""
+    @property
+    def rotating_joints(self) -> list[str]:
+        """Names of the joints with rotation channels: the joint axis of ``quaternions``."""
+    @property
+    def channel_names(self) -> list[str]:
+        """``"Joint.Xrotation"`` names: the column axis of ``channel_values``."""
+    @property
+    def channel_values(self) -> npt.NDArray[np.float64]:
+        """Channel values as in the file, shape ``(frames, channels)``, float64 (file units,
+        degrees)."""
+    @property
+    def quaternions(self) -> _Float32Array:
+        """Local joint rotations, unit ``(x, y, z, w)``, shape
+        ``(frames, len(rotating_joints), 4)``, float32, hemisphere-continuous."""
+    def positions(self) -> _Float32Array:
+        """World joint positions, shape ``(frames, len(joint_names), 3)``, float32, file units."""
+    def resample(self, fps: float) -> Motion:
+        """The motion at ``fps`` frames per second (slerped rotations)."""
+    def center(self) -> Motion:
+        """The motion without translation (every position channel 0)."""
+    def reorder(self, order: str = "ZXY") -> Motion:
+        """The same pose with rotation channels in Euler ``order``."""
+    def with_quaternions(
+        self,
+        quaternions: npt.ArrayLike,
+        fps: float | None = None,
+        order: str = "ZXY",
+    ) -> Motion:
+        """A motion of this skeleton from quaternions of shape
+        ``(frames, len(rotating_joints), 4)``."""
+    def write_bvh(self, path: _Path, precision: int = 6) -> None:
+        """Writes the motion as BVH text, atomically."""
+    def to_bvh_string(self, precision: int = 6) -> str:
+        """The motion as BVH text."""
+    def to_html(
+        self,
+        audio: _Path | None = None,
+        audio_offset: float = 0.0,
+        width: int = 640,
+        height: int = 480,
+    ) -> str:
+        """The self-contained HTML page of the stick-figure player."""
+    def show(
+        self,
+        audio: _Path | None = None,
+        audio_offset: float = 0.0,
+        width: int = 640,
+        height: int = 480,
+    ) -> str | None:
+        """Shows the player inline (IPython) or in the browser (returns the file's path)."""
+    def _repr_html_(self) -> str: ...
+
+def read_bvh(path: _Path) -> Motion:
+    """Reads the BVH file at ``path``."""
+
+def load_audio(path: _Path, sr: int | None = 16000) -> tuple[_Float32Array, int]:
+    """Loads an audio file as mono float32 at ``sr`` Hz; returns ``(y, sr)``."""
+
+def audio_features(
+    path_or_array: _Path | npt.ArrayLike,
+    sr: int = 16000,
+    fps: int = 26,
+    n_fft: int = 300,
+    hop_length: int = 150,
+) -> _Float32Array:
+    """The ``stft755`` features, shape ``(frames, 755)`` with the defaults, float32."""
+
+def time_stretch(y: npt.ArrayLike, rate: float) -> _Float32Array:
+    """Phase-vocoder time stretch; ``rate > 1`` is faster. Shape ``(round(n / rate),)``."""
+
+@overload
+def beat_track(
+    y: npt.ArrayLike, sr: int = 22050, units: Literal["frames"] = "frames"
+) -> tuple[float, npt.NDArray[np.int64]]: ...
+@overload
+def beat_track(
+    y: npt.ArrayLike, sr: int = 22050, *, units: Literal["time"]
+) -> tuple[float, npt.NDArray[np.float64]]: ...

@@ -1,0 +1,43 @@
+"""The exceptions of choreo.
+
+Every error of the Rust core arrives as one of these; a panic of the core (a bug) arrives as a
+plain :class:`ChoreoError`. A missing file raises a class that is both the domain's error and
+the builtin :class:`FileNotFoundError`, so either ``except`` clause catches it.
+"""
+
+from __future__ import annotations
+
+
+class ChoreoError(Exception):
+    """Base class of every error raised by choreo."""
+
+
+class BvhError(ChoreoError):
+    """A BVH file could not be read or written.
+
+    Attributes ``path`` (the file, or ``None`` for text) and ``line`` (1-based, or ``None``
+    when the error is not about a line of the text) locate the problem.
+    """
+
+    path: str | None = None
+    line: int | None = None
+
+
+class AudioError(ChoreoError):
+    """A song could not be decoded or its features computed."""
+
+
+class ModelError(ChoreoError):
+    """A model could not be loaded, trained, run or evaluated."""
+
+
+class BvhFileNotFoundError(BvhError, FileNotFoundError):
+    """The BVH file does not exist."""
+
+
+class AudioFileNotFoundError(AudioError, FileNotFoundError):
+    """The audio file does not exist."""
+
+
+class ModelFileNotFoundError(ModelError, FileNotFoundError):
+    """The model directory, or a file in it, does not exist."""

@@ -1,0 +1,150 @@
+//! Rust errors become Python exceptions, and so does a Rust panic: nothing that happens inside
+//! the core can take the interpreter down.
+//!
+//! The exception classes live in `choreo/_errors.py` (Python is where multiple inheritance from
+//! `FileNotFoundError` is natural); this module looks them up when it raises one.
+
+use std::any::Any;
+use std::io::ErrorKind;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::Path;
+
+use audio_features::AudioError;
+use bvh::{BvhError, BvhErrorKind, EditError};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use render::RenderError;
+
+/// The exception classes of `choreo._errors`.
+#[derive(Debug, Clone, Copy)]
+enum Class {
+    Choreo,
+    Bvh,
+    BvhFileNotFound,
+    Audio,
+    AudioFileNotFound,
+}
+
+impl Class {
+    fn name(self) -> &'static str {
+        match self {
+            Class::Choreo => "ChoreoError",
+            Class::Bvh => "BvhError",
+            Class::BvhFileNotFound => "BvhFileNotFoundError",
+            Class::Audio => "AudioError",
+            Class::AudioFileNotFound => "AudioFileNotFoundError",
+        }
+    }
+}
+
+/// Builds an exception of `class` with `message`; a `FileNotFoundError` subclass gets the
+/// usual `(errno, strerror, filename)` arguments, so that `error.filename` works.
+fn exception(py: Python<'_>, class: Class, message: String, path: Option<&Path>) -> PyErr {
+    let build = || -> PyResult<PyErr> {
+        let class_object = py.import("choreo._errors")?.getattr(class.name())?;
+        let instance = match (class, path) {
+            (Class::BvhFileNotFound | Class::AudioFileNotFound, Some(path)) => {
+                let enoent = py.import("errno")?.getattr("ENOENT")?;
+                class_object.call1((enoent, message, path.display().to_string()))?
+            }
+            _ => class_object.call1((message,))?,
+        };
+        Ok(PyErr::from_value(instance))
+    };
+    // Only a broken installation (no `choreo._errors`) gets here.
+    build().unwrap_or_else(|lookup_error| lookup_error)
+}
+
+/// A Rust error that has a Python exception.
+pub trait IntoPyException {
+    /// The exception to raise.
+    fn into_exception(self, py: Python<'_>) -> PyErr;
+}
+
+impl IntoPyException for PyErr {
+    fn into_exception(self, _py: Python<'_>) -> PyErr {
+        self
+    }
+}
+
+impl IntoPyException for BvhError {
+    fn into_exception(self, py: Python<'_>) -> PyErr {
+        let missing =
+            matches!(self.kind(), BvhErrorKind::Io(io) if io.kind() == ErrorKind::NotFound);
+        let class = if missing && self.path().is_some() {
+            Class::BvhFileNotFound
+        } else {
+            Class::Bvh
+        };
+        let error = exception(py, class, self.to_string(), self.path());
+        // `line` and `path` are attributes, so that an editor or a notebook can point at them.
+        let value = error.value(py);
+        let _ = value.setattr("line", self.line());
+        let _ = value.setattr("path", self.path().map(|path| path.display().to_string()));
+        error
+    }
+}
+
+impl IntoPyException for EditError {
+    fn into_exception(self, _py: Python<'_>) -> PyErr {
+        PyValueError::new_err(self.to_string())
+    }
+}
+
+impl IntoPyException for AudioError {
+    fn into_exception(self, py: Python<'_>) -> PyErr {
+        match &self {
+            AudioError::InvalidParameter { .. } => PyValueError::new_err(self.to_string()),
+            AudioError::NotFound { path } => {
+                exception(py, Class::AudioFileNotFound, self.to_string(), Some(path))
+            }
+            _ => exception(py, Class::Audio, self.to_string(), None),
+        }
+    }
+}
+
+impl IntoPyException for RenderError {
+    fn into_exception(self, py: Python<'_>) -> PyErr {
+        match self {
+            RenderError::Decode(error) => error.into_exception(py),
+            RenderError::Io {
+                ref path,
+                ref source,
+            } if source.kind() == ErrorKind::NotFound => {
+                exception(py, Class::AudioFileNotFound, self.to_string(), Some(path))
+            }
+            RenderError::Audio(_) | RenderError::Io { .. } => {
+                exception(py, Class::Audio, self.to_string(), None)
+            }
+            RenderError::ImageSize { .. } | RenderError::FrameRate(_) => {
+                PyValueError::new_err(self.to_string())
+            }
+            _ => exception(py, Class::Choreo, self.to_string(), None),
+        }
+    }
+}
+
+/// Runs `work` without the GIL (other Python threads go on meanwhile) and turns its error, or
+/// its panic, into a Python exception.
+pub fn detached<T, E>(py: Python<'_>, work: impl FnOnce() -> Result<T, E> + Send) -> PyResult<T>
+where
+    T: Send,
+    E: IntoPyException + Send,
+{
+    match py.detach(|| catch_unwind(AssertUnwindSafe(work))) {
+        Ok(Ok(value)) => Ok(value),
+        Ok(Err(error)) => Err(error.into_exception(py)),
+        Err(panic) => Err(panic_exception(py, panic)),
+    }
+}
+
+/// A `ChoreoError` that reports a panic of the core: a bug, never the user's input.
+fn panic_exception(py: Python<'_>, panic: Box<dyn Any + Send>) -> PyErr {
+    let detail = panic
+        .downcast_ref::<&str>()
+        .map(|text| text.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".to_string());
+    let message = format!("internal error in choreo (please report it): {detail}");
+    exception(py, Class::Choreo, message, None)
+}

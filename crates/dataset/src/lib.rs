@@ -1,0 +1,41 @@
+//! Music + dance data sets for choreo: the `dataset.toml` manifest, a loader that pairs every
+//! motion frame with the audio features of exactly the same moment, and the importer of the
+//! Dance-with-Melody data (point positions turned into BVH rotations).
+//!
+//! A data set is a folder in one of two layouts (design §5): **stem pairs** (`name.bvh` beside
+//! `name.{wav,mp3,flac,ogg}`, motion frame 0 heard at 0 s) or a **manifest** (`dataset.toml`
+//! listing `[[pair]]` tables with `motion`, `audio`, `audio_offset_s` and an optional `split`).
+//!
+//! ```
+//! use dataset::{Manifest, ManifestPair, Split, split_by_style};
+//!
+//! // A fixed split: one sequence of each style with two or more is held out.
+//! let sequences = [("a1", "a"), ("a2", "a"), ("b1", "b")];
+//! let splits = split_by_style(&sequences, 1);
+//! assert_eq!(splits, [Split::Train, Split::Val, Split::Train]);
+//!
+//! let manifest = Manifest {
+//!     pairs: vec![ManifestPair {
+//!         motion: "a2.bvh".into(),
+//!         audio: "a2.mp3".into(),
+//!         audio_offset_s: 1.32,
+//!         split: Some(splits[1]),
+//!     }],
+//! };
+//! assert!(manifest.to_toml().contains("audio_offset_s = 1.32"));
+//! ```
+#![warn(missing_docs)]
+
+mod atomic;
+mod cache;
+pub mod dance_with_melody;
+mod error;
+mod loader;
+mod manifest;
+mod parallel;
+mod split;
+
+pub use error::DatasetError;
+pub use loader::{DataSet, LENGTH_MISMATCH_S, LoadOptions, LoadedPair, PairSource, load_pair};
+pub use manifest::{MANIFEST_FILE, Manifest, ManifestPair};
+pub use split::{Split, split_by_style};

@@ -1,0 +1,130 @@
+//! Helpers shared by the integration tests: a synthetic dancer, the shared data folder, and
+//! skipping when an outside program is missing.
+#![allow(dead_code)] // each test file uses a different part
+
+use choreo_render::Figure;
+use std::path::PathBuf;
+use tiny_skia::Pixmap;
+
+/// Whether this is a CI run, where nothing may be skipped.
+pub fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|value| value == "true")
+}
+
+/// `true` when `program` runs (`program -version` or `--version`); otherwise prints
+/// "skipped: ..." and returns `false`, or fails under CI=true.
+pub fn have_program(program: &str, test: &str) -> bool {
+    let runs = ["-version", "--version"].iter().any(|flag| {
+        std::process::Command::new(program)
+            .arg(flag)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .status()
+            .is_ok_and(|status| status.success())
+    });
+    if !runs {
+        assert!(
+            !in_ci(),
+            "{test}: `{program}` is not installed, and CI=true"
+        );
+        eprintln!("skipped: {test}: `{program}` is not installed");
+    }
+    runs
+}
+
+/// The shared data folder (`CHOREO_DATA`, default `<workspace>/../shared/data`), or `None`
+/// after printing "skipped" (failing under CI=true) when it is missing.
+pub fn shared_data(test: &str) -> Option<PathBuf> {
+    let folder = std::env::var_os("CHOREO_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"))
+        });
+    if folder.is_dir() {
+        return Some(folder);
+    }
+    assert!(
+        !in_ci(),
+        "{test}: no shared data at {} and CI=true",
+        folder.display()
+    );
+    eprintln!(
+        "skipped: {test}: no shared data at {} (set CHOREO_DATA)",
+        folder.display()
+    );
+    None
+}
+
+/// A 15-point stick dancer, 1.7 units tall, that sways, waves its arms and walks a circle of
+/// radius 1 over `seconds`.
+pub fn dancer(frames_per_second: f64, seconds: f64) -> Figure {
+    // (name, parent, rest position relative to the hip)
+    let rest: [(&str, Option<usize>, [f32; 3]); 15] = [
+        ("hip", None, [0.0, 0.0, 0.0]),
+        ("chest", Some(0), [0.0, 0.45, 0.0]),
+        ("head", Some(1), [0.0, 0.75, 0.0]),
+        ("l_shoulder", Some(1), [0.2, 0.4, 0.0]),
+        ("l_elbow", Some(3), [0.45, 0.4, 0.0]),
+        ("l_hand", Some(4), [0.7, 0.4, 0.0]),
+        ("r_shoulder", Some(1), [-0.2, 0.4, 0.0]),
+        ("r_elbow", Some(6), [-0.45, 0.4, 0.0]),
+        ("r_hand", Some(7), [-0.7, 0.4, 0.0]),
+        ("l_knee", Some(0), [0.12, -0.45, 0.0]),
+        ("l_foot", Some(9), [0.12, -0.9, 0.0]),
+        ("r_knee", Some(0), [-0.12, -0.45, 0.0]),
+        ("r_foot", Some(11), [-0.12, -0.9, 0.0]),
+        ("l_toe", Some(10), [0.12, -0.9, 0.15]),
+        ("r_toe", Some(12), [-0.12, -0.9, 0.15]),
+    ];
+    let frames = (seconds * frames_per_second).round() as usize;
+    let mut positions = Vec::with_capacity(frames * rest.len());
+    for frame in 0..frames {
+        let t = frame as f32 / frames_per_second as f32;
+        let walk = t * 0.5;
+        let hip = [walk.cos(), 0.9 + 0.03 * (t * 6.0).sin(), walk.sin()];
+        let wave = (t * 4.0).sin() * 0.35;
+        for (index, (_, _, offset)) in rest.iter().enumerate() {
+            let mut p = *offset;
+            if (4..=8).contains(&index) && index != 6 {
+                // elbows and hands go up and down with the beat
+                let reach = if index == 5 || index == 8 { 2.0 } else { 1.0 };
+                p[1] += wave * reach * if index < 6 { 1.0 } else { -1.0 };
+            }
+            positions.push([hip[0] + p[0], hip[1] + p[1], hip[2] + p[2]]);
+        }
+    }
+    Figure::new(
+        frames_per_second,
+        rest.iter().map(|(name, _, _)| name.to_string()).collect(),
+        rest.iter().map(|(_, parent, _)| *parent).collect(),
+        positions,
+    )
+    .expect("the dancer is a valid figure")
+}
+
+/// Whether an RGB colour is a shade of the first figure colour (blue) over the light
+/// background, rather than background or grey grid: blue clearly above red.
+pub fn is_figure_blue(r: u8, _g: u8, b: u8) -> bool {
+    b as i32 - r as i32 > 40
+}
+
+/// The smallest `(x0, y0, x1, y1)` box holding every figure-blue pixel, `None` when there is
+/// none.
+pub fn figure_box(width: u32, rgba: &[u8]) -> Option<(u32, u32, u32, u32)> {
+    let mut found: Option<(u32, u32, u32, u32)> = None;
+    for (index, pixel) in rgba.chunks_exact(4).enumerate() {
+        if is_figure_blue(pixel[0], pixel[1], pixel[2]) {
+            let (x, y) = (index as u32 % width, index as u32 / width);
+            found = Some(match found {
+                None => (x, y, x, y),
+                Some((x0, y0, x1, y1)) => (x0.min(x), y0.min(y), x1.max(x), y1.max(y)),
+            });
+        }
+    }
+    found
+}
+
+/// Decodes a PNG file.
+pub fn read_png(path: &std::path::Path) -> Pixmap {
+    Pixmap::decode_png(&std::fs::read(path).expect("png file")).expect("valid png")
+}

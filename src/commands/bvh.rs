@@ -1,0 +1,211 @@
+//! `choreo bvh info` and `choreo bvh convert`.
+
+use anyhow::{Context, Result, bail};
+use bvh::rotations::EulerOrder;
+use bvh::{Bvh, Channel, WriteOptions};
+use clap::Subcommand;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// The `choreo bvh` subcommands.
+#[derive(Subcommand)]
+pub enum BvhCommand {
+    /// Print joints, channels, frames, fps and duration of a BVH file.
+    Info {
+        /// The BVH file.
+        file: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Resample, re-order, centre or cut down a BVH file and write the result.
+    Convert {
+        /// The BVH file to read.
+        input: PathBuf,
+        /// The BVH file to write (written atomically; the input may be the same file).
+        output: PathBuf,
+        /// Resample to this many frames per second (slerp for rotations).
+        #[arg(long)]
+        fps: Option<f64>,
+        /// Rewrite every joint's rotation channels in this order (the pose stays the same).
+        #[arg(long, value_name = "ORDER")]
+        order: Option<EulerOrder>,
+        /// Remove the root translation (the root stays at its rest offset).
+        #[arg(long)]
+        center: bool,
+        /// Keep only these joints (comma separated) and their ancestors.
+        #[arg(long, value_delimiter = ',', conflicts_with = "drop")]
+        keep: Vec<String>,
+        /// Drop these joints (comma separated) with their subtrees.
+        #[arg(long, value_delimiter = ',')]
+        drop: Vec<String>,
+        /// Decimals written per value.
+        #[arg(long, default_value_t = WriteOptions::default().precision)]
+        precision: usize,
+    },
+}
+
+/// Runs one `choreo bvh` subcommand.
+pub fn run(command: BvhCommand) -> Result<()> {
+    match command {
+        BvhCommand::Info { file, json } => info(&file, json),
+        BvhCommand::Convert {
+            input,
+            output,
+            fps,
+            order,
+            center,
+            keep,
+            drop,
+            precision,
+        } => {
+            let edits = Edits {
+                fps,
+                order,
+                center,
+                keep,
+                drop,
+            };
+            convert(&input, &output, &edits, precision)
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct JointInfo {
+    name: String,
+    parent: Option<String>,
+    channels: Vec<&'static str>,
+    end_site: bool,
+}
+
+#[derive(Serialize)]
+struct FileInfo {
+    file: String,
+    joints: Vec<JointInfo>,
+    channels: usize,
+    frames: usize,
+    frame_time: f64,
+    fps: f64,
+    duration_s: f64,
+}
+
+fn describe(file: &Path, bvh: &Bvh) -> FileInfo {
+    let joints = &bvh.skeleton.joints;
+    FileInfo {
+        file: file.display().to_string(),
+        joints: joints
+            .iter()
+            .map(|joint| JointInfo {
+                name: joint.name.clone(),
+                parent: joint.parent.map(|parent| joints[parent].name.clone()),
+                channels: joint.channels.iter().map(|channel| channel.name()).collect(),
+                end_site: joint.end_site.is_some(),
+            })
+            .collect(),
+        channels: bvh.skeleton.channel_count(),
+        frames: bvh.motion.frame_count(),
+        frame_time: bvh.motion.frame_time,
+        fps: bvh.motion.fps(),
+        duration_s: bvh.motion.duration(),
+    }
+}
+
+fn info(file: &Path, json: bool) -> Result<()> {
+    let bvh = Bvh::from_path(file)?;
+    let info = describe(file, &bvh);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&info)?);
+        return Ok(());
+    }
+    println!("file:     {}", info.file);
+    println!(
+        "frames:   {} at {:.3} fps ({:.3} s)",
+        info.frames, info.fps, info.duration_s
+    );
+    println!(
+        "joints:   {} ({} channels per frame)",
+        info.joints.len(),
+        info.channels
+    );
+    let depth = |mut index: usize| {
+        let mut depth = 0;
+        while let Some(parent) = bvh.skeleton.joints[index].parent {
+            depth += 1;
+            index = parent;
+        }
+        depth
+    };
+    for (index, joint) in bvh.skeleton.joints.iter().enumerate() {
+        let rotations = joint
+            .channels
+            .iter()
+            .filter(|channel| matches!(channel, Channel::Rotation(_)))
+            .count();
+        let kind = match (joint.channels.len() - rotations, rotations) {
+            (0, 0) => "no channels".to_string(),
+            (0, _) => format!("rotation {}", order_text(joint)),
+            (_, 0) => "position".to_string(),
+            _ => format!("position + rotation {}", order_text(joint)),
+        };
+        println!("  {:indent$}{}  [{kind}]", "", joint.name, indent = 2 * depth(index));
+    }
+    Ok(())
+}
+
+fn order_text(joint: &bvh::Joint) -> String {
+    joint
+        .rotation_order()
+        .map(|order| order.to_string())
+        .unwrap_or_else(|| "(irregular)".to_string())
+}
+
+/// The edits of `choreo bvh convert`, applied in a fixed order: joints, centring, resampling,
+/// rotation order.
+struct Edits {
+    fps: Option<f64>,
+    order: Option<EulerOrder>,
+    center: bool,
+    keep: Vec<String>,
+    drop: Vec<String>,
+}
+
+fn apply(mut bvh: Bvh, edits: &Edits) -> Result<Bvh> {
+    if !edits.keep.is_empty() {
+        bvh = bvh.keep_joints(&as_strs(&edits.keep))?;
+    }
+    if !edits.drop.is_empty() {
+        bvh = bvh.drop_joints(&as_strs(&edits.drop))?;
+    }
+    if edits.center {
+        bvh = bvh.center();
+    }
+    if let Some(fps) = edits.fps {
+        if !(fps.is_finite() && fps > 0.0) {
+            bail!("--fps must be a positive number, got {fps}");
+        }
+        bvh = bvh.resample(fps)?;
+    }
+    if let Some(order) = edits.order {
+        bvh = bvh.with_rotation_order(order);
+    }
+    Ok(bvh)
+}
+
+fn as_strs(list: &[String]) -> Vec<&str> {
+    list.iter().map(String::as_str).collect()
+}
+
+fn convert(input: &Path, output: &Path, edits: &Edits, precision: usize) -> Result<()> {
+    let bvh = Bvh::from_path(input)?;
+    let bvh = apply(bvh, edits).with_context(|| format!("{}", input.display()))?;
+    bvh.save(output, &WriteOptions { precision })?;
+    eprintln!(
+        "wrote {} ({} joints, {} frames at {:.3} fps)",
+        output.display(),
+        bvh.skeleton.joints.len(),
+        bvh.motion.frame_count(),
+        bvh.motion.fps()
+    );
+    Ok(())
+}

@@ -1,0 +1,201 @@
+//! `choreo dataset`: import third-party data into choreo's data-set layout.
+
+use anyhow::{Context, Result};
+use bvh::rotations::DVec3;
+use clap::{Args, Subcommand, ValueEnum};
+use dataset::dance_with_melody::{ImportOptions, ImportedSequence, SequenceQuality, import};
+use indicatif::{ProgressBar, ProgressStyle};
+use render::{ContactSheet, Figure, RenderOptions, Scene};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Data-set commands.
+#[derive(Subcommand)]
+pub enum DatasetCommand {
+    /// Convert a third-party data set into BVH files and a dataset.toml manifest.
+    Import(ImportArgs),
+}
+
+/// The data sets `choreo dataset import` knows.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Source {
+    /// Tang et al. 2018, "Dance with Melody": 23 point positions per frame at 25 fps.
+    DanceWithMelody,
+}
+
+/// Arguments of `choreo dataset import`.
+#[derive(Args)]
+pub struct ImportArgs {
+    /// Which data set SRC holds.
+    #[arg(value_enum)]
+    source: Source,
+    /// The data set folder (e.g. ../shared/data/dance-with-melody).
+    src: PathBuf,
+    /// The folder to write the BVH files and dataset.toml to (created if missing).
+    dst: PathBuf,
+    /// Also write DST/<name>.png per sequence: 8 frames of source points and imported
+    /// skeleton overlaid.
+    #[arg(long)]
+    contact_sheets: bool,
+}
+
+/// Runs a `choreo dataset` command.
+pub fn run(command: DatasetCommand) -> Result<()> {
+    match command {
+        DatasetCommand::Import(args) => match args.source {
+            Source::DanceWithMelody => import_dance_with_melody(&args),
+        },
+    }
+}
+
+fn import_dance_with_melody(args: &ImportArgs) -> Result<()> {
+    let started = Instant::now();
+    let progress = ProgressBar::new(32).with_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} sequences {msg}")
+            .expect("a valid template"),
+    );
+    let sheet_errors = std::sync::Mutex::new(Vec::new());
+    let qualities = import(&args.src, &args.dst, &ImportOptions::default(), |done| {
+        progress.suspend(|| println!("{}", quality_line(done.quality)));
+        if args.contact_sheets
+            && let Err(error) = write_contact_sheet(done)
+        {
+            sheet_errors
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(error);
+        }
+        progress.inc(1);
+    })
+    .with_context(|| format!("importing {}", args.src.display()))?;
+    progress.finish_and_clear();
+    if let Some(error) = sheet_errors
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+        .pop()
+    {
+        return Err(error.context("writing a contact sheet"));
+    }
+    print_summary(&qualities, &args.dst, started.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn quality_line(q: &SequenceQuality) -> String {
+    let fit = &q.fit;
+    format!(
+        "{:<11} {:>5} frames  {:<5}  bone angle mean {:.2} p95 {:.2} deg  position mean {:.2} cm  \
+         max Euler step {:.0} deg  fallbacks {}",
+        q.name,
+        q.frames,
+        format!("{:?}", q.split).to_lowercase(),
+        fit.mean_angle_deg,
+        fit.p95_angle_deg,
+        fit.mean_position_error,
+        fit.max_euler_step_deg,
+        q.solve.total_fallbacks(),
+    )
+}
+
+fn print_summary(qualities: &[SequenceQuality], destination: &Path, seconds: f64) {
+    let frames: usize = qualities.iter().map(|q| q.frames).sum();
+    let weighted = |value: fn(&SequenceQuality) -> f64| {
+        qualities
+            .iter()
+            .map(|q| value(q) * q.frames as f64)
+            .sum::<f64>()
+            / frames.max(1) as f64
+    };
+    let worst =
+        |value: fn(&SequenceQuality) -> f64| qualities.iter().map(value).fold(0.0, f64::max);
+    println!(
+        "imported {} sequences ({} frames, {:.1} min) into {} in {:.1} s",
+        qualities.len(),
+        frames,
+        frames as f64 / 25.0 / 60.0,
+        destination.display(),
+        seconds
+    );
+    println!(
+        "bone angle mean {:.2} deg (worst sequence {:.2}), p95 worst {:.2} deg; position mean {:.2} cm \
+         (worst {:.2}); max Euler step {:.0} deg; fallbacks {}",
+        weighted(|q| q.fit.mean_angle_deg),
+        worst(|q| q.fit.mean_angle_deg),
+        worst(|q| q.fit.p95_angle_deg),
+        weighted(|q| q.fit.mean_position_error),
+        worst(|q| q.fit.mean_position_error),
+        worst(|q| q.fit.max_euler_step_deg),
+        qualities
+            .iter()
+            .map(|q| q.solve.total_fallbacks())
+            .sum::<usize>(),
+    );
+}
+
+/// Parent of each source point in the drawing: the authors' lines, as a tree through two
+/// extra points, the neck (23, middle of the shoulders) and the head centre (24).
+const SOURCE_PARENTS: [Option<usize>; 25] = [
+    Some(24),
+    Some(0),
+    None,
+    Some(23),
+    Some(3),
+    Some(4),
+    Some(5),
+    Some(2),
+    Some(7),
+    Some(8),
+    Some(9),
+    Some(9),
+    Some(23),
+    Some(12),
+    Some(13),
+    Some(14),
+    Some(2),
+    Some(16),
+    Some(17),
+    Some(18),
+    Some(18),
+    Some(14),
+    Some(6),
+    Some(2),
+    Some(23),
+];
+
+/// The source points, moved by the same per-frame vector as the skeleton (minus the BVH's
+/// root translation), so that both stay in the middle of every picture.
+fn source_figure(done: &ImportedSequence) -> Result<Figure> {
+    let points = &done.sequence.points;
+    let mut positions = Vec::with_capacity(done.sequence.frame_count() * SOURCE_PARENTS.len());
+    let frames = points.chunks_exact(dataset::dance_with_melody::POINT_COUNT);
+    for (frame, values) in frames.zip(done.bvh.motion.frames()) {
+        let root = DVec3::new(values[0], values[1], values[2]);
+        let moved = |point: DVec3| (point - root).as_vec3().to_array();
+        positions.extend(frame.iter().map(|&point| moved(point)));
+        positions.push(moved((frame[3] + frame[12]) / 2.0));
+        positions.push(moved((frame[0] + frame[1]) / 2.0));
+    }
+    let names = (0..SOURCE_PARENTS.len())
+        .map(|n| format!("point {n}"))
+        .collect();
+    Ok(Figure::new(
+        25.0,
+        names,
+        SOURCE_PARENTS.to_vec(),
+        positions,
+    )?)
+}
+
+fn write_contact_sheet(done: &ImportedSequence) -> Result<()> {
+    let figures = [source_figure(done)?, Figure::from_bvh(&done.bvh.center())?];
+    let options = RenderOptions {
+        width: 240,
+        height: 320,
+        ..RenderOptions::default()
+    };
+    ContactSheet::default().write(
+        Scene::overlay(&figures)?,
+        &options,
+        &done.path.with_extension("png"),
+    )?;
+    Ok(())
+}

@@ -1,0 +1,6 @@
+//! One module per top-level subcommand.
+
+pub mod audio;
+pub mod bvh;
+pub mod dataset;
+pub mod render;

@@ -1,0 +1,52 @@
+//! `choreo`: the command-line interface. Each subcommand lives in its own module under
+//! `commands/`; this file only parses arguments and reports errors as one line.
+
+mod commands;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "choreo", version, about = "Turn music into dance", long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Compute a song's stft755 features (design §3) into a .npy file.
+    Features(commands::audio::FeaturesArgs),
+    /// Time-stretch a song with a phase vocoder (rate > 1 is faster).
+    Stretch(commands::audio::StretchArgs),
+    /// Estimate a song's tempo and beat times.
+    Beats(commands::audio::BeatsArgs),
+    /// Inspect and convert BVH motion files.
+    #[command(subcommand)]
+    Bvh(commands::bvh::BvhCommand),
+    /// Import third-party music + dance data as BVH files and a dataset.toml.
+    #[command(subcommand)]
+    Dataset(commands::dataset::DatasetCommand),
+    /// Draw a BVH dance as an HTML player, GIF or MP4 (with the song), or a PNG contact sheet.
+    Render(commands::render::RenderArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Features(args) => commands::audio::features(args),
+        Command::Stretch(args) => commands::audio::stretch(args),
+        Command::Beats(args) => commands::audio::beats(args),
+        Command::Bvh(command) => commands::bvh::run(command),
+        Command::Render(args) => commands::render::run(args),
+        Command::Dataset(command) => commands::dataset::run(command),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            // One line: the error and its causes, never a backtrace or a panic message.
+            eprintln!("error: {error:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
