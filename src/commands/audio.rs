@@ -7,6 +7,7 @@ use audio_features::{
 };
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -158,13 +159,15 @@ pub fn stretch(args: StretchArgs) -> Result<()> {
 pub fn beats(args: BeatsArgs) -> Result<()> {
     let audio = load(&args.audio, Some(BEAT_SAMPLE_RATE), &args.decode)?;
     let beats = beat_track(&audio.samples, audio.sample_rate);
+    // Write errors (a closed pipe) become an error message, not a panic.
+    let mut out = std::io::stdout().lock();
     if args.json {
         let json = serde_json::json!({ "tempo_bpm": beats.tempo_bpm, "beat_times": beats.times });
-        println!("{json}");
+        writeln!(out, "{json}")?;
     } else {
-        println!("tempo {:.2} BPM, {} beats", beats.tempo_bpm, beats.times.len());
+        writeln!(out, "tempo {:.2} BPM, {} beats", beats.tempo_bpm, beats.times.len())?;
         for time in &beats.times {
-            println!("{time:.3}");
+            writeln!(out, "{time:.3}")?;
         }
     }
     Ok(())

@@ -58,7 +58,9 @@ pub fn estimate_tempo(envelope: &[f32], frame_rate: f64) -> f64 {
     let window_len = ((8.0 * sample_rate) as usize / ONSET_HOP).max(2);
     let autocorrelation = mean_windowed_autocorrelation(envelope, window_len);
     let bpm_of_lag = |lag: usize| 60.0 * frame_rate / lag as f64;
-    let first_allowed = (1..window_len).find(|&lag| bpm_of_lag(lag) < 320.0).unwrap_or(1);
+    let first_allowed = (1..window_len)
+        .find(|&lag| bpm_of_lag(lag) < 320.0)
+        .unwrap_or(1);
     let mut best = (f64::NEG_INFINITY, first_allowed);
     for (lag, &value) in autocorrelation.iter().enumerate().skip(first_allowed) {
         let log_prior = -0.5 * (bpm_of_lag(lag).log2() - 120f64.log2()).powi(2);
@@ -111,8 +113,14 @@ fn mean_windowed_autocorrelation(envelope: &[f32], window_len: usize) -> Vec<f64
             .process(&mut spectrum, &mut output)
             .expect("buffers made by the plan itself");
         // Normalise by the largest absolute value (norm = inf), unless it is ~0.
-        let peak = output[..window_len].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let scale = if peak > f64::from(f32::MIN_POSITIVE) { 1.0 / peak } else { 1.0 / fft_len as f64 };
+        let peak = output[..window_len]
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let scale = if peak > f64::from(f32::MIN_POSITIVE) {
+            1.0 / peak
+        } else {
+            1.0 / fft_len as f64
+        };
         for (sum, &value) in mean.iter_mut().zip(&output[..window_len]) {
             *sum += value * scale;
         }
@@ -123,7 +131,12 @@ fn mean_windowed_autocorrelation(envelope: &[f32], window_len: usize) -> Vec<f64
 
 /// The dynamic-programming beat tracker of `librosa.beat.beat_track` (`__beat_tracker`) for
 /// a fixed tempo; returns beat frames in increasing order.
-pub fn track_beats(envelope: &[f32], tempo_bpm: f64, frame_rate: f64, tightness: f64) -> Vec<usize> {
+pub fn track_beats(
+    envelope: &[f32],
+    tempo_bpm: f64,
+    frame_rate: f64,
+    tightness: f64,
+) -> Vec<usize> {
     let frames_per_beat = (frame_rate * 60.0 / tempo_bpm).round_ties_even().max(1.0);
     let local = local_score(&normalize_by_std(envelope), frames_per_beat);
     let (backlink, cumulative) = dynamic_programme(&local, frames_per_beat, tightness);
@@ -174,7 +187,11 @@ fn local_score(onsets: &[f64], frames_per_beat: f64) -> Vec<f64> {
         .collect()
 }
 
-fn dynamic_programme(local: &[f64], frames_per_beat: f64, tightness: f64) -> (Vec<isize>, Vec<f64>) {
+fn dynamic_programme(
+    local: &[f64],
+    frames_per_beat: f64,
+    tightness: f64,
+) -> (Vec<isize>, Vec<f64>) {
     let threshold = 0.01 * local.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mut backlink = vec![-1isize; local.len()];
     let mut cumulative = vec![0.0f64; local.len()];
@@ -211,17 +228,28 @@ fn dynamic_programme(local: &[f64], frames_per_beat: f64, tightness: f64) -> (Ve
 fn last_beat(cumulative: &[f64]) -> usize {
     let n = cumulative.len();
     let is_peak = |i: usize| {
-        let before = if i == 0 { cumulative[0] } else { cumulative[i - 1] };
-        let after = if i + 1 == n { cumulative[i] } else { cumulative[i + 1] };
+        let before = if i == 0 {
+            cumulative[0]
+        } else {
+            cumulative[i - 1]
+        };
+        let after = if i + 1 == n {
+            cumulative[i]
+        } else {
+            cumulative[i + 1]
+        };
         cumulative[i] > before && cumulative[i] >= after
     };
-    let mut peaks: Vec<f64> = (0..n).filter(|&i| is_peak(i)).map(|i| cumulative[i]).collect();
+    let mut peaks: Vec<f64> = (0..n)
+        .filter(|&i| is_peak(i))
+        .map(|i| cumulative[i])
+        .collect();
     if peaks.is_empty() {
         return n - 1;
     }
     peaks.sort_unstable_by(f64::total_cmp);
     let middle = peaks.len() / 2;
-    let median = if peaks.len() % 2 == 0 {
+    let median = if peaks.len().is_multiple_of(2) {
         0.5 * (peaks[middle - 1] + peaks[middle])
     } else {
         peaks[middle]

@@ -123,7 +123,7 @@ fn decode_wav(
     on_chunk: &mut impl FnMut(&[f32]),
 ) -> Result<DecodeReport, AudioError> {
     let file = open_checked(path)?;
-    let mut reader = hound::WavReader::new(BufReader::with_capacity(1 << 16, file))
+    let reader = hound::WavReader::new(BufReader::with_capacity(1 << 16, file))
         .map_err(|error| wav_error(path, error, 0, 1))?;
     let spec = reader.spec();
     if spec.sample_rate == 0 {
@@ -147,6 +147,55 @@ fn decode_wav(
         sample_rate: spec.sample_rate,
         channels,
     });
+    let frames = match (spec.sample_format, spec.bits_per_sample) {
+        // The common formats: convert the data chunk in bulk (hound's per-sample iterator
+        // costs more than the rest of the pipeline).
+        (hound::SampleFormat::Int, 16) => {
+            let total = u64::from(reader.len());
+            let scale = 1.0 / 32_768.0;
+            bulk_mono(
+                path,
+                reader.into_inner(),
+                total,
+                channels,
+                spec.sample_rate,
+                2,
+                on_chunk,
+                |b| f32::from(i16::from_le_bytes([b[0], b[1]])) * scale,
+            )?
+        }
+        (hound::SampleFormat::Float, 32) => {
+            let total = u64::from(reader.len());
+            bulk_mono(
+                path,
+                reader.into_inner(),
+                total,
+                channels,
+                spec.sample_rate,
+                4,
+                on_chunk,
+                |b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+            )?
+        }
+        _ => iterate_mono(path, reader, on_chunk)?,
+    };
+    Ok(DecodeReport {
+        path: path.to_owned(),
+        source_sample_rate: spec.sample_rate,
+        channels,
+        source_frames: frames,
+        warnings: Vec::new(),
+    })
+}
+
+/// Decodes any WAV sample format through hound's sample iterator.
+fn iterate_mono(
+    path: &Path,
+    mut reader: hound::WavReader<BufReader<File>>,
+    on_chunk: &mut impl FnMut(&[f32]),
+) -> Result<u64, AudioError> {
+    let spec = reader.spec();
+    let channels = usize::from(spec.channels);
     let mut mixer = MonoMixer::new(channels);
     let frames = match spec.sample_format {
         hound::SampleFormat::Float => {
@@ -194,13 +243,63 @@ fn decode_wav(
             })?
         }
     };
-    Ok(DecodeReport {
-        path: path.to_owned(),
-        source_sample_rate: spec.sample_rate,
-        channels,
-        source_frames: frames,
-        warnings: Vec::new(),
-    })
+    Ok(frames)
+}
+
+/// Reads `total` interleaved samples of `width` bytes each from the data chunk in large
+/// blocks, converting each with `convert` and averaging channels.
+#[allow(clippy::too_many_arguments)]
+fn bulk_mono(
+    path: &Path,
+    mut data: BufReader<File>,
+    total: u64,
+    channels: usize,
+    sample_rate: u32,
+    width: usize,
+    on_chunk: &mut impl FnMut(&[f32]),
+    convert: impl Fn(&[u8]) -> f32,
+) -> Result<u64, AudioError> {
+    let total_frames = total / channels as u64;
+    let mut bytes = vec![0u8; CHUNK_FRAMES * channels * width];
+    let mut mono = Vec::with_capacity(CHUNK_FRAMES);
+    let inverse_channels = 1.0 / channels as f32;
+    let mut done = 0u64;
+    while done < total_frames {
+        let frames = (total_frames - done).min(CHUNK_FRAMES as u64) as usize;
+        let block = &mut bytes[..frames * channels * width];
+        if let Err(source) = data.read_exact(block) {
+            return Err(wav_error(
+                path,
+                hound::Error::IoError(source),
+                done,
+                sample_rate,
+            ));
+        }
+        mono.clear();
+        for (offset, frame) in block.chunks_exact(channels * width).enumerate() {
+            let mut sum = 0.0f32;
+            for (channel, sample) in frame.chunks_exact(width).enumerate() {
+                let value = convert(sample);
+                if !value.is_finite() {
+                    return Err(AudioError::NonFiniteSample {
+                        path: path.to_owned(),
+                        index: done + offset as u64,
+                        channel,
+                        value,
+                    });
+                }
+                sum += value;
+            }
+            mono.push(if channels == 1 {
+                sum
+            } else {
+                sum * inverse_channels
+            });
+        }
+        on_chunk(&mono);
+        done += frames as u64;
+    }
+    Ok(total_frames)
 }
 
 fn wav_error(path: &Path, error: hound::Error, frames_read: u64, sample_rate: u32) -> AudioError {
@@ -304,6 +403,9 @@ fn decode_compressed(
             detail: "the container has no audio track".into(),
         })?;
     let track_id = track.id;
+    // The frame count the container declares (an MP3's Xing/LAME header, FLAC's STREAMINFO):
+    // decoding far fewer frames means the file was cut short.
+    let declared_frames = track.num_frames;
     let params = track
         .codec_params
         .as_ref()
@@ -418,6 +520,21 @@ fn decode_compressed(
             path: path.to_owned(),
         });
     }
+    if let Some(declared) = declared_frames {
+        // Up to a few packets of decoder delay, plus the packets skipped as corrupt.
+        let per_packet = params.max_frames_per_packet.unwrap_or(1152).max(1152);
+        let tolerance = per_packet * (4 + report.warnings.len() as u64);
+        if report.source_frames + tolerance < declared {
+            return Err(AudioError::Truncated {
+                path: path.to_owned(),
+                seconds_decoded: seconds(report.source_frames),
+                detail: format!(
+                    "the header declares {declared} sample frames, the stream holds {}",
+                    report.source_frames
+                ),
+            });
+        }
+    }
     if channels == 0 {
         return Err(AudioError::NoChannels {
             path: path.to_owned(),
@@ -427,7 +544,11 @@ fn decode_compressed(
 }
 
 /// Averages the planes of a decoded buffer into `mono` (replacing its contents).
-fn mix_to_mono(decoded: &GenericAudioBufferRef<'_>, planes: &mut Vec<Vec<f32>>, mono: &mut Vec<f32>) {
+fn mix_to_mono(
+    decoded: &GenericAudioBufferRef<'_>,
+    planes: &mut Vec<Vec<f32>>,
+    mono: &mut Vec<f32>,
+) {
     mono.clear();
     if let GenericAudioBufferRef::F32(buffer) = decoded {
         // The MP3 and Vorbis decoders' native format: read the planes in place.

@@ -114,7 +114,11 @@ pub enum AudioError {
 }
 
 impl AudioError {
-    pub(crate) fn invalid(name: &'static str, value: impl ToString, expected: &'static str) -> Self {
+    pub(crate) fn invalid(
+        name: &'static str,
+        value: impl ToString,
+        expected: &'static str,
+    ) -> Self {
         AudioError::InvalidParameter {
             name,
             value: value.to_string(),

@@ -41,10 +41,18 @@ impl FeatureConfig {
     /// [`AudioError::InvalidParameter`] naming the first bad parameter.
     pub fn validate(&self) -> Result<(), AudioError> {
         if self.sample_rate == 0 {
-            return Err(AudioError::invalid("sample_rate", self.sample_rate, "> 0 Hz"));
+            return Err(AudioError::invalid(
+                "sample_rate",
+                self.sample_rate,
+                "> 0 Hz",
+            ));
         }
         if self.fps == 0 || self.fps > self.sample_rate {
-            return Err(AudioError::invalid("fps", self.fps, "between 1 and sample_rate"));
+            return Err(AudioError::invalid(
+                "fps",
+                self.fps,
+                "between 1 and sample_rate",
+            ));
         }
         if self.n_fft < 2 {
             return Err(AudioError::invalid("n_fft", self.n_fft, ">= 2"));
@@ -178,28 +186,53 @@ fn compute(
     frames: usize,
     slice_start: impl Fn(usize) -> usize,
 ) -> Result<Features, AudioError> {
+    let mut extractor = FrameExtractor::new(config);
     let dim = config.dim();
-    let slice_len = config.slice_len();
-    let stft_frames = config.stft_frames();
-    let bins = config.bins();
-    let pad = config.n_fft / 2;
-    let mut plan = StftPlan::new(config.n_fft);
-    // The zero-padded slice: pad zeros, the slice, pad zeros (plus room for the last frame).
-    let last_frame_end = (stft_frames - 1) * config.hop_length + config.n_fft;
-    let mut padded = vec![0.0f32; last_frame_end.max(2 * pad + slice_len)];
     let mut data = vec![0.0f32; frames * dim];
     for (frame, row) in data.chunks_exact_mut(dim).enumerate() {
-        let start = slice_start(frame).min(samples.len());
-        let end = (start + slice_len).min(samples.len());
-        padded.fill(0.0);
-        padded[pad..pad + (end - start)].copy_from_slice(&samples[start..end]);
+        extractor.row(samples, slice_start(frame), row);
+    }
+    Ok(Features { frames, dim, data })
+}
+
+/// Computes one motion frame's features at a time, reusing its FFT plan and buffers; lets a
+/// streaming pipeline compute rows as soon as their samples have arrived.
+pub(crate) struct FrameExtractor {
+    config: FeatureConfig,
+    plan: StftPlan,
+    padded: Vec<f32>,
+}
+
+impl FrameExtractor {
+    /// `config` must be valid ([`FeatureConfig::validate`]).
+    pub(crate) fn new(config: &FeatureConfig) -> Self {
+        let pad = config.n_fft / 2;
+        // The zero-padded slice: pad zeros, the slice, pad zeros (plus room for the last frame).
+        let last_frame_end = (config.stft_frames() - 1) * config.hop_length + config.n_fft;
+        FrameExtractor {
+            config: *config,
+            plan: StftPlan::new(config.n_fft),
+            padded: vec![0.0f32; last_frame_end.max(2 * pad + config.slice_len())],
+        }
+    }
+
+    /// Writes the features of the slice starting at sample `start` of `samples` (zeros past
+    /// its end) into `row` (`config.dim()` values).
+    pub(crate) fn row(&mut self, samples: &[f32], start: usize, row: &mut [f32]) {
+        let config = &self.config;
+        let stft_frames = config.stft_frames();
+        let pad = config.n_fft / 2;
+        let start = start.min(samples.len());
+        let end = (start + config.slice_len()).min(samples.len());
+        self.padded.fill(0.0);
+        self.padded[pad..pad + (end - start)].copy_from_slice(&samples[start..end]);
         for t in 0..stft_frames {
-            let spectrum = plan.magnitudes(&padded[t * config.hop_length..][..config.n_fft]);
+            let frame = &self.padded[t * config.hop_length..][..config.n_fft];
+            let magnitudes = self.plan.magnitudes(frame);
             // Bin-major: value (bin, t) at bin * stft_frames + t.
-            for (bin, &magnitude) in spectrum.iter().enumerate().take(bins) {
+            for (bin, &magnitude) in magnitudes.iter().enumerate() {
                 row[bin * stft_frames + t] = magnitude;
             }
         }
     }
-    Ok(Features { frames, dim, data })
 }

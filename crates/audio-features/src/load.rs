@@ -4,7 +4,7 @@
 
 use crate::decode::{DecodeOptions, DecodeReport, StreamInfo, decode_mono_chunks};
 use crate::error::AudioError;
-use crate::features::{FeatureConfig, Features, stft_features};
+use crate::features::{FeatureConfig, Features, FrameExtractor};
 use crate::resample::StreamResampler;
 use std::path::Path;
 use std::sync::mpsc;
@@ -43,6 +43,16 @@ pub fn load_mono(
     sample_rate: Option<u32>,
     options: &DecodeOptions,
 ) -> Result<(Audio, DecodeReport), AudioError> {
+    stream_mono(path, sample_rate, options, |_| {})
+}
+
+/// [`load_mono`], calling `on_progress` with the output signal so far after each chunk.
+fn stream_mono(
+    path: &Path,
+    sample_rate: Option<u32>,
+    options: &DecodeOptions,
+    mut on_progress: impl FnMut(&[f32]),
+) -> Result<(Audio, DecodeReport), AudioError> {
     if sample_rate == Some(0) {
         return Err(AudioError::invalid("sample_rate", 0, "> 0 Hz"));
     }
@@ -67,7 +77,10 @@ pub fn load_mono(
         for message in receiver.iter() {
             match message {
                 Message::Start(info) => {
-                    match StreamResampler::new(info.sample_rate, sample_rate.unwrap_or(info.sample_rate)) {
+                    match StreamResampler::new(
+                        info.sample_rate,
+                        sample_rate.unwrap_or(info.sample_rate),
+                    ) {
                         Ok(created) => resampler = Some(created),
                         Err(error) => {
                             resample_error = Some(error);
@@ -78,6 +91,7 @@ pub fn load_mono(
                 Message::Chunk(chunk) => {
                     if let Some(resampler) = resampler.as_mut() {
                         resampler.push(&chunk);
+                        on_progress(resampler.output());
                     }
                 }
             }
@@ -102,7 +116,8 @@ pub fn load_mono(
 }
 
 /// The whole `stft755` pipeline for one file: decode, mono, resample to
-/// `config.sample_rate`, features.
+/// `config.sample_rate`, features. Decoding runs on its own thread; resampling and the
+/// features of every slice whose samples have arrived run on the calling thread meanwhile.
 ///
 /// # Errors
 /// See [`AudioError`].
@@ -112,6 +127,31 @@ pub fn features_from_file(
     options: &DecodeOptions,
 ) -> Result<(Features, DecodeReport), AudioError> {
     config.validate()?;
-    let (audio, report) = load_mono(path, Some(config.sample_rate), options)?;
-    Ok((stft_features(&audio.samples, config)?, report))
+    let mut extractor = FrameExtractor::new(config);
+    let dim = config.dim();
+    let mut data: Vec<f32> = Vec::new();
+    let mut next_frame = 0usize;
+    let (audio, report) = stream_mono(path, Some(config.sample_rate), options, |signal| {
+        while config.slice_start(next_frame) + config.slice_len() <= signal.len() {
+            data.resize((next_frame + 1) * dim, 0.0);
+            extractor.row(
+                signal,
+                config.slice_start(next_frame),
+                &mut data[next_frame * dim..],
+            );
+            next_frame += 1;
+        }
+    })?;
+    // The last slices reach past the end of the signal: zero-padded.
+    let frames = config.frame_count(audio.samples.len());
+    data.resize(frames * dim, 0.0);
+    for frame in next_frame..frames {
+        extractor.row(
+            &audio.samples,
+            config.slice_start(frame),
+            &mut data[frame * dim..],
+        );
+    }
+    data.truncate(frames * dim);
+    Ok((Features { frames, dim, data }, report))
 }

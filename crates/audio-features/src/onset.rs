@@ -52,8 +52,9 @@ pub fn onset_strength(samples: &[f32], sample_rate: u32, aggregate: Aggregate) -
         let target = t - 1 + shift;
         if target < frames {
             envelope[target] = match aggregate {
-                Aggregate::Mean => rises.iter().map(|&v| f64::from(v)).sum::<f64>() as f32
-                    / ONSET_MELS as f32,
+                Aggregate::Mean => {
+                    rises.iter().map(|&v| f64::from(v)).sum::<f64>() as f32 / ONSET_MELS as f32
+                }
                 Aggregate::Median => median(&mut rises),
             };
         }
@@ -65,7 +66,7 @@ pub fn onset_strength(samples: &[f32], sample_rate: u32, aggregate: Aggregate) -
 fn median(values: &mut [f32]) -> f32 {
     values.sort_unstable_by(f32::total_cmp);
     let middle = values.len() / 2;
-    if values.len() % 2 == 0 {
+    if values.len().is_multiple_of(2) {
         0.5 * (values[middle - 1] + values[middle])
     } else {
         values[middle]
@@ -84,7 +85,12 @@ fn mel_power_db(samples: &[f32], sample_rate: u32) -> Vec<f32> {
             *p = bin.norm_sqr();
         }
         for filter in &filters {
-            let energy: f32 = filter.weights.iter().zip(&power[filter.first_bin..]).map(|(w, p)| w * p).sum();
+            let energy: f32 = filter
+                .weights
+                .iter()
+                .zip(&power[filter.first_bin..])
+                .map(|(w, p)| w * p)
+                .sum();
             // power_to_db with ref = 1, amin = 1e-10.
             mel_db.push(10.0 * energy.max(1e-10).log10());
         }

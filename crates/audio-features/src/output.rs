@@ -67,6 +67,8 @@ pub(crate) fn write_atomically(
     write(&mut writer).map_err(failed)?;
     writer.flush().map_err(failed)?;
     drop(writer);
-    temporary.persist(path).map_err(|error| failed(error.error))?;
+    temporary
+        .persist(path)
+        .map_err(|error| failed(error.error))?;
     Ok(())
 }

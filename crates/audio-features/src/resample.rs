@@ -23,7 +23,9 @@ const SUB_BLOCKS: usize = 4;
 fn aligned_block_len(from: u32, to: u32) -> usize {
     let gcd = greatest_common_divisor(from, to);
     let min_block = (from / gcd) as usize;
-    let wanted = ((f64::from(from) * BLOCK_SECONDS) as usize).div_ceil(min_block).max(1);
+    let wanted = ((f64::from(from) * BLOCK_SECONDS) as usize)
+        .div_ceil(min_block)
+        .max(1);
     wanted.next_multiple_of(2) * min_block
 }
 
@@ -101,7 +103,14 @@ impl StreamResampler {
             let needed = resampler.input_frames_next();
             let chunk = &self.pending[consumed..consumed + needed];
             consumed += needed;
-            Self::run(resampler, chunk, None, &mut self.scratch, &mut self.output, &mut self.delay_to_skip);
+            Self::run(
+                resampler,
+                chunk,
+                None,
+                &mut self.scratch,
+                &mut self.output,
+                &mut self.delay_to_skip,
+            );
         }
         self.pending.drain(..consumed);
     }

@@ -116,7 +116,7 @@ pub fn istft(spectrogram: &Spectrogram, n_fft: usize, hop: usize, length: usize)
         spectrum.copy_from_slice(spectrogram.frame(t));
         // numpy's irfft ignores the imaginary parts of the DC and Nyquist bins.
         spectrum[0].im = 0.0;
-        if n_fft % 2 == 0 {
+        if n_fft.is_multiple_of(2) {
             let last = spectrum.len() - 1;
             spectrum[last].im = 0.0;
         }

@@ -27,7 +27,11 @@ pub const STRETCH_HOP: usize = 512;
 /// ```
 pub fn time_stretch(samples: &[f32], rate: f64) -> Result<Vec<f32>, AudioError> {
     if !rate.is_finite() || rate <= 0.0 {
-        return Err(AudioError::invalid("rate", rate, "a finite speed factor > 0"));
+        return Err(AudioError::invalid(
+            "rate",
+            rate,
+            "a finite speed factor > 0",
+        ));
     }
     let length = (samples.len() as f64 / rate).round() as usize;
     if samples.is_empty() || length == 0 {

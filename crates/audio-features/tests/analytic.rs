@@ -25,7 +25,11 @@ fn a_sine_on_a_bin_centre_lands_in_that_bin_with_amplitude_times_n_fft_over_4() 
     // n_fft / 2, so a sine of amplitude A gives A * n_fft / 4 in its bin, half that in the
     // two neighbours (the window's leakage) and nothing elsewhere.
     let at = |k: usize| row[k * 5 + 2];
-    assert!((at(bin) - 75.0 * amplitude as f32).abs() < 1e-3, "{}", at(bin));
+    assert!(
+        (at(bin) - 75.0 * amplitude as f32).abs() < 1e-3,
+        "{}",
+        at(bin)
+    );
     assert!((at(bin - 1) - 37.5 * amplitude as f32).abs() < 1e-3);
     assert!((at(bin + 1) - 37.5 * amplitude as f32).abs() < 1e-3);
     for k in (0..151usize).filter(|k| k.abs_diff(bin) > 1) {
@@ -43,7 +47,14 @@ fn silence_gives_zeros() {
 #[test]
 fn frame_count_is_ceil_of_samples_times_fps_over_rate() {
     let config = FeatureConfig::default();
-    for (samples, frames) in [(1, 1), (615, 1), (616, 2), (16_000, 26), (16_001, 27), (0, 0)] {
+    for (samples, frames) in [
+        (1, 1),
+        (615, 1),
+        (616, 2),
+        (16_000, 26),
+        (16_001, 27),
+        (0, 0),
+    ] {
         let features = stft_features(&vec![0.1; samples], &config).unwrap();
         assert_eq!(features.frames, frames, "{samples} samples");
         assert_eq!(features.data.len(), frames * 755);
@@ -53,9 +64,17 @@ fn frame_count_is_ceil_of_samples_times_fps_over_rate() {
 #[test]
 fn feature_dimension_follows_the_parameters() {
     let thesis = FeatureConfig::default();
-    assert_eq!((thesis.slice_len(), thesis.bins(), thesis.stft_frames()), (615, 151, 5));
+    assert_eq!(
+        (thesis.slice_len(), thesis.bins(), thesis.stft_frames()),
+        (615, 151, 5)
+    );
     assert_eq!(thesis.dim(), 755);
-    let other = FeatureConfig { sample_rate: 22_050, fps: 30, n_fft: 512, hop_length: 128 };
+    let other = FeatureConfig {
+        sample_rate: 22_050,
+        fps: 30,
+        n_fft: 512,
+        hop_length: 128,
+    };
     // 735 samples per slice -> 1 + 735 / 128 = 6 STFT frames of 257 bins.
     assert_eq!(other.dim(), 257 * 6);
     let features = stft_features(&vec![0.0; 22_050], &other).unwrap();
@@ -126,11 +145,23 @@ fn resampling_keeps_a_passband_tone_and_removes_what_would_alias() {
         error += f64::from(output[n] - expected[n]).powi(2);
         energy += f64::from(expected[n]).powi(2);
     }
-    assert!((error / energy).sqrt() < 1e-3, "relative RMS {}", (error / energy).sqrt());
+    assert!(
+        (error / energy).sqrt() < 1e-3,
+        "relative RMS {}",
+        (error / energy).sqrt()
+    );
     // 10 kHz is above the new Nyquist (8 kHz): it must be filtered, not aliased to 6 kHz.
     let high = resample(&sine(10_000.0, 0.5, from, input_len), 44_100, 16_000).unwrap();
-    let rms = (high[2000..30_000].iter().map(|&v| f64::from(v).powi(2)).sum::<f64>() / 28_000.0).sqrt();
-    assert!(rms < 0.5 / 2f64.sqrt() * 1e-3, "alias RMS {rms} (60 dB below the input)");
+    let rms = (high[2000..30_000]
+        .iter()
+        .map(|&v| f64::from(v).powi(2))
+        .sum::<f64>()
+        / 28_000.0)
+        .sqrt();
+    assert!(
+        rms < 0.5 / 2f64.sqrt() * 1e-3,
+        "alias RMS {rms} (60 dB below the input)"
+    );
 }
 
 #[test]
@@ -149,7 +180,9 @@ fn time_stretch_length_is_len_over_rate_and_keeps_the_pitch() {
         // Same pitch: the middle of the output is still a 1 kHz tone of amplitude 0.5.
         let features = stft_features(&stretched, &FeatureConfig::default()).unwrap();
         let row = features.row(features.frames / 2);
-        let loudest = (0..151).max_by(|&a, &b| row[a * 5 + 2].total_cmp(&row[b * 5 + 2])).unwrap();
+        let loudest = (0..151)
+            .max_by(|&a, &b| row[a * 5 + 2].total_cmp(&row[b * 5 + 2]))
+            .unwrap();
         assert_eq!(loudest, 19, "rate {rate}"); // 1000 / (16000 / 300) = 18.75
     }
     assert!(time_stretch(&tone, 0.0).is_err());
@@ -161,7 +194,10 @@ fn a_metronome_at_100_bpm_is_tracked() {
     let sr = 22_050u32;
     let period = 0.6; // 100 BPM
     let mut signal = vec![0.0f32; sr as usize * 30];
-    let clicks: Vec<usize> = (0..).map(|k| (k as f64 * period * f64::from(sr)) as usize).take_while(|&n| n + 200 < signal.len()).collect();
+    let clicks: Vec<usize> = (0..)
+        .map(|k| (k as f64 * period * f64::from(sr)) as usize)
+        .take_while(|&n| n + 200 < signal.len())
+        .collect();
     for &click in &clicks {
         // A short decaying burst: broadband like a drum hit.
         for n in 0..200 {
@@ -169,14 +205,24 @@ fn a_metronome_at_100_bpm_is_tracked() {
         }
     }
     let beats = beat_track(&signal, sr);
-    assert!((beats.tempo_bpm - 100.0).abs() < 2.0, "tempo {}", beats.tempo_bpm);
+    assert!(
+        (beats.tempo_bpm - 100.0).abs() < 2.0,
+        "tempo {}",
+        beats.tempo_bpm
+    );
     // Beats are one period apart, each within 50 ms of a click.
     for pair in beats.times.windows(2) {
         assert!((pair[1] - pair[0] - period).abs() < 0.03, "{pair:?}");
     }
     for &time in &beats.times {
-        let nearest = clicks.iter().map(|&c| (c as f64 / f64::from(sr) - time).abs()).fold(f64::MAX, f64::min);
-        assert!(nearest < 0.05, "beat at {time} s is {nearest} s from a click");
+        let nearest = clicks
+            .iter()
+            .map(|&c| (c as f64 / f64::from(sr) - time).abs())
+            .fold(f64::MAX, f64::min);
+        assert!(
+            nearest < 0.05,
+            "beat at {time} s is {nearest} s from a click"
+        );
     }
     assert!(beats.times.len() >= 40, "{} beats", beats.times.len());
 }

@@ -15,7 +15,12 @@ fn write_wav<S: hound::Sample + Copy>(path: &Path, spec: hound::WavSpec, samples
 }
 
 fn spec(channels: u16, bits: u16, format: hound::SampleFormat) -> hound::WavSpec {
-    hound::WavSpec { channels, sample_rate: 8000, bits_per_sample: bits, sample_format: format }
+    hound::WavSpec {
+        channels,
+        sample_rate: 8000,
+        bits_per_sample: bits,
+        sample_format: format,
+    }
 }
 
 fn decode(path: &Path) -> Result<Vec<f32>, AudioError> {
@@ -50,9 +55,20 @@ fn integer_wavs_of_every_width_decode_to_value_over_two_to_the_bits_minus_one() 
 fn float_wav_with_three_channels_is_averaged() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("float.wav");
-    write_wav(&path, spec(3, 32, hound::SampleFormat::Float), &[0.3f32, 0.6, -0.3, 1.0, 0.5, 0.0]);
+    write_wav(
+        &path,
+        spec(3, 32, hound::SampleFormat::Float),
+        &[0.3f32, 0.6, -0.3, 1.0, 0.5, 0.0],
+    );
     let (audio, report) = load_mono(&path, None, &DecodeOptions::default()).unwrap();
-    assert_eq!((report.channels, report.source_sample_rate, report.source_frames), (3, 8000, 2));
+    assert_eq!(
+        (
+            report.channels,
+            report.source_sample_rate,
+            report.source_frames
+        ),
+        (3, 8000, 2)
+    );
     assert!((audio.samples[0] - 0.2).abs() < 1e-7 && (audio.samples[1] - 0.5).abs() < 1e-7);
 }
 
@@ -60,9 +76,16 @@ fn expect_error(path: &Path, options: DecodeOptions, check: impl Fn(&AudioError)
     match load_mono(path, Some(16_000), &options) {
         Ok(_) => panic!("{}: decoded, expected an error", path.display()),
         Err(error) => {
-            assert!(check(&error), "{}: unexpected error {error:?}", path.display());
+            assert!(
+                check(&error),
+                "{}: unexpected error {error:?}",
+                path.display()
+            );
             // Every message names the file.
-            assert!(error.to_string().contains(&*path.to_string_lossy()), "{error}");
+            assert!(
+                error.to_string().contains(&*path.to_string_lossy()),
+                "{error}"
+            );
         }
     }
 }
@@ -70,7 +93,9 @@ fn expect_error(path: &Path, options: DecodeOptions, check: impl Fn(&AudioError)
 #[test]
 fn missing_file() {
     let path = PathBuf::from("/nonexistent/song.mp3");
-    expect_error(&path, DecodeOptions::default(), |e| matches!(e, AudioError::NotFound { .. }));
+    expect_error(&path, DecodeOptions::default(), |e| {
+        matches!(e, AudioError::NotFound { .. })
+    });
 }
 
 #[test]
@@ -78,7 +103,9 @@ fn empty_file() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("empty.mp3");
     std::fs::write(&path, b"").unwrap();
-    expect_error(&path, DecodeOptions::default(), |e| matches!(e, AudioError::EmptyFile { .. }));
+    expect_error(&path, DecodeOptions::default(), |e| {
+        matches!(e, AudioError::EmptyFile { .. })
+    });
 }
 
 #[test]
@@ -86,15 +113,23 @@ fn wav_without_samples() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("silent.wav");
     write_wav::<i16>(&path, spec(1, 16, hound::SampleFormat::Int), &[]);
-    expect_error(&path, DecodeOptions::default(), |e| matches!(e, AudioError::NoSamples { .. }));
+    expect_error(&path, DecodeOptions::default(), |e| {
+        matches!(e, AudioError::NoSamples { .. })
+    });
 }
 
 #[test]
 fn text_is_not_audio() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("notes.mp3");
-    std::fs::write(&path, "these are not the samples you are looking for\n".repeat(50)).unwrap();
-    expect_error(&path, DecodeOptions::default(), |e| matches!(e, AudioError::NotAudio { .. }));
+    std::fs::write(
+        &path,
+        "these are not the samples you are looking for\n".repeat(50),
+    )
+    .unwrap();
+    expect_error(&path, DecodeOptions::default(), |e| {
+        matches!(e, AudioError::NotAudio { .. })
+    });
 }
 
 #[test]
@@ -102,9 +137,20 @@ fn nan_and_infinity_in_a_float_wav() {
     let dir = tempfile::tempdir().unwrap();
     for (name, bad) in [("nan.wav", f32::NAN), ("inf.wav", f32::INFINITY)] {
         let path = dir.path().join(name);
-        write_wav(&path, spec(2, 32, hound::SampleFormat::Float), &[0.1f32, 0.2, 0.3, bad]);
+        write_wav(
+            &path,
+            spec(2, 32, hound::SampleFormat::Float),
+            &[0.1f32, 0.2, 0.3, bad],
+        );
         expect_error(&path, DecodeOptions::default(), |e| {
-            matches!(e, AudioError::NonFiniteSample { index: 1, channel: 1, .. })
+            matches!(
+                e,
+                AudioError::NonFiniteSample {
+                    index: 1,
+                    channel: 1,
+                    ..
+                }
+            )
         });
     }
 }
@@ -112,7 +158,11 @@ fn nan_and_infinity_in_a_float_wav() {
 /// A valid 16-bit WAV with bytes patched at `offset`.
 fn patched_wav(dir: &Path, name: &str, offset: usize, bytes: &[u8]) -> PathBuf {
     let path = dir.join(name);
-    write_wav(&path, spec(1, 16, hound::SampleFormat::Int), &[1i16, 2, 3, 4]);
+    write_wav(
+        &path,
+        spec(1, 16, hound::SampleFormat::Int),
+        &[1i16, 2, 3, 4],
+    );
     let mut data = std::fs::read(&path).unwrap();
     data[offset..offset + bytes.len()].copy_from_slice(bytes);
     std::fs::write(&path, data).unwrap();
@@ -122,8 +172,8 @@ fn patched_wav(dir: &Path, name: &str, offset: usize, bytes: &[u8]) -> PathBuf {
 #[test]
 fn sample_rate_zero() {
     let dir = tempfile::tempdir().unwrap();
-    // The fmt chunk's sample rate is bytes 24..28 of a canonical WAV.
-    let path = patched_wav(dir.path(), "zero_rate.wav", 24, &0u32.to_le_bytes());
+    // The fmt chunk's sample rate and byte rate are bytes 24..32 of a canonical WAV.
+    let path = patched_wav(dir.path(), "zero_rate.wav", 24, &[0; 8]);
     expect_error(&path, DecodeOptions::default(), |e| {
         matches!(e, AudioError::InvalidSampleRate { rate: 0, .. })
     });
@@ -156,9 +206,11 @@ fn truncated_mp3() {
         return;
     };
     for strict in [false, true] {
-        expect_error(&path, DecodeOptions { strict }, |e| {
-            matches!(e, AudioError::Truncated { seconds_decoded, .. } if *seconds_decoded > 1.0)
-        });
+        expect_error(
+            &path,
+            DecodeOptions { strict },
+            |e| matches!(e, AudioError::Truncated { seconds_decoded, .. } if *seconds_decoded > 1.0),
+        );
     }
 }
 
@@ -187,7 +239,11 @@ fn corrupt_mp3_frame_is_skipped_with_a_warning_unless_strict() {
     };
     let (audio, report) = load_mono(&path, Some(16_000), &DecodeOptions::default()).unwrap();
     assert!(!report.warnings.is_empty(), "no warning for corrupt frames");
-    assert!(report.warnings.iter().all(|w| w.seconds > 10.0), "{:?}", report.warnings);
+    assert!(
+        report.warnings.iter().all(|w| w.seconds > 10.0),
+        "{:?}",
+        report.warnings
+    );
     assert!(audio.duration_seconds() > 100.0);
     expect_error(&path, DecodeOptions { strict: true }, |e| {
         matches!(e, AudioError::CorruptPacket { .. })
@@ -201,6 +257,9 @@ fn zero_target_rate_is_rejected() {
     write_wav(&path, spec(1, 16, hound::SampleFormat::Int), &[1i16, 2]);
     assert!(matches!(
         load_mono(&path, Some(0), &DecodeOptions::default()),
-        Err(AudioError::InvalidParameter { name: "sample_rate", .. })
+        Err(AudioError::InvalidParameter {
+            name: "sample_rate",
+            ..
+        })
     ));
 }

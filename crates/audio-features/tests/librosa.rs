@@ -12,12 +12,18 @@ use common::{SONGS, librosa_reference, read_npy, relative_rms, song};
 
 #[test]
 fn a_features_of_the_same_signal_match_librosa_to_1e_4() {
-    let Some(reference) = librosa_reference() else { return };
+    let Some(reference) = librosa_reference() else {
+        return;
+    };
     for name in SONGS {
         let (_, y16) = read_npy(&reference.join(name).join("y16.npy"));
         let (shape, expected) = read_npy(&reference.join(name).join("stft755.npy"));
         let features = stft_features(&y16, &FeatureConfig::default()).unwrap();
-        assert_eq!([features.frames as u64, features.dim as u64], shape[..], "{name}");
+        assert_eq!(
+            [features.frames as u64, features.dim as u64],
+            shape[..],
+            "{name}"
+        );
         let max_value = expected.iter().fold(0.0f32, |m, &v| m.max(v.abs()));
         let max_error = features
             .data
@@ -25,13 +31,18 @@ fn a_features_of_the_same_signal_match_librosa_to_1e_4() {
             .zip(&expected)
             .fold(0.0f32, |m, (&a, &b)| m.max((a - b).abs()));
         eprintln!("{name}: max abs error {max_error:e} of max {max_value}");
-        assert!(max_error <= 1e-4 * max_value, "{name}: {max_error} > 1e-4 x {max_value}");
+        assert!(
+            max_error <= 1e-4 * max_value,
+            "{name}: {max_error} > 1e-4 x {max_value}"
+        );
     }
 }
 
 #[test]
 fn b_mp3_pipeline_matches_librosa_load_to_1e_2() {
-    let Some(reference) = librosa_reference() else { return };
+    let Some(reference) = librosa_reference() else {
+        return;
+    };
     for name in SONGS {
         let path = song(name).unwrap();
         let (features, report) =
@@ -39,7 +50,11 @@ fn b_mp3_pipeline_matches_librosa_load_to_1e_2() {
                 .unwrap();
         assert!(report.warnings.is_empty(), "{name}: {:?}", report.warnings);
         let (shape, expected) = read_npy(&reference.join(name).join("stft755.npy"));
-        assert_eq!([features.frames as u64, features.dim as u64], shape[..], "{name}");
+        assert_eq!(
+            [features.frames as u64, features.dim as u64],
+            shape[..],
+            "{name}"
+        );
         let error = relative_rms(&features.data, &expected);
         eprintln!("{name}: relative Frobenius error of the features {error:e}");
         assert!(error <= 1e-2, "{name}: relative Frobenius error {error}");
@@ -48,10 +63,16 @@ fn b_mp3_pipeline_matches_librosa_load_to_1e_2() {
 
 #[test]
 fn b_decoded_and_resampled_signal_is_close_to_librosa_load() {
-    let Some(reference) = librosa_reference() else { return };
+    let Some(reference) = librosa_reference() else {
+        return;
+    };
     for name in SONGS {
-        let (audio, _) = load_mono(&song(name).unwrap(), Some(16_000), &DecodeOptions::default())
-            .unwrap();
+        let (audio, _) = load_mono(
+            &song(name).unwrap(),
+            Some(16_000),
+            &DecodeOptions::default(),
+        )
+        .unwrap();
         let (_, y16) = read_npy(&reference.join(name).join("y16.npy"));
         assert_eq!(audio.samples.len(), y16.len(), "{name}: sample count");
         let error = relative_rms(&audio.samples, &y16);
@@ -77,12 +98,18 @@ fn f_measure(estimated: &[f64], reference: &[f64], tolerance: f64) -> f64 {
     }
     let precision = hits as f64 / estimated.len().max(1) as f64;
     let recall = hits as f64 / reference.len().max(1) as f64;
-    if hits == 0 { 0.0 } else { 2.0 * precision * recall / (precision + recall) }
+    if hits == 0 {
+        0.0
+    } else {
+        2.0 * precision * recall / (precision + recall)
+    }
 }
 
 #[test]
 fn c_beats_and_tempo_match_librosa_beat_track() {
-    let Some(reference) = librosa_reference() else { return };
+    let Some(reference) = librosa_reference() else {
+        return;
+    };
     for name in SONGS {
         let text = std::fs::read_to_string(reference.join(name).join("beats.json")).unwrap();
         let expected: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -93,8 +120,12 @@ fn c_beats_and_tempo_match_librosa_beat_track() {
             .iter()
             .map(|t| t.as_f64().unwrap())
             .collect();
-        let (audio, _) = load_mono(&song(name).unwrap(), Some(22_050), &DecodeOptions::default())
-            .unwrap();
+        let (audio, _) = load_mono(
+            &song(name).unwrap(),
+            Some(22_050),
+            &DecodeOptions::default(),
+        )
+        .unwrap();
         let beats = beat_track(&audio.samples, audio.sample_rate);
         let f = f_measure(&beats.times, &expected_times, 0.070);
         eprintln!(
@@ -113,12 +144,18 @@ fn c_beats_and_tempo_match_librosa_beat_track() {
 }
 
 fn magnitudes(signal: &[f32]) -> Vec<f32> {
-    stft(signal, 2048, 512).data.iter().map(|c| c.norm()).collect()
+    stft(signal, 2048, 512)
+        .data
+        .iter()
+        .map(|c| c.norm())
+        .collect()
 }
 
 #[test]
 fn d_time_stretch_matches_librosa_within_5_percent() {
-    let Some(reference) = librosa_reference() else { return };
+    let Some(reference) = librosa_reference() else {
+        return;
+    };
     for name in SONGS {
         let (_, y16) = read_npy(&reference.join(name).join("y16.npy"));
         for rate in [0.8, 1.2] {

@@ -12,7 +12,11 @@ fn forward(c: &mut Criterion) {
     let mut group = c.benchmark_group("forward");
     group.sample_size(10);
     for frames in [256usize, 1299] {
-        let x = Tensor::<3>::random([1, frames, config.input_dim], Distribution::Default, &device);
+        let x = Tensor::<3>::random(
+            [1, frames, config.input_dim],
+            Distribution::Default,
+            &device,
+        );
         group.bench_function(format!("thesis_1x{frames}x755"), |b| {
             b.iter(|| model.forward(x.clone()).into_data())
         });

@@ -44,8 +44,16 @@ fn training_step(device: &Device, config: &ModelConfig, shape: [usize; 2], repea
     let mut model = DanceModel::new(config, &device);
     let mut optimizer = AdamConfig::new().with_epsilon(1e-7).init();
     let [batch, time] = shape;
-    let x = Tensor::<3>::random([batch, time, config.input_dim], Distribution::Default, &device);
-    let t = Tensor::<3>::random([batch, time, config.output_dim()], Distribution::Default, &device);
+    let x = Tensor::<3>::random(
+        [batch, time, config.input_dim],
+        Distribution::Default,
+        &device,
+    );
+    let t = Tensor::<3>::random(
+        [batch, time, config.output_dim()],
+        Distribution::Default,
+        &device,
+    );
     time_it(repeats, || {
         let loss = (model.forward(x.clone()) - t.clone()).square().mean();
         let grads = GradientsParams::from_grads(loss.backward(), &model);
@@ -67,7 +75,11 @@ fn main() {
     let inference_s = inference(&device, &config, repeats);
     let train_1x1299_s = training_step(&device, &config, [1, 1299], repeats);
     let train_16x256_s = training_step(&device, &config, [16, 256], repeats);
-    let backend = if cfg!(feature = "flex") { "flex" } else { "ndarray" };
+    let backend = if cfg!(feature = "flex") {
+        "flex"
+    } else {
+        "ndarray"
+    };
     println!(
         "{{\"backend\": \"{backend}\", \"parameters\": {}, \"inference_1x1299_s\": {inference_s:.4}, \"train_step_1x1299_s\": {train_1x1299_s:.4}, \"train_step_16x256_s\": {train_16x256_s:.4}}}",
         DanceModel::new(&config, &device).num_params()

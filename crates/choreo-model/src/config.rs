@@ -110,14 +110,16 @@ impl TrainingConfig {
     pub fn validate(&self) -> Result<(), ModelError> {
         let w = &self.windows;
         if w.batch_size == 0 {
-            return Err(ModelError::InvalidConfig("batch_size must be positive".into()));
+            return Err(ModelError::InvalidConfig(
+                "batch_size must be positive".into(),
+            ));
         }
         if w.length > 0 && w.stride == 0 {
             return Err(ModelError::InvalidConfig(
                 "window stride must be positive when windows are used".into(),
             ));
         }
-        if !(self.learning_rate > 0.0) {
+        if self.learning_rate.is_nan() || self.learning_rate <= 0.0 {
             return Err(ModelError::InvalidConfig(format!(
                 "learning_rate must be positive, found {}",
                 self.learning_rate

@@ -117,13 +117,17 @@ impl Choreographer {
             let mut chunk = chunk.to_vec();
             self.normaliser.apply(&mut chunk);
             let rows = chunk.len() / dim;
-            let input = Tensor::<3>::from_data(TensorData::new(chunk, [1, rows, dim]), &self.device);
+            let input =
+                Tensor::<3>::from_data(TensorData::new(chunk, [1, rows, dim]), &self.device);
             let (out, next) = self.model.forward_with_state(input, states);
             states = Some(next);
-            let values = out.into_data().try_into_vec::<f32>().map_err(|e| ModelError::Weights {
-                path: "network output".into(),
-                message: format!("{e:?}"),
-            })?;
+            let values =
+                out.into_data()
+                    .try_into_vec::<f32>()
+                    .map_err(|e| ModelError::Weights {
+                        path: "network output".into(),
+                        message: format!("{e:?}"),
+                    })?;
             output.extend_from_slice(&values);
             on_progress((index * chunk_frames.max(1) + rows).min(frames), frames);
         }
@@ -134,7 +138,11 @@ impl Choreographer {
     /// data's): per-joint quaternions, normalised and sign-continuous over time.
     pub fn generate(&self, features: &[f32]) -> Result<Dance> {
         let raw = self.predict(features)?;
-        Ok(raw_to_dance(&raw, self.config.model.joints, self.config.fps))
+        Ok(raw_to_dance(
+            &raw,
+            self.config.model.joints,
+            self.config.fps,
+        ))
     }
 }
 

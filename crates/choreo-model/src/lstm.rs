@@ -74,7 +74,9 @@ impl KerasLstm {
         let [batch, time, features] = input.dims();
         let hidden = self.hidden_size();
         let device = input.device();
-        let projected = input.reshape([batch * time, features]).matmul(self.kernel.val())
+        let projected = input
+            .reshape([batch * time, features])
+            .matmul(self.kernel.val())
             + self.bias.val().unsqueeze_dim::<2>(0);
         let projected = projected.reshape([batch, time, 4 * hidden]);
 
@@ -126,7 +128,11 @@ fn cell_step(
     batch: usize,
     hidden: usize,
 ) -> (Tensor<2>, Tensor<2>) {
-    let gate = |k: usize| gates.clone().slice([0..batch, k * hidden..(k + 1) * hidden]);
+    let gate = |k: usize| {
+        gates
+            .clone()
+            .slice([0..batch, k * hidden..(k + 1) * hidden])
+    };
     let input_gate = sigmoid(gate(0));
     let forget_gate = sigmoid(gate(1));
     let candidate = gate(2).tanh();

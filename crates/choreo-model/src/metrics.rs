@@ -45,7 +45,9 @@ pub fn mean_pose(train: &[Sequence], output_dim: usize) -> Vec<f32> {
         }
         frames += sequence.frames;
     }
-    sum.iter().map(|s| (s / frames.max(1) as f64) as f32).collect()
+    sum.iter()
+        .map(|s| (s / frames.max(1) as f64) as f32)
+        .collect()
 }
 
 /// The music-nearest-neighbour baseline: for every query frame, the target frame of the
@@ -64,10 +66,17 @@ pub struct NearestNeighbour {
 impl NearestNeighbour {
     /// Indexes every frame of `train` (features already standardised).
     pub fn new(train: &[Sequence], input_dim: usize, output_dim: usize, device: &Device) -> Self {
-        let features: Vec<f32> = train.iter().flat_map(|s| s.features.iter().copied()).collect();
-        let targets: Vec<f32> = train.iter().flat_map(|s| s.targets.iter().copied()).collect();
+        let features: Vec<f32> = train
+            .iter()
+            .flat_map(|s| s.features.iter().copied())
+            .collect();
+        let targets: Vec<f32> = train
+            .iter()
+            .flat_map(|s| s.targets.iter().copied())
+            .collect();
         let frames = features.len() / input_dim;
-        let reference = Tensor::<2>::from_data(TensorData::new(features, [frames, input_dim]), device);
+        let reference =
+            Tensor::<2>::from_data(TensorData::new(features, [frames, input_dim]), device);
         let norms = reference.clone().square().sum_dim(1).reshape([1, frames]);
         Self {
             reference_features: reference.transpose(),
@@ -85,10 +94,21 @@ impl NearestNeighbour {
         let mut out = Vec::with_capacity(features.len() / self.input_dim * self.output_dim);
         for block in features.chunks(BLOCK * self.input_dim) {
             let rows = block.len() / self.input_dim;
-            let query = Tensor::<2>::from_data(TensorData::new(block.to_vec(), [rows, self.input_dim]), &device);
+            let query = Tensor::<2>::from_data(
+                TensorData::new(block.to_vec(), [rows, self.input_dim]),
+                &device,
+            );
             // |a|^2 is the same for every reference frame of a row, so it does not change the argmin.
-            let distance = self.reference_norms.clone() - query.matmul(self.reference_features.clone()).mul_scalar(2.0);
-            let nearest = distance.argmin(1).into_data().convert::<i64>().try_into_vec::<i64>().unwrap_or_default();
+            let distance = self.reference_norms.clone()
+                - query
+                    .matmul(self.reference_features.clone())
+                    .mul_scalar(2.0);
+            let nearest = distance
+                .argmin(1)
+                .into_data()
+                .convert::<i64>()
+                .try_into_vec::<i64>()
+                .unwrap_or_default();
             for index in nearest {
                 let i = index as usize * self.output_dim;
                 out.extend_from_slice(&self.reference_targets[i..i + self.output_dim]);

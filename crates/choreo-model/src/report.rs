@@ -51,16 +51,27 @@ pub fn loss_curve_png(history: &[HistoryRow]) -> std::result::Result<Vec<u8>, pn
         let (y_lo, y_hi) = (y_min.floor(), y_max.ceil().max(y_min.floor() + 1.0));
         let to_pixel = |(x, y): (f64, f64)| {
             let px = MARGIN as f64 + x / x_max * (WIDTH - 2 * MARGIN) as f64;
-            let py = (HEIGHT - MARGIN) as f64 - (y - y_lo) / (y_hi - y_lo) * (HEIGHT - 2 * MARGIN) as f64;
+            let py = (HEIGHT - MARGIN) as f64
+                - (y - y_lo) / (y_hi - y_lo) * (HEIGHT - 2 * MARGIN) as f64;
             (px, py)
         };
         let mut decade = y_lo;
         while decade <= y_hi {
-            canvas.line(to_pixel((0.0, decade)), to_pixel((x_max, decade)), [220, 220, 220]);
+            canvas.line(
+                to_pixel((0.0, decade)),
+                to_pixel((x_max, decade)),
+                [220, 220, 220],
+            );
             decade += 1.0;
         }
-        canvas.polyline(&train.iter().map(|&p| to_pixel(p)).collect::<Vec<_>>(), TRAIN_COLOUR);
-        canvas.polyline(&val.iter().map(|&p| to_pixel(p)).collect::<Vec<_>>(), VAL_COLOUR);
+        canvas.polyline(
+            &train.iter().map(|&p| to_pixel(p)).collect::<Vec<_>>(),
+            TRAIN_COLOUR,
+        );
+        canvas.polyline(
+            &val.iter().map(|&p| to_pixel(p)).collect::<Vec<_>>(),
+            VAL_COLOUR,
+        );
     }
     let axis = [0, 0, 0];
     let origin = (MARGIN as f64, (HEIGHT - MARGIN) as f64);
@@ -88,10 +99,18 @@ impl Canvas {
     }
 
     fn line(&mut self, from: (f64, f64), to: (f64, f64), colour: [u8; 3]) {
-        let steps = (to.0 - from.0).abs().max((to.1 - from.1).abs()).ceil().max(1.0) as usize;
+        let steps = (to.0 - from.0)
+            .abs()
+            .max((to.1 - from.1).abs())
+            .ceil()
+            .max(1.0) as usize;
         for i in 0..=steps {
             let t = i as f64 / steps as f64;
-            self.plot(from.0 + t * (to.0 - from.0), from.1 + t * (to.1 - from.1), colour);
+            self.plot(
+                from.0 + t * (to.0 - from.0),
+                from.1 + t * (to.1 - from.1),
+                colour,
+            );
         }
     }
 

@@ -176,7 +176,10 @@ pub(crate) fn write_snapshot(
 
 /// Points `pointer` at snapshot `name`, atomically.
 pub(crate) fn set_pointer(dir: &Path, pointer: Pointer, name: &str) -> Result<()> {
-    write_atomic(&dir.join(pointer.file_name()), format!("{name}\n").as_bytes())
+    write_atomic(
+        &dir.join(pointer.file_name()),
+        format!("{name}\n").as_bytes(),
+    )
 }
 
 /// The snapshot `pointer` names, if the pointer exists.
@@ -234,7 +237,11 @@ pub(crate) fn load_snapshot(
             path: normaliser_path,
             what: "feature dimension of the normaliser vs input_dim of config.toml".into(),
             expected: config.model.input_dim.to_string(),
-            found: format!("{} means, {} deviations", normaliser.dim(), normaliser.std.len()),
+            found: format!(
+                "{} means, {} deviations",
+                normaliser.dim(),
+                normaliser.std.len()
+            ),
         });
     }
     let skeleton_path = path.join(SKELETON);
@@ -252,8 +259,8 @@ pub(crate) fn load_snapshot(
         .try_load_file(&weights_path)
         .map_err(|e| weights_error(&weights_path, e))?;
     let progress_path = path.join(PROGRESS);
-    let state: TrainState = serde_json::from_str(&read_text(&progress_path)?)
-        .map_err(json_error(&progress_path))?;
+    let state: TrainState =
+        serde_json::from_str(&read_text(&progress_path)?).map_err(json_error(&progress_path))?;
     check_manifest(&path)?;
     Ok(LoadedSnapshot {
         path,
@@ -266,7 +273,10 @@ pub(crate) fn load_snapshot(
 }
 
 /// Loads the optimizer state stored with a snapshot into `optimizer`.
-pub(crate) fn load_optimizer(snapshot: &Path, optimizer: ModuleOptimizer) -> Result<ModuleOptimizer> {
+pub(crate) fn load_optimizer(
+    snapshot: &Path,
+    optimizer: ModuleOptimizer,
+) -> Result<ModuleOptimizer> {
     let path = snapshot.join(OPTIMIZER);
     optimizer.load(&path).map_err(|e| weights_error(&path, e))
 }
@@ -274,8 +284,7 @@ pub(crate) fn load_optimizer(snapshot: &Path, optimizer: ModuleOptimizer) -> Res
 /// Checks every file against the fingerprint the snapshot recorded when it was written.
 fn check_manifest(snapshot: &Path) -> Result<()> {
     let path = snapshot.join(MANIFEST);
-    let manifest: Manifest =
-        serde_json::from_str(&read_text(&path)?).map_err(json_error(&path))?;
+    let manifest: Manifest = serde_json::from_str(&read_text(&path)?).map_err(json_error(&path))?;
     for (file, expected) in &manifest.files {
         let found = file_fingerprint(&snapshot.join(file))?;
         if &found != expected {

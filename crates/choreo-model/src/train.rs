@@ -176,7 +176,12 @@ pub fn train(
         write_loss_history(dir, &state.history)
     };
     if !options.resume {
-        save(&model, &optimizer, &state, &[Pointer::Checkpoint, Pointer::Model])?;
+        save(
+            &model,
+            &optimizer,
+            &state,
+            &[Pointer::Checkpoint, Pointer::Model],
+        )?;
     }
 
     let run_start = Instant::now();
@@ -187,7 +192,9 @@ pub fn train(
     let eta = |state: &TrainState| {
         let done = state.step.saturating_sub(steps_at_start);
         (done > 0).then(|| {
-            run_start.elapsed().mul_f64(total_steps.saturating_sub(state.step) as f64 / done as f64)
+            run_start
+                .elapsed()
+                .mul_f64(total_steps.saturating_sub(state.step) as f64 / done as f64)
         })
     };
     let report = |event, state: &TrainState| TrainProgress {
@@ -214,7 +221,9 @@ pub fn train(
             }
             // Seeding every step from (seed, step) makes dropout masks independent of where a
             // run was interrupted, so a resumed run continues exactly as an uninterrupted one.
-            device.seed(config.training.seed ^ (state.step as u64 + 1).wrapping_mul(0x2545_F491_4F6C_DD1D));
+            device.seed(
+                config.training.seed ^ (state.step as u64 + 1).wrapping_mul(0x2545_F491_4F6C_DD1D),
+            );
             let batch = make_batch(
                 &train_set,
                 batches[state.next_batch],
@@ -302,7 +311,9 @@ fn adam(config: &ChoreoConfig) -> ModuleOptimizer {
 
 fn check_data(data: &TrainingData, config: &ChoreoConfig) -> Result<()> {
     if data.train.is_empty() {
-        return Err(ModelError::NoData("the training split holds no sequence".into()));
+        return Err(ModelError::NoData(
+            "the training split holds no sequence".into(),
+        ));
     }
     let joints = data.skeleton.joint_count();
     if joints != config.model.joints {

@@ -36,13 +36,27 @@ fn child_trains_until_killed() {
     let Ok(dir) = std::env::var(DIR_VAR) else {
         return;
     };
-    train(Path::new(&dir), &common::data(), &config(), &options(false), |_| {}).unwrap();
+    train(
+        Path::new(&dir),
+        &common::data(),
+        &config(),
+        &options(false),
+        |_| {},
+    )
+    .unwrap();
 }
 
 #[test]
 fn killed_training_loads_and_resumes_where_it_stopped() {
     let reference_dir = common::temp_dir("kill-reference");
-    let reference = train(&reference_dir, &common::data(), &config(), &options(false), |_| {}).unwrap();
+    let reference = train(
+        &reference_dir,
+        &common::data(),
+        &config(),
+        &options(false),
+        |_| {},
+    )
+    .unwrap();
     assert_eq!(reference.steps, TOTAL_STEPS);
 
     let exe = std::env::current_exe().unwrap();

@@ -63,7 +63,9 @@ fn lstm_matches_the_equations_in_f64() {
     let (batch, time, input, hidden) = (2, 11, 3, 4);
     let mut layer = KerasLstm::new(input, hidden, &device);
     // Non-trivial biases so that every gate's bias is exercised.
-    let bias: Vec<f32> = (0..4 * hidden).map(|k| (k as f32 * 0.37).sin() * 0.5).collect();
+    let bias: Vec<f32> = (0..4 * hidden)
+        .map(|k| (k as f32 * 0.37).sin() * 0.5)
+        .collect();
     layer.bias = burn::module::Param::from_tensor(Tensor::from_data(
         TensorData::new(bias, [4 * hidden]),
         &device,
@@ -71,7 +73,8 @@ fn lstm_matches_the_equations_in_f64() {
     let x: Vec<f32> = (0..batch * time * input)
         .map(|k| ((k as f32) * 0.71).cos() * 1.5)
         .collect();
-    let input_tensor = Tensor::<3>::from_data(TensorData::new(x.clone(), [batch, time, input]), &device);
+    let input_tensor =
+        Tensor::<3>::from_data(TensorData::new(x.clone(), [batch, time, input]), &device);
     let (out, state) = layer.forward(input_tensor, None);
     let out = values(out);
     let cell = values(state.cell);
@@ -88,7 +91,10 @@ fn lstm_matches_the_equations_in_f64() {
         for (g, e) in got.iter().zip(&expected) {
             assert!((g - e).abs() < 1e-5, "hidden {g} vs reference {e}");
         }
-        for (g, e) in cell[row * hidden..(row + 1) * hidden].iter().zip(&expected_cell) {
+        for (g, e) in cell[row * hidden..(row + 1) * hidden]
+            .iter()
+            .zip(&expected_cell)
+        {
             assert!((g - e).abs() < 1e-5, "cell {g} vs reference {e}");
         }
     }

@@ -32,8 +32,16 @@ fn padding_does_not_change_the_loss() {
     let model = DanceModel::new(&config.model, &device);
     let data = common::data();
     let (input, output) = (config.model.input_dim, config.model.output_dim());
-    let short = Window { sequence: 1, start: 0, len: 40 };
-    let long = Window { sequence: 0, start: 0, len: 48 };
+    let short = Window {
+        sequence: 1,
+        start: 0,
+        len: 40,
+    };
+    let long = Window {
+        sequence: 0,
+        start: 0,
+        len: 48,
+    };
     // The short sequence alone, and in a batch where it is padded to 48 frames.
     let alone = make_batch(&data.train, &[short], input, output, &device);
     let padded = make_batch(&data.train, &[long, short], input, output, &device);
@@ -42,14 +50,21 @@ fn padding_does_not_change_the_loss() {
         let b = make_batch(&data.train, &[long], input, output, &device);
         masked_mse(model.forward(b.features.clone()), &b).into_scalar()
     };
-    let loss_padded: f32 = masked_mse(model.forward(padded.features.clone()), &padded).into_scalar();
+    let loss_padded: f32 =
+        masked_mse(model.forward(padded.features.clone()), &padded).into_scalar();
     // Frame-weighted mean of the two rows, padding excluded.
     let expected = (loss_alone * 40.0 + loss_long * 48.0) / 88.0;
-    assert!((loss_padded - expected).abs() < 1e-6 * expected.max(1.0), "{loss_padded} vs {expected}");
+    assert!(
+        (loss_padded - expected).abs() < 1e-6 * expected.max(1.0),
+        "{loss_padded} vs {expected}"
+    );
     // And a loss that counted the padding would differ: padding frames predict non-zero.
     let unmasked: f32 = {
         let pred = model.forward(padded.features.clone());
-        (pred - padded.targets.clone()).square().mean().into_scalar()
+        (pred - padded.targets.clone())
+            .square()
+            .mean()
+            .into_scalar()
     };
     assert!((unmasked - loss_padded).abs() > 1e-4);
 }
@@ -75,7 +90,10 @@ fn save_then_load_gives_identical_outputs_and_reports_progress() {
     let data = common::data();
     let config = common::config();
     let mut events = Vec::new();
-    let summary = train(&dir, &data, &config, &TrainOptions::default(), |p| events.push(p.event)).unwrap();
+    let summary = train(&dir, &data, &config, &TrainOptions::default(), |p| {
+        events.push(p.event)
+    })
+    .unwrap();
     assert_eq!(summary.epochs, config.training.epochs);
     assert!(events.contains(&choreo_model::TrainEvent::EpochEnd));
     assert!(dir.join("loss_history.csv").exists());
@@ -127,12 +145,26 @@ fn wrong_feature_dimension_fails_clearly() {
     // Training data whose features have another dimension than the config.
     let mut bad = config.clone();
     bad.model.input_dim = 5;
-    let err = train(&common::temp_dir("wrongdim2"), &data, &bad, &TrainOptions::default(), |_| {}).unwrap_err();
-    assert!(err.to_string().contains("audio feature dimension: expected 5"), "{err}");
+    let err = train(
+        &common::temp_dir("wrongdim2"),
+        &data,
+        &bad,
+        &TrainOptions::default(),
+        |_| {},
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("audio feature dimension: expected 5"),
+        "{err}"
+    );
 
     // A normaliser of another dimension in the model directory.
     let snapshot = std::fs::read_to_string(dir.join("MODEL")).unwrap();
-    let normaliser = dir.join("snapshots").join(snapshot.trim()).join("normaliser.json");
+    let normaliser = dir
+        .join("snapshots")
+        .join(snapshot.trim())
+        .join("normaliser.json");
     std::fs::write(&normaliser, r#"{"mean":[0,0,0],"std":[1,1,1]}"#).unwrap();
     let err = Choreographer::load(&dir, &default_device()).unwrap_err();
     assert!(err.to_string().contains("normaliser.json"), "{err}");
@@ -159,8 +191,15 @@ fn mismatched_skeleton_fails_clearly() {
     short.training.epochs = 1;
     train(&dir, &data, &short, &TrainOptions::default(), |_| {}).unwrap();
     let snapshot = std::fs::read_to_string(dir.join("MODEL")).unwrap();
-    let skeleton = dir.join("snapshots").join(snapshot.trim()).join("skeleton.bvh");
-    std::fs::write(&skeleton, common::SKELETON.replace("JOINT Spine", "JOINT Spine\n  {\n  }\n  JOINT Neck")).unwrap();
+    let skeleton = dir
+        .join("snapshots")
+        .join(snapshot.trim())
+        .join("skeleton.bvh");
+    std::fs::write(
+        &skeleton,
+        common::SKELETON.replace("JOINT Spine", "JOINT Spine\n  {\n  }\n  JOINT Neck"),
+    )
+    .unwrap();
     let err = Choreographer::load(&dir, &default_device()).unwrap_err();
     assert!(err.to_string().contains("skeleton.bvh"), "{err}");
     assert!(err.to_string().contains("expected 2, found 3"), "{err}");
@@ -174,8 +213,14 @@ fn baselines_behave_as_defined() {
     let output = 4 * common::JOINTS;
     let mean = metrics::mean_pose(&data.train, output);
     // Mean of component 3 (w of joint 0) lies between the extremes of the training targets.
-    let w: Vec<f32> = data.train.iter().flat_map(|s| s.targets.chunks(output).map(|f| f[3])).collect();
-    let (lo, hi) = w.iter().fold((1.0f32, -1.0f32), |(a, b), &x| (a.min(x), b.max(x)));
+    let w: Vec<f32> = data
+        .train
+        .iter()
+        .flat_map(|s| s.targets.chunks(output).map(|f| f[3]))
+        .collect();
+    let (lo, hi) = w
+        .iter()
+        .fold((1.0f32, -1.0f32), |(a, b), &x| (a.min(x), b.max(x)));
     assert!(mean[3] > lo && mean[3] < hi);
     // Nearest neighbour of a training frame is itself.
     let nn = metrics::NearestNeighbour::new(&data.train, common::INPUT_DIM, output, &device);

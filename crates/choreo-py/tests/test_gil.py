@@ -10,6 +10,13 @@ import numpy as np
 import choreo
 
 TICK_SECONDS = 0.002
+MIN_TICKS = 5
+
+
+def test_the_measure_sees_a_held_gil() -> None:
+    # The reference: builtin `sum` runs in C and keeps the GIL for the whole call.
+    ticks, seconds = ticks_during(lambda: sum(range(3 * 10**7)))
+    assert seconds > 0.1 and ticks < MIN_TICKS, (ticks, seconds)
 
 
 def ticks_during(call) -> tuple[int, float]:
@@ -38,14 +45,15 @@ def test_audio_features_lets_other_threads_run() -> None:
     # Five minutes of noise at 16 kHz: long enough to measure, short enough for a test.
     y = np.random.default_rng(0).standard_normal(16_000 * 300).astype(np.float32)
     ticks, seconds = ticks_during(lambda: choreo.audio_features(y))
-    # With the GIL held the ticker could not run at all during the call (the Rust loop never
-    # gives it up); released, it ticks about every 2 ms. Ask for a quarter of that rate.
-    assert seconds > 0.05, "the call is too short to measure"
-    assert ticks > 0.25 * seconds / TICK_SECONDS, (ticks, seconds)
+    # With the GIL held the ticker cannot run during the call (a C call that holds it, such as
+    # `sum(range(3 * 10**7))` for a second, lets through at most the one stamp at its start);
+    # released, it ticks every 2 ms, or every 20 ms on a machine whose cores are all busy.
+    assert seconds > 0.1, "the call is too short to measure"
+    assert ticks >= MIN_TICKS, (ticks, seconds)
 
 
 def test_time_stretch_lets_other_threads_run() -> None:
     y = np.random.default_rng(0).standard_normal(22_050 * 60).astype(np.float32)
     ticks, seconds = ticks_during(lambda: choreo.time_stretch(y, 1.1))
-    assert seconds > 0.05, "the call is too short to measure"
-    assert ticks > 0.25 * seconds / TICK_SECONDS, (ticks, seconds)
+    assert seconds > 0.1, "the call is too short to measure"
+    assert ticks >= MIN_TICKS, (ticks, seconds)

@@ -155,3 +155,79 @@ fn the_manifest_points_at_the_songs_with_a_fixed_split() {
         }));
     }
 }
+
+/// three.js's `BVHLoader` (through the bvh crate's Node script) reads imported files with the
+/// same joints and frames, and its world positions equal our forward kinematics.
+#[test]
+fn three_js_reads_the_imported_files_like_our_forward_kinematics() {
+    let Some(imported) = imported() else { return };
+    let script = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../bvh/tests/js"));
+    if !script.join("node_modules/three/package.json").is_file() {
+        // The bvh crate's three.js test installs it too; whichever runs first does.
+        let installed = std::process::Command::new("npm")
+            .args(["ci", "--no-audit", "--no-fund"])
+            .current_dir(&script)
+            .status()
+            .is_ok_and(|status| status.success());
+        if !installed {
+            assert!(
+                std::env::var("CI").as_deref() != Ok("true"),
+                "node and npm are needed for the three.js check"
+            );
+            eprintln!(
+                "skipped: three.js could not be installed in {}",
+                script.display()
+            );
+            return;
+        }
+    }
+    for name in ["DANCE_C_2", "DANCE_T_5", "DANCE_W_3"] {
+        let path = imported.destination.path().join(format!("{name}.bvh"));
+        let bvh = Bvh::from_path(&path).unwrap();
+        let frames = bvh.motion.frame_count();
+        let picks = [0, frames / 2, frames - 1];
+        let output = std::process::Command::new("node")
+            .current_dir(&script)
+            .arg("world_positions.mjs")
+            .arg(&path)
+            .args(picks.map(|f| f.to_string()))
+            .output()
+            .expect("node runs");
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+        assert_eq!(json["frameCount"].as_u64(), Some(frames as u64), "{name}");
+        let world = bvh.world_positions();
+        // BVHLoader's order: depth first, each end site right after its joint.
+        let mut points = Vec::new();
+        for joint in 0..bvh.skeleton.joints.len() {
+            points.push(joint);
+            points.extend(world.end_site_of(joint));
+        }
+        assert_eq!(
+            json["bones"].as_array().unwrap().len(),
+            points.len(),
+            "{name}"
+        );
+        for (k, &frame) in picks.iter().enumerate() {
+            let theirs = json["frames"][k]["positions"].as_array().unwrap();
+            for (index, &point) in points.iter().enumerate() {
+                let p: Vec<f64> = theirs[index]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .collect();
+                let ours = world.position(frame, point);
+                let distance = (ours - bvh::rotations::DVec3::new(p[0], p[1], p[2])).length();
+                assert!(
+                    distance < 1e-2,
+                    "{name} frame {frame} point {index}: {distance} cm"
+                );
+            }
+        }
+    }
+}

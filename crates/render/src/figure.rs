@@ -96,8 +96,17 @@ impl Figure {
     /// The joints and end sites of a BVH file, by forward kinematics
     /// ([`bvh::Bvh::world_positions`], three.js's semantics). End sites are named after their
     /// joint with ` End` appended.
+    ///
+    /// A joint below the root whose position channels move (root motion carried by a child of
+    /// a static ground marker, as in the Bandai-Namco files) is drawn without a bone to its
+    /// parent: that link runs across the floor and is no part of the body.
     pub fn from_bvh(bvh: &bvh::Bvh) -> Result<Figure> {
-        let world = bvh.world_positions();
+        let mut world = bvh.world_positions();
+        for joint in 0..bvh.skeleton.joints.len() {
+            if translates_over_time(bvh, joint) {
+                world.parents[joint] = None;
+            }
+        }
         let joint_names = bvh.skeleton.joint_names();
         let names = joint_names
             .iter()
@@ -209,6 +218,26 @@ impl Figure {
         };
         Ok((figure, first as f64 / self.frames_per_second))
     }
+}
+
+/// Whether a position channel of `joint` moves over the motion (beyond rounding noise):
+/// the joint then carries root motion, and the link to its parent is no rigid bone.
+fn translates_over_time(bvh: &bvh::Bvh, joint: usize) -> bool {
+    let start = bvh.skeleton.channel_starts()[joint];
+    let motion = &bvh.motion;
+    let noise = 1e-6 * (1.0 + bvh.skeleton.joints[joint].offset.length());
+    bvh.skeleton.joints[joint]
+        .channels
+        .iter()
+        .enumerate()
+        .filter(|(_, channel)| matches!(channel, bvh::Channel::Position(_)))
+        .any(|(n, _)| {
+            let values = motion.frames().map(|frame| frame[start + n]);
+            let (low, high) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), v| {
+                (low.min(v), high.max(v))
+            });
+            high - low > noise
+        })
 }
 
 #[cfg(test)]

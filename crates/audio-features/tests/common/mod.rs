@@ -22,20 +22,26 @@ pub fn skip(why: &str) {
 
 /// The shared data folder: `CHOREO_DATA`, else `<workspace>/../shared/data`.
 pub fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("CHOREO_DATA").map(PathBuf::from).unwrap_or_else(|| {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
-    });
+    let dir = std::env::var_os("CHOREO_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
     if dir.is_dir() {
         Some(dir)
     } else {
-        skip(&format!("no shared data at {} (set CHOREO_DATA)", dir.display()));
+        skip(&format!(
+            "no shared data at {} (set CHOREO_DATA)",
+            dir.display()
+        ));
         None
     }
 }
 
 /// `dance-with-melody/<song>/audio.mp3`, or `None` (skipped) without the shared data.
 pub fn song(name: &str) -> Option<PathBuf> {
-    let path = data_dir()?.join("dance-with-melody").join(name).join("audio.mp3");
+    let path = data_dir()?
+        .join("dance-with-melody")
+        .join(name)
+        .join("audio.mp3");
     if path.is_file() {
         Some(path)
     } else {
@@ -62,7 +68,9 @@ fn compute_reference() -> Option<PathBuf> {
     let script_text = std::fs::read(&script).expect("scripts/librosa_reference.py is readable");
     let stamp = out.join("script.py");
     let up_to_date = std::fs::read(&stamp).is_ok_and(|old| old == script_text)
-        && SONGS.iter().all(|name| out.join(name).join("beats.json").is_file());
+        && SONGS
+            .iter()
+            .all(|name| out.join(name).join("beats.json").is_file());
     if !up_to_date {
         let status = Command::new(&python)
             .arg(&script)

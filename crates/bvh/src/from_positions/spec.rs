@@ -234,7 +234,7 @@ impl PointSkeleton {
     /// Number of frames in `points` (frame-major, [`PointSkeleton::point_count`] per frame),
     /// after checking that it is whole and finite.
     pub(crate) fn frame_count(&self, points: &[DVec3]) -> Result<usize, FromPositionsError> {
-        if self.point_count == 0 || points.len() % self.point_count != 0 {
+        if self.point_count == 0 || !points.len().is_multiple_of(self.point_count) {
             return Err(FromPositionsError::PointCount {
                 values: points.len(),
                 per_frame: self.point_count,

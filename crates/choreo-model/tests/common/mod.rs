@@ -3,8 +3,7 @@
 #![allow(dead_code)]
 
 use choreo_model::{
-    ChoreoConfig, ModelConfig, Sequence, SkeletonHeader, TrainingConfig, TrainingData,
-    WindowConfig,
+    ChoreoConfig, ModelConfig, Sequence, SkeletonHeader, TrainingConfig, TrainingData, WindowConfig,
 };
 
 pub const INPUT_DIM: usize = 6;
@@ -67,7 +66,12 @@ pub fn config() -> ChoreoConfig {
         .with_epochs(4)
         .with_early_stopping_patience(0)
         .with_checkpoint_every_steps(3)
-        .with_windows(WindowConfig::new().with_length(16).with_stride(8).with_batch_size(2));
+        .with_windows(
+            WindowConfig::new()
+                .with_length(16)
+                .with_stride(8)
+                .with_batch_size(2),
+        );
     ChoreoConfig::new(model, training)
 }
 
