@@ -8,6 +8,7 @@ Medians of --repeats runs after one warm-up. Prints both sets of timings and our
 (below 1 means choreo is faster).
 
 Usage: python scripts/bench_model_vs_tensorflow.py [--repeats 3] [--skip-tensorflow]
+(set CHOREO_BENCH_BIN to a built `bench_model` example to skip `cargo run`)
 Needs `pip install tensorflow-cpu` for the TensorFlow side.
 """
 
@@ -69,10 +70,12 @@ def tensorflow_timings(repeats):
 
 
 def choreo_timings(repeats):
-    command = [
-        "cargo", "run", "--quiet", "--release", "-p", "choreo-model",
-        "--example", "bench_model", "--", "--repeats", str(repeats),
+    # CHOREO_BENCH_BIN: an already built `bench_model` example, to skip cargo.
+    prebuilt = os.environ.get("CHOREO_BENCH_BIN")
+    command = [prebuilt] if prebuilt else [
+        "cargo", "run", "--quiet", "--release", "-p", "choreo-model", "--example", "bench_model", "--",
     ]
+    command += ["--repeats", str(repeats)]
     output = subprocess.run(command, cwd=ROOT, check=True, capture_output=True, text=True).stdout
     return json.loads(output.strip().splitlines()[-1])
 

@@ -83,7 +83,9 @@ const BEAT_SAMPLE_RATE: u32 = 22_050;
 
 fn spinner(message: String) -> ProgressBar {
     let bar = ProgressBar::new_spinner();
-    bar.set_style(ProgressStyle::with_template("{spinner} {msg} {elapsed}").expect("valid template"));
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {msg} {elapsed}").expect("valid template"),
+    );
     bar.set_message(message);
     bar.enable_steady_tick(Duration::from_millis(100));
     bar
@@ -165,7 +167,12 @@ pub fn beats(args: BeatsArgs) -> Result<()> {
         let json = serde_json::json!({ "tempo_bpm": beats.tempo_bpm, "beat_times": beats.times });
         writeln!(out, "{json}")?;
     } else {
-        writeln!(out, "tempo {:.2} BPM, {} beats", beats.tempo_bpm, beats.times.len())?;
+        writeln!(
+            out,
+            "tempo {:.2} BPM, {} beats",
+            beats.tempo_bpm,
+            beats.times.len()
+        )?;
         for time in &beats.times {
             writeln!(out, "{time:.3}")?;
         }

@@ -99,7 +99,11 @@ fn describe(file: &Path, bvh: &Bvh) -> FileInfo {
             .map(|joint| JointInfo {
                 name: joint.name.clone(),
                 parent: joint.parent.map(|parent| joints[parent].name.clone()),
-                channels: joint.channels.iter().map(|channel| channel.name()).collect(),
+                channels: joint
+                    .channels
+                    .iter()
+                    .map(|channel| channel.name())
+                    .collect(),
                 end_site: joint.end_site.is_some(),
             })
             .collect(),
@@ -148,7 +152,12 @@ fn info(file: &Path, json: bool) -> Result<()> {
             (_, 0) => "position".to_string(),
             _ => format!("position + rotation {}", order_text(joint)),
         };
-        println!("  {:indent$}{}  [{kind}]", "", joint.name, indent = 2 * depth(index));
+        println!(
+            "  {:indent$}{}  [{kind}]",
+            "",
+            joint.name,
+            indent = 2 * depth(index)
+        );
     }
     Ok(())
 }

@@ -17,8 +17,9 @@ use symphonia::core::meta::MetadataOptions;
 /// How forgiving decoding is.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct DecodeOptions {
-    /// `false` (the default): a corrupt packet in the middle of a stream is skipped, as media
-    /// players do, and reported in [`DecodeReport::warnings`]. `true`: it is an
+    /// `false` (the default): a corrupt packet in the middle of a stream is replaced by
+    /// silence of one packet's length, as media players do, and reported in
+    /// [`DecodeReport::warnings`]. `true`: it is an
     /// [`AudioError::CorruptPacket`].
     pub strict: bool,
 }
@@ -43,7 +44,7 @@ pub struct DecodeReport {
     pub channels: usize,
     /// Number of decoded sample frames (per channel), at the source rate.
     pub source_frames: u64,
-    /// Corrupt packets that were skipped (always empty in strict mode).
+    /// Corrupt packets that were replaced by silence (always empty in strict mode).
     pub warnings: Vec<DecodeWarning>,
 }
 
@@ -441,6 +442,7 @@ fn decode_compressed(
     let mut mono: Vec<f32> = Vec::new();
     let mut planes: Vec<Vec<f32>> = Vec::new();
     let mut consecutive_bad = 0usize;
+    let mut last_packet_frames = 0usize;
     let seconds = |frames: u64| frames as f64 / f64::from(sample_rate);
     loop {
         let packet = match format.next_packet() {
@@ -481,8 +483,18 @@ fn decode_compressed(
                 consecutive_bad += 1;
                 report.warnings.push(DecodeWarning {
                     seconds: at,
-                    message: format!("skipped a corrupt packet: {error}"),
+                    message: format!(
+                        "replaced a corrupt packet by {last_packet_frames} frames of silence: {error}"
+                    ),
                 });
+                // Silence of one packet's length keeps the rest of the song in time (with
+                // the motion it is paired with), as players do.
+                mono.clear();
+                mono.resize(last_packet_frames, 0.0);
+                if !mono.is_empty() {
+                    report.source_frames += mono.len() as u64;
+                    on_chunk(&mono);
+                }
                 continue;
             }
             Err(SymphoniaError::Unsupported(what)) => {
@@ -503,6 +515,7 @@ fn decode_compressed(
         if decoded.frames() == 0 {
             continue;
         }
+        last_packet_frames = decoded.frames();
         mix_to_mono(&decoded, &mut planes, &mut mono);
         if let Some(start) = on_start.take() {
             channels = decoded.num_planes();

@@ -239,6 +239,13 @@ fn corrupt_mp3_frame_is_skipped_with_a_warning_unless_strict() {
     };
     let (audio, report) = load_mono(&path, Some(16_000), &DecodeOptions::default()).unwrap();
     assert!(!report.warnings.is_empty(), "no warning for corrupt frames");
+    // Skipped packets become silence: the song keeps its length (10 062 444 frames, as
+    // libsndfile decodes the intact file) to within one packet of decoder delay.
+    assert!(
+        report.source_frames.abs_diff(10_062_444) <= 1152,
+        "{}",
+        report.source_frames
+    );
     assert!(
         report.warnings.iter().all(|w| w.seconds > 10.0),
         "{:?}",

@@ -65,9 +65,9 @@
 mod decimal;
 mod edit;
 mod error;
+mod features;
 mod fixed;
 pub mod from_positions;
-mod features;
 mod hierarchy;
 mod kinematics;
 mod motion;

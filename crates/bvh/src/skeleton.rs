@@ -113,7 +113,10 @@ impl Skeleton {
 
     /// Names of all joints, in file order.
     pub fn joint_names(&self) -> Vec<&str> {
-        self.joints.iter().map(|joint| joint.name.as_str()).collect()
+        self.joints
+            .iter()
+            .map(|joint| joint.name.as_str())
+            .collect()
     }
 
     /// Indices of the direct children of `joint`.

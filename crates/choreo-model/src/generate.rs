@@ -103,7 +103,7 @@ impl Choreographer {
         mut on_progress: impl FnMut(usize, usize),
     ) -> Result<Vec<f32>> {
         let dim = self.config.model.input_dim;
-        if features.len() % dim != 0 {
+        if !features.len().is_multiple_of(dim) {
             return Err(ModelError::shape(
                 "audio features",
                 format!("a multiple of the model's feature dimension {dim}"),

@@ -118,6 +118,10 @@ pub struct TrainSummary {
 /// With `options.resume`, training continues from the directory's checkpoint: weights,
 /// optimizer state, loss history and the position in the epoch are restored, and the
 /// configuration stored there is used.
+///
+/// Runs are deterministic for a seed, and a resumed run repeats the uninterrupted one step for
+/// step. burn's random generator is seeded per process, so this holds while no other thread
+/// draws random numbers from burn at the same time.
 pub fn train(
     dir: &Path,
     data: &TrainingData,

@@ -13,7 +13,7 @@ use std::time::Duration;
 use choreo_model::{ChoreoConfig, Choreographer, ModelError, TrainOptions, default_device, train};
 
 const DIR_VAR: &str = "CHOREO_MODEL_KILL_DIR";
-const TOTAL_STEPS: usize = 400;
+const TOTAL_STEPS: usize = 120;
 
 fn config() -> ChoreoConfig {
     let mut config = common::config();
@@ -60,7 +60,7 @@ fn killed_training_loads_and_resumes_where_it_stopped() {
     assert_eq!(reference.steps, TOTAL_STEPS);
 
     let exe = std::env::current_exe().unwrap();
-    for (attempt, delay_ms) in [250u64, 600, 1100].into_iter().enumerate() {
+    for (attempt, delay_ms) in [150u64, 400, 800].into_iter().enumerate() {
         let dir = common::temp_dir(&format!("kill-{attempt}"));
         let mut child = Command::new(&exe)
             .args(["--exact", "child_trains_until_killed", "--test-threads=1"])

@@ -9,6 +9,7 @@ use choreo_model::{
 
 #[test]
 fn overfits_a_tiny_pair() {
+    let _serial = common::serial();
     let dir = common::temp_dir("overfit");
     let mut data = common::data();
     data.train.truncate(1);
@@ -26,6 +27,7 @@ fn overfits_a_tiny_pair() {
 
 #[test]
 fn padding_does_not_change_the_loss() {
+    let _serial = common::serial();
     let device = default_device();
     device.seed(1);
     let config = common::config();
@@ -71,6 +73,7 @@ fn padding_does_not_change_the_loss() {
 
 #[test]
 fn training_is_deterministic_for_a_seed() {
+    let _serial = common::serial();
     let data = common::data();
     let mut config = common::config();
     config.training.epochs = 2;
@@ -86,6 +89,7 @@ fn training_is_deterministic_for_a_seed() {
 
 #[test]
 fn save_then_load_gives_identical_outputs_and_reports_progress() {
+    let _serial = common::serial();
     let dir = common::temp_dir("roundtrip");
     let data = common::data();
     let config = common::config();
@@ -132,6 +136,7 @@ fn save_then_load_gives_identical_outputs_and_reports_progress() {
 
 #[test]
 fn wrong_feature_dimension_fails_clearly() {
+    let _serial = common::serial();
     let dir = common::temp_dir("wrongdim");
     let data = common::data();
     let mut config = common::config();
@@ -145,17 +150,12 @@ fn wrong_feature_dimension_fails_clearly() {
     // Training data whose features have another dimension than the config.
     let mut bad = config.clone();
     bad.model.input_dim = 5;
-    let err = train(
-        &common::temp_dir("wrongdim2"),
-        &data,
-        &bad,
-        &TrainOptions::default(),
-        |_| {},
-    )
-    .unwrap_err();
+    let other_dir = common::temp_dir("wrongdim2");
+    let err = train(&other_dir, &data, &bad, &TrainOptions::default(), |_| {}).unwrap_err();
+    let _ = std::fs::remove_dir_all(&other_dir);
     assert!(
         err.to_string()
-            .contains("audio feature dimension: expected 5"),
+            .contains("audio feature dimension does not match: expected 5"),
         "{err}"
     );
 
@@ -174,6 +174,7 @@ fn wrong_feature_dimension_fails_clearly() {
 
 #[test]
 fn mismatched_skeleton_fails_clearly() {
+    let _serial = common::serial();
     let mut data = common::data();
     let config = common::config();
     // A skeleton with one joint for a two-joint model.
@@ -208,6 +209,7 @@ fn mismatched_skeleton_fails_clearly() {
 
 #[test]
 fn baselines_behave_as_defined() {
+    let _serial = common::serial();
     let device = default_device();
     let data = common::data();
     let output = 4 * common::JOINTS;

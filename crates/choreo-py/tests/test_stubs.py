@@ -14,7 +14,7 @@ import choreo
 def test_stubs_match_the_module() -> None:
     pytest.importorskip("mypy")
     result = subprocess.run(
-        [sys.executable, "-m", "mypy.stubtest", "choreo", "--ignore-missing-stub"],
+        [sys.executable, "-m", "mypy.stubtest", "choreo"],
         capture_output=True,
         text=True,
     )

@@ -103,9 +103,9 @@ fn every_written_file_reproduces_its_points() {
 }
 
 #[test]
-#[ignore = "known failure: 9 of 32 sequences have 1-7 Euler steps of 91-128 degrees, at ZXY \
-            gimbal lock of the upper arms (forearm raised in the ballroom hold = a 90-degree \
-            twist about an X bone) and at marker glitches of the hands"]
+#[ignore = "known failure: 4 of 32 sequences (C_2, C_6, R_3, R_4) have 1-2 Euler steps of \
+            90.1-102 degrees, all on an upper arm or forearm passing close to ZXY gimbal lock \
+            (rotation steps of 5-40 degrees; a 90-degree twist about an X bone), see issue 3"]
 fn no_euler_channel_jumps_more_than_90_degrees() {
     let Some(imported) = imported() else { return };
     for (name, fit) in written_fits(imported) {

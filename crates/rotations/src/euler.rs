@@ -93,7 +93,9 @@ impl EulerOrder {
 
     /// The order whose channels follow `axes`, or `None` when an axis repeats.
     pub fn from_axes(axes: [Axis; 3]) -> Option<EulerOrder> {
-        EulerOrder::ALL.into_iter().find(|order| order.axes() == axes)
+        EulerOrder::ALL
+            .into_iter()
+            .find(|order| order.axes() == axes)
     }
 
     /// `+1` for the cyclic orders (XYZ, YZX, ZXY), `-1` for the others.
@@ -231,8 +233,8 @@ fn middle_angle(order: EulerOrder, m: &DMat3) -> (f64, f64) {
 /// At gimbal lock: fix the first angle and the middle one, and solve the last from the rest.
 fn locked_solution(order: EulerOrder, m: &DMat3, first: f64, middle: f64) -> [f64; 3] {
     let [a, b, c] = order.axes();
-    let remaining = DMat3::from_quat(axis_rotation(a, first) * axis_rotation(b, middle)).transpose()
-        * *m;
+    let remaining =
+        DMat3::from_quat(axis_rotation(a, first) * axis_rotation(b, middle)).transpose() * *m;
     // `remaining` is a rotation about axis c; read its angle off the plane it turns.
     let k = c.index();
     let (k1, k2) = ((k + 1) % 3, (k + 2) % 3);
@@ -261,7 +263,10 @@ mod tests {
     }
 
     fn max_abs_difference(a: DMat3, b: DMat3) -> f64 {
-        (a - b).to_cols_array().iter().fold(0.0_f64, |acc, v| acc.max(v.abs()))
+        (a - b)
+            .to_cols_array()
+            .iter()
+            .fold(0.0_f64, |acc, v| acc.max(v.abs()))
     }
 
     /// The rotation built by multiplying explicit axis matrices, independent of glam's quaternions.
@@ -288,7 +293,10 @@ mod tests {
     fn order_names_parse_and_print() {
         for order in EulerOrder::ALL {
             assert_eq!(order.to_string().parse::<EulerOrder>(), Ok(order));
-            assert_eq!(order.to_string().to_lowercase().parse::<EulerOrder>(), Ok(order));
+            assert_eq!(
+                order.to_string().to_lowercase().parse::<EulerOrder>(),
+                Ok(order)
+            );
         }
         assert!("XXY".parse::<EulerOrder>().is_err());
         assert_eq!(EulerOrder::from_axes([Axis::X, Axis::X, Axis::Y]), None);
@@ -315,7 +323,10 @@ mod tests {
             let q = euler_degrees_to_quat(EulerOrder::ZXY, [10.0, 20.0, yaw]);
             let angles = quat_to_euler_degrees_near(EulerOrder::ZXY, q, previous);
             for n in 0..3 {
-                assert!((angles[n] - previous[n]).abs() < 5.0 || step == 0, "{angles:?} {previous:?}");
+                assert!(
+                    (angles[n] - previous[n]).abs() < 5.0 || step == 0,
+                    "{angles:?} {previous:?}"
+                );
             }
             previous = angles;
         }

@@ -34,6 +34,8 @@
 //!     joints: vec![joint("Arm", None, 0, 1, false), joint("ForeArm", Some(0), 1, 2, true)],
 //!     min_twist_angle_deg: 5.0,
 //!     max_twist_step_deg: 90.0,
+//!     max_twist_speed_deg: 90.0,
+//!     max_rotation_step_deg: 180.0,
 //!     order: EulerOrder::ZXY,
 //!     root_translation: RootTranslation::RootPoint,
 //! };

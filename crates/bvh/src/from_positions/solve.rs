@@ -5,7 +5,7 @@ use super::FromPositionsError;
 use super::spec::{BoneLengths, JointSpec, PointSkeleton, RootTranslation, TwistRef};
 use crate::Skeleton;
 use crate::{Bvh, Motion};
-use rotations::{DMat3, DQuat, DVec3, geodesic_angle, quat_to_euler_degrees_near};
+use rotations::{DMat3, DQuat, DVec3, geodesic_angle, quat_to_euler_degrees_near, slerp};
 
 /// Bones shorter than this (in input units) have no direction.
 const MIN_BONE_LENGTH: f64 = 1e-6;
@@ -24,6 +24,12 @@ pub struct SolveReport {
     /// Per joint: frames whose bone had no length (coincident points), so the previous frame's
     /// local rotation was kept.
     pub bone_fallbacks: Vec<usize>,
+    /// Per joint: frames after a kept twist whose twist turned towards its reference by only
+    /// [`PointSkeleton::max_twist_speed_deg`] (not fallbacks: the reference was used).
+    pub twist_eased: Vec<usize>,
+    /// Per joint: frames whose local rotation would have changed by more than
+    /// [`PointSkeleton::max_rotation_step_deg`], so it turned only that far towards the points.
+    pub rotation_limits: Vec<usize>,
 }
 
 impl SolveReport {
@@ -64,17 +70,21 @@ pub fn solve(
     let channels = skeleton.channel_count();
     let joint_count = spec.joints.len();
     let min_twist_sine = spec.min_twist_angle_deg.to_radians().sin();
+    let max_rotation_step = spec.max_rotation_step_deg.to_radians();
 
     let mut report = SolveReport {
         frames: frame_count,
         twist_fallbacks: vec![0; joint_count],
         twist_jumps: vec![0; joint_count],
         bone_fallbacks: vec![0; joint_count],
+        twist_eased: vec![0; joint_count],
+        rotation_limits: vec![0; joint_count],
     };
     let mut values = Vec::with_capacity(frame_count * channels);
     let mut previous_world: Option<Vec<DQuat>> = None;
     let mut previous_local = vec![DQuat::IDENTITY; joint_count];
     let mut previous_angles = vec![[0.0; 3]; joint_count];
+    let mut twist_states = vec![TwistState::OnReference; joint_count];
     for frame in points.chunks_exact(spec.point_count) {
         let mut world = vec![DQuat::IDENTITY; joint_count];
         for (index, joint) in spec.joints.iter().enumerate() {
@@ -87,16 +97,31 @@ pub fn solve(
                 previous_local: previous_local[index],
                 min_twist_sine,
                 max_twist_step: spec.max_twist_step_deg.to_radians(),
+                max_twist_speed: spec.max_twist_speed_deg.to_radians(),
+                twist_state: twist_states[index],
             };
             let (rotation, fallback) = context.world_rotation();
             match fallback {
                 Some(Fallback::Bone) => report.bone_fallbacks[index] += 1,
                 Some(Fallback::Twist) => report.twist_fallbacks[index] += 1,
                 Some(Fallback::TwistJump) => report.twist_jumps[index] += 1,
+                Some(Fallback::Eased) => report.twist_eased[index] += 1,
                 None => {}
             }
-            world[index] = rotation;
-            previous_local[index] = (parent_world.inverse() * rotation).normalize();
+            twist_states[index] = match fallback {
+                None => TwistState::OnReference,
+                Some(Fallback::Twist) => TwistState::AfterUnobserved,
+                Some(Fallback::TwistJump) => TwistState::AfterGlitch,
+                Some(Fallback::Bone | Fallback::Eased) => twist_states[index],
+            };
+            let mut local = (parent_world.inverse() * rotation).normalize();
+            let step = geodesic_angle(previous_local[index], local);
+            if previous_world.is_some() && step > max_rotation_step {
+                local = slerp(previous_local[index], local, max_rotation_step / step);
+                report.rotation_limits[index] += 1;
+            }
+            world[index] = (parent_world * local).normalize();
+            previous_local[index] = local;
         }
         let root_position = match spec.root_translation {
             RootTranslation::RootPoint => spec.joints[0].at.locate(frame),
@@ -131,6 +156,21 @@ enum Fallback {
     Twist,
     /// The twist reference jumped.
     TwistJump,
+    /// The twist turned only part of the way towards its reference.
+    Eased,
+}
+
+/// Where a joint's twist stands relative to its reference after the previous frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum TwistState {
+    /// It followed the reference.
+    OnReference,
+    /// It was kept because the reference jumped, and has not caught up since: a reference that
+    /// jumps again is still a glitch.
+    AfterGlitch,
+    /// It was kept because the reference was not observed, and has not caught up since: the
+    /// kept twist is only a guess, so the reference is followed however far it is (eased).
+    AfterUnobserved,
 }
 
 /// What solving one joint in one frame needs to know.
@@ -142,6 +182,9 @@ struct JointContext<'a> {
     previous_local: DQuat,
     min_twist_sine: f64,
     max_twist_step: f64,
+    /// The most the twist may turn towards its reference while it catches up after being kept.
+    max_twist_speed: f64,
+    twist_state: TwistState,
 }
 
 impl JointContext<'_> {
@@ -176,8 +219,15 @@ impl JointContext<'_> {
         let measured = frame_rotation(rest_aim, rest, bone, across);
         if self.previous_world.is_some() {
             let kept = self.keep_previous_twist(rest_aim, bone);
-            if geodesic_angle(measured, kept) > self.max_twist_step {
+            let step = geodesic_angle(measured, kept);
+            if step > self.max_twist_step && self.twist_state != TwistState::AfterUnobserved {
                 return (kept, Some(Fallback::TwistJump));
+            }
+            // Both aim the bone, so they differ by a turn about it, and so does every
+            // rotation between them.
+            if step > self.max_twist_speed && self.twist_state != TwistState::OnReference {
+                let eased = slerp(kept, measured, self.max_twist_speed / step);
+                return (eased, Some(Fallback::Eased));
             }
         }
         (measured, None)

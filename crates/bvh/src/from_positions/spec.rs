@@ -103,6 +103,18 @@ pub struct PointSkeleton {
     /// from one frame to the next is taken for a marker glitch (swapped points, a straight limb
     /// seen bent backwards), and the previous frame's twist is kept.
     pub max_twist_step_deg: f64,
+    /// After frames whose twist was kept (see the two fields above), the most the twist turns
+    /// towards its reference per frame, in degrees, until it has caught up. A reference seen
+    /// again (a limb bending after being straight, the end of a glitch) is often tens of
+    /// degrees from the kept twist; turning there in one frame would be a jolt that near gimbal
+    /// lock swings Euler angles by more than 90 degrees. Use
+    /// [`PointSkeleton::max_twist_step_deg`] or more for no easing.
+    pub max_twist_speed_deg: f64,
+    /// A joint whose local rotation would change by more than this many degrees from one frame
+    /// to the next is taken for a marker glitch (a marker jumping to another body part, a hand
+    /// folding back through the opposite of its rest direction on a too short bone); it turns
+    /// only this far towards the points. Use 180 for no limit.
+    pub max_rotation_step_deg: f64,
     /// Rotation channel order of every joint in the output.
     pub order: EulerOrder,
     /// How the root's translation is chosen.

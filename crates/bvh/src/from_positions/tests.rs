@@ -28,6 +28,8 @@ fn marked_chain() -> PointSkeleton {
         joints: (0..3).map(joint).collect(),
         min_twist_angle_deg: 1.0,
         max_twist_step_deg: 180.0,
+        max_twist_speed_deg: 180.0,
+        max_rotation_step_deg: 180.0,
         order: EulerOrder::ZXY,
         root_translation: RootTranslation::RootPoint,
     }
@@ -136,6 +138,83 @@ fn a_twist_that_jumps_is_held() {
     let (bvh, report) = solve(&spec, &lengths, &points, 0.04).unwrap();
     assert_eq!(report.twist_jumps[0], 1);
     assert!(geodesic_angle(local_rotations(&bvh, 1)[0], DQuat::IDENTITY) < 1e-9);
+}
+
+#[test]
+fn a_twist_seen_again_after_being_unobserved_turns_towards_it_at_the_easing_speed() {
+    let mut spec = marked_chain();
+    spec.max_twist_step_deg = 45.0;
+    spec.max_twist_speed_deg = 10.0;
+    let twisted = |degrees: f64| {
+        chain_points(
+            &[
+                DQuat::from_rotation_x(degrees.to_radians()),
+                DQuat::IDENTITY,
+                DQuat::IDENTITY,
+            ],
+            DVec3::ZERO,
+        )
+    };
+    // Frame 1: the root's marker lies on its bone (twist unobserved, kept at 0); frames 2-7:
+    // the reference is back at 60 degrees, farther than a jump, but the kept twist was only a
+    // guess; frame 8: it moves on by 20 degrees at once.
+    let mut unobserved = twisted(0.0);
+    unobserved[1] = unobserved[0] + DVec3::X;
+    let mut points = twisted(0.0);
+    points.extend(unobserved);
+    for degrees in [60.0, 60.0, 60.0, 60.0, 60.0, 60.0, 80.0] {
+        points.extend(twisted(degrees));
+    }
+    let lengths = spec.measure(&points).unwrap();
+    let (bvh, report) = solve(&spec, &lengths, &points, 0.04).unwrap();
+    assert_eq!(report.twist_fallbacks[0], 1);
+    assert_eq!(report.twist_eased[0], 5);
+    assert_eq!(report.twist_jumps[0], 0);
+    // 10 degrees per frame while catching up, then the reference itself (a 20-degree step
+    // after catching up is not eased).
+    for (frame, expected) in [
+        (1, 0.0),
+        (2, 10.0),
+        (3, 20.0),
+        (6, 50.0),
+        (7, 60.0),
+        (8, 80.0f64),
+    ] {
+        let root = local_rotations(&bvh, frame)[0];
+        let angle = geodesic_angle(root, DQuat::from_rotation_x(expected.to_radians()));
+        assert!(
+            angle < 1e-9,
+            "frame {frame}: {} degrees off",
+            angle.to_degrees()
+        );
+    }
+}
+
+#[test]
+fn a_joint_turns_at_most_the_largest_rotation_step_per_frame() {
+    let mut spec = marked_chain();
+    spec.max_rotation_step_deg = 30.0;
+    // The whole chain swings 90 degrees about Z in one frame (marker glitch) and stays there.
+    let swung = DQuat::from_rotation_z(90f64.to_radians());
+    let mut points = chain_points(&[DQuat::IDENTITY; 3], DVec3::ZERO);
+    for _ in 0..3 {
+        points.extend(chain_points(
+            &[swung, DQuat::IDENTITY, DQuat::IDENTITY],
+            DVec3::ZERO,
+        ));
+    }
+    let lengths = spec.measure(&points).unwrap();
+    let (bvh, report) = solve(&spec, &lengths, &points, 0.04).unwrap();
+    assert_eq!(report.rotation_limits[0], 2);
+    for (frame, expected) in [(1, 30.0), (2, 60.0), (3, 90.0f64)] {
+        let root = local_rotations(&bvh, frame)[0];
+        let angle = geodesic_angle(root, DQuat::from_rotation_z(expected.to_radians()));
+        assert!(
+            angle < 1e-9,
+            "frame {frame}: {} degrees off",
+            angle.to_degrees()
+        );
+    }
 }
 
 #[test]

@@ -17,7 +17,22 @@ from ._errors import (
 )
 
 __version__: str
-__all__: list[str]
+__all__ = [
+    "AudioError",
+    "AudioFileNotFoundError",
+    "BvhError",
+    "BvhFileNotFoundError",
+    "ChoreoError",
+    "ModelError",
+    "ModelFileNotFoundError",
+    "Motion",
+    "__version__",
+    "audio_features",
+    "beat_track",
+    "load_audio",
+    "read_bvh",
+    "time_stretch",
+]
 
 _Path = str | os.PathLike[str]
 _Float32Array = npt.NDArray[np.float32]

@@ -19,6 +19,15 @@
 //!
 //! The rest pose is a T-pose facing +Z with Y up (the person's left is +X), arms along X with
 //! elbows bending forward, feet pointing forward and down to the toe.
+//!
+//! Why the elbows bend forward in the rest pose: an upper arm along X whose elbow plane is
+//! turned 90 degrees about it from the rest one is at gimbal lock of ZXY channels (middle
+//! angle +-90), so the rest elbow plane should be the one least often 90 degrees away. Measured
+//! on all 32 sequences (rest elbow direction turned about X from +Z towards +Y), the share of
+//! frames whose upper-arm middle angle exceeds 85 degrees is, for the right / left arm, 0.02 /
+//! 0.08 % bending forward (+Z), 0.26 / 0.15 % at 45 degrees and 11 / 0.4 % bending up (+Y); a
+//! full import bending up had 45 Euler steps over 90 degrees against 19 bending forward (before
+//! twist easing and the rotation step limit below).
 
 use bvh::from_positions::{JointSpec, PointRef, PointSkeleton, RootTranslation, TwistRef};
 use bvh::rotations::{DVec3, EulerOrder};
@@ -149,6 +158,16 @@ pub fn point_skeleton() -> PointSkeleton {
         min_twist_angle_deg: 10.0,
         // 45 degrees in 40 ms is far faster than any limb turns.
         max_twist_step_deg: 45.0,
+        // An elbow or knee bending again after being straight shows its plane tens of degrees
+        // from the kept twist; turning there in one frame gave Euler steps over 90 degrees in 4
+        // sequences. At 15 degrees per frame (10 and 20 did no better) it catches up in a few.
+        max_twist_speed_deg: 15.0,
+        // Glitches the twist checks cannot see: a wrist marker jumping towards the shoulder
+        // (elbow 49 -> 169 degrees in one frame), a hand marker 5 cm from the wrist folding the
+        // hand back through the opposite of its rest direction (its least rotation flips by
+        // 147 degrees). 60 degrees in 40 ms is still far faster than a dancer turns; 36 of
+        // 52632 frames are limited.
+        max_rotation_step_deg: 60.0,
         order: EulerOrder::ZXY,
         root_translation: RootTranslation::BestFit,
     }
