@@ -29,6 +29,12 @@ enum Command {
     Dataset(commands::dataset::DatasetCommand),
     /// Draw a BVH dance as an HTML player, GIF or MP4 (with the song), or a PNG contact sheet.
     Render(commands::render::RenderArgs),
+    /// Train a music-to-motion model on a data set folder.
+    Train(commands::model::TrainArgs),
+    /// Dance to a song: write a BVH file (with the built-in model unless --model is given).
+    Dance(commands::model::DanceArgs),
+    /// Evaluate a model on a data set against the mean-pose and nearest-neighbour baselines.
+    Eval(commands::model::EvalArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +46,9 @@ fn main() -> ExitCode {
         Command::Bvh(command) => commands::bvh::run(command),
         Command::Render(args) => commands::render::run(args),
         Command::Dataset(command) => commands::dataset::run(command),
+        Command::Train(args) => commands::model::train(args),
+        Command::Dance(args) => commands::model::dance(args),
+        Command::Eval(args) => commands::model::eval(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,4 +3,5 @@
 pub mod audio;
 pub mod bvh;
 pub mod dataset;
+pub mod model;
 pub mod render;

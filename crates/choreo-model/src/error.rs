@@ -65,6 +65,20 @@ pub enum ModelError {
     /// Training needs at least one sequence.
     #[error("no training data: {0}")]
     NoData(String),
+    /// A data set could not be opened or loaded (the error names the file).
+    #[error(transparent)]
+    Dataset(#[from] dataset::DatasetError),
+    /// A song could not be decoded or its features computed (the error names the file).
+    #[error(transparent)]
+    Audio(#[from] audio_features::AudioError),
+    /// A BVH skeleton or motion could not be read, built or written.
+    #[error("{path}: {message}")]
+    Motion {
+        /// The file (or, for generated motion, what was being built).
+        path: PathBuf,
+        /// What the `bvh` crate said.
+        message: String,
+    },
 }
 
 impl ModelError {

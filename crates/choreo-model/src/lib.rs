@@ -44,6 +44,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod builtin;
 pub mod config;
 pub mod data;
 pub mod error;
@@ -53,10 +54,16 @@ pub mod lstm;
 pub mod metrics;
 pub mod model;
 pub mod normaliser;
+pub mod pipeline;
 pub mod report;
 pub mod skeleton;
 pub mod store;
 pub mod train;
+
+pub use audio_features;
+pub use bvh;
+pub use dataset;
+pub use rotations;
 
 pub use config::{ChoreoConfig, ModelConfig, TrainingConfig, WindowConfig};
 pub use data::Sequence;
@@ -64,6 +71,7 @@ pub use error::{ModelError, Result};
 pub use generate::{Choreographer, Dance};
 pub use model::DanceModel;
 pub use normaliser::Normaliser;
+pub use pipeline::{EvalReport, evaluate_on_dataset, load_dataset, train_on_dataset};
 pub use skeleton::SkeletonHeader;
 pub use train::{TrainEvent, TrainOptions, TrainProgress, TrainSummary, TrainingData, train};
 
