@@ -20,7 +20,10 @@ pub struct Sequence {
 impl Sequence {
     /// Pairs features and targets, checking that both have `frames` rows.
     pub fn new(features: Vec<f32>, targets: Vec<f32>, frames: usize) -> Result<Self> {
-        if frames == 0 || !features.len().is_multiple_of(frames) || !targets.len().is_multiple_of(frames) {
+        if frames == 0
+            || !features.len().is_multiple_of(frames)
+            || !targets.len().is_multiple_of(frames)
+        {
             return Err(ModelError::shape(
                 "sequence",
                 format!("features and targets with {frames} rows each"),
