@@ -42,9 +42,10 @@ def ticks_during(call) -> tuple[int, float]:
 
 
 def test_audio_features_lets_other_threads_run() -> None:
-    # Five minutes of noise at 16 kHz: long enough to measure, short enough for a test.
-    y = np.random.default_rng(0).standard_normal(16_000 * 300).astype(np.float32)
-    ticks, seconds = ticks_during(lambda: choreo.audio_features(y))
+    # Ten minutes of noise at 16 kHz, three times: long enough to measure on a quiet machine
+    # (the features run at about 1000x real time), short enough for a test.
+    y = np.random.default_rng(0).standard_normal(16_000 * 600).astype(np.float32)
+    ticks, seconds = ticks_during(lambda: [choreo.audio_features(y) for _ in range(3)])
     # With the GIL held the ticker cannot run during the call (a C call that holds it, such as
     # `sum(range(3 * 10**7))` for a second, lets through at most the one stamp at its start);
     # released, it ticks every 2 ms, or every 20 ms on a machine whose cores are all busy.
@@ -53,7 +54,7 @@ def test_audio_features_lets_other_threads_run() -> None:
 
 
 def test_time_stretch_lets_other_threads_run() -> None:
-    y = np.random.default_rng(0).standard_normal(22_050 * 60).astype(np.float32)
-    ticks, seconds = ticks_during(lambda: choreo.time_stretch(y, 1.1))
+    y = np.random.default_rng(0).standard_normal(22_050 * 120).astype(np.float32)
+    ticks, seconds = ticks_during(lambda: [choreo.time_stretch(y, 1.1) for _ in range(2)])
     assert seconds > 0.1, "the call is too short to measure"
     assert ticks >= MIN_TICKS, (ticks, seconds)
