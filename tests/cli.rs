@@ -77,3 +77,71 @@ fn dance_to_a_missing_song_fails_with_one_line_naming_it() {
     );
     assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
 }
+
+/// Blender reads what `choreo dance` writes: scripts/blender/render_dance.py imports it as an
+/// armature with every joint as a bone, every frame keyed at 26 fps, and renders two frames.
+/// Runs only where `blender` is installed (.ci/run does not install it).
+#[test]
+fn blender_imports_a_dance_written_by_choreo_dance() {
+    let installed = Command::new("blender")
+        .arg("--version")
+        .output()
+        .is_ok_and(|output| output.status.success());
+    if !installed {
+        eprintln!("skipped: blender_imports_a_dance_written_by_choreo_dance: no `blender`");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let song = dir.path().join("tone.wav");
+    let dance = dir.path().join("dance.bvh");
+    write_tone(&song, 3.0);
+    let status = Command::new(CHOREO)
+        .arg("dance")
+        .arg(&song)
+        .arg("-o")
+        .arg(&dance)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let ours = bvh::Bvh::from_path(&dance).unwrap();
+
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scripts/blender/render_dance.py"
+    );
+    let info_path = dir.path().join("info.json");
+    let output = Command::new("blender")
+        .args(["-b", "--factory-startup", "--python", script, "--"])
+        .arg(&dance)
+        .arg(dir.path().join("frame_####.png"))
+        .args(["--frames", "2", "--size", "320x240", "--info"])
+        .arg(&info_path)
+        .output()
+        .unwrap();
+    let log = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "blender failed:\n{log}");
+    assert!(!log.contains("Traceback"), "the script raised:\n{log}");
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&info_path).unwrap()).unwrap();
+    assert_eq!(
+        info["bones"].as_u64(),
+        Some(ours.skeleton.joints.len() as u64),
+        "{info}"
+    );
+    assert_eq!(
+        info["frames"].as_u64(),
+        Some(ours.motion.frame_count() as u64),
+        "{info}"
+    );
+    assert_eq!(info["keyed_frames"], info["frames"], "{info}");
+    assert!(
+        (info["fps"].as_f64().unwrap() - 26.0).abs() < 1e-3,
+        "{info}"
+    );
+    for frame in ["frame_0001.png", "frame_0002.png"] {
+        assert!(
+            dir.path().join(frame).is_file(),
+            "{frame} not rendered:\n{log}"
+        );
+    }
+}
