@@ -46,9 +46,14 @@ def criterion_seconds(name):
     return json.loads(path.read_text())["mean"]["point_estimate"] * 1e-9
 
 
+def load_average():
+    return "/".join(f"{value:.2f}" for value in os.getloadavg())
+
+
 def main():
     if not SONG.is_file():
         sys.exit(f"skipped: {SONG} is missing (set CHOREO_DATA)")
+    load_before = load_average()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
         wav = tmp / "dance_w_3.wav"
@@ -104,6 +109,8 @@ def main():
     print(f"(decode of the WAV alone: {rust['decode_wav_to_mono']:.3f} s; "
           f"relative Frobenius difference of the two feature files: {error:.1e})")
     print("floors: >= 2x warm from MP3, >= 5x warm from WAV, >= 10x fresh process")
+    print(f"load average (1/5/15 min) before: {load_before}, after: {load_average()}, "
+          f"on {os.cpu_count()} CPUs")
 
 
 if __name__ == "__main__":

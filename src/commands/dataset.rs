@@ -84,7 +84,7 @@ fn quality_line(q: &SequenceQuality) -> String {
     let fit = &q.fit;
     format!(
         "{:<11} {:>5} frames  {:<5}  bone angle mean {:.2} p95 {:.2} deg  position mean {:.2} cm  \
-         max Euler step {:.0} deg  fallbacks {}",
+         max Euler step {:.1} deg  fallbacks {}  gimbal hand-offs {}",
         q.name,
         q.frames,
         format!("{:?}", q.split).to_lowercase(),
@@ -93,6 +93,7 @@ fn quality_line(q: &SequenceQuality) -> String {
         fit.mean_position_error,
         fit.max_euler_step_deg,
         q.solve.total_fallbacks(),
+        q.solve.total_gimbal_hand_offs(),
     )
 }
 
@@ -117,7 +118,7 @@ fn print_summary(qualities: &[SequenceQuality], destination: &Path, seconds: f64
     );
     println!(
         "bone angle mean {:.2} deg (worst sequence {:.2}), p95 worst {:.2} deg; position mean {:.2} cm \
-         (worst {:.2}); max Euler step {:.0} deg; fallbacks {}",
+         (worst {:.2}); max Euler step {:.1} deg; fallbacks {}; gimbal hand-offs {}",
         weighted(|q| q.fit.mean_angle_deg),
         worst(|q| q.fit.mean_angle_deg),
         worst(|q| q.fit.p95_angle_deg),
@@ -127,6 +128,10 @@ fn print_summary(qualities: &[SequenceQuality], destination: &Path, seconds: f64
         qualities
             .iter()
             .map(|q| q.solve.total_fallbacks())
+            .sum::<usize>(),
+        qualities
+            .iter()
+            .map(|q| q.solve.total_gimbal_hand_offs())
             .sum::<usize>(),
     );
 }

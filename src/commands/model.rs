@@ -114,6 +114,7 @@ pub fn train(args: TrainArgs) -> Result<()> {
                 bar.println(line);
             }
         }
+        std::ops::ControlFlow::Continue(())
     })
     .with_context(|| format!("training on {}", args.data.display()))?;
     bar.finish_and_clear();

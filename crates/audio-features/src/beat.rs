@@ -3,6 +3,7 @@
 //! around 120 BPM; beats are placed by dynamic programming that rewards onset strength and
 //! penalises deviations from that tempo.
 
+use crate::median::median;
 use crate::onset::{Aggregate, ONSET_HOP, onset_strength};
 use realfft::RealFftPlanner;
 
@@ -244,15 +245,8 @@ fn last_beat(cumulative: &[f64]) -> usize {
         .filter(|&i| is_peak(i))
         .map(|i| cumulative[i])
         .collect();
-    if peaks.is_empty() {
+    let Some(median) = median(&mut peaks) else {
         return n - 1;
-    }
-    peaks.sort_unstable_by(f64::total_cmp);
-    let middle = peaks.len() / 2;
-    let median = if peaks.len().is_multiple_of(2) {
-        0.5 * (peaks[middle - 1] + peaks[middle])
-    } else {
-        peaks[middle]
     };
     (0..n)
         .rev()

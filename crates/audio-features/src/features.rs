@@ -180,18 +180,42 @@ pub fn features_from(
     })
 }
 
+/// Fewest motion frames worth a thread of their own (about 10 s of audio).
+const MIN_FRAMES_PER_PART: usize = 256;
+
+/// Most threads one feature computation uses.
+const MAX_PARTS: usize = 8;
+
+/// The rows of `frames` motion frames, in consecutive parts on separate threads when there
+/// are many (each row depends only on its own slice).
 fn compute(
     samples: &[f32],
     config: &FeatureConfig,
     frames: usize,
-    slice_start: impl Fn(usize) -> usize,
+    slice_start: impl Fn(usize) -> usize + Sync,
 ) -> Result<Features, AudioError> {
-    let mut extractor = FrameExtractor::new(config);
     let dim = config.dim();
     let mut data = vec![0.0f32; frames * dim];
-    for (frame, row) in data.chunks_exact_mut(dim).enumerate() {
-        extractor.row(samples, slice_start(frame), row);
-    }
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let parts = (frames / MIN_FRAMES_PER_PART).clamp(1, threads.min(MAX_PARTS));
+    let frames_per_part = frames.div_ceil(parts).max(1);
+    let slice_start = &slice_start;
+    let fill = move |first_frame: usize, rows: &mut [f32]| {
+        let mut extractor = FrameExtractor::new(config);
+        for (offset, row) in rows.chunks_exact_mut(dim).enumerate() {
+            extractor.row(samples, slice_start(first_frame + offset), row);
+        }
+    };
+    std::thread::scope(|scope| {
+        let mut parts = data.chunks_mut(frames_per_part * dim).enumerate();
+        let head = parts.next();
+        for (index, rows) in parts {
+            scope.spawn(move || fill(index * frames_per_part, rows));
+        }
+        if let Some((_, rows)) = head {
+            fill(0, rows);
+        }
+    });
     Ok(Features { frames, dim, data })
 }
 
@@ -224,14 +248,18 @@ impl FrameExtractor {
         let pad = config.n_fft / 2;
         let start = start.min(samples.len());
         let end = (start + config.slice_len()).min(samples.len());
-        self.padded.fill(0.0);
-        self.padded[pad..pad + (end - start)].copy_from_slice(&samples[start..end]);
+        // The leading `pad` zeros are never overwritten; only what follows the slice (all of
+        // the tail for an interior slice) needs zeroing again.
+        let copied = end - start;
+        self.padded[pad..pad + copied].copy_from_slice(&samples[start..end]);
+        self.padded[pad + copied..].fill(0.0);
         for t in 0..stft_frames {
             let frame = &self.padded[t * config.hop_length..][..config.n_fft];
             let magnitudes = self.plan.magnitudes(frame);
             // Bin-major: value (bin, t) at bin * stft_frames + t.
-            for (bin, &magnitude) in magnitudes.iter().enumerate() {
-                row[bin * stft_frames + t] = magnitude;
+            let column = row.iter_mut().skip(t).step_by(stft_frames);
+            for (slot, &magnitude) in column.zip(magnitudes) {
+                *slot = magnitude;
             }
         }
     }

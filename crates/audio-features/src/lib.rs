@@ -26,6 +26,11 @@
 //! # Ok::<(), audio_features::AudioError>(())
 //! ```
 //!
+//! Work is spread over the CPU's cores where that gives the same numbers: a 16-bit or float
+//! WAV is decoded and resampled in parts (the resampler's chunks make the joined parts equal
+//! a single pass), the rows of a long feature matrix are computed in parts, and a compressed
+//! file is decoded on its own thread while the calling thread resamples and computes rows.
+//!
 //! Decoding a file returns a [`DecodeReport`] beside the signal: the source rate and channel
 //! count, and the corrupt packets that were skipped (lenient mode, the default) — with
 //! [`DecodeOptions::strict`] they are errors instead.
@@ -36,6 +41,7 @@ mod decode;
 mod error;
 mod features;
 mod load;
+mod median;
 mod onset;
 mod output;
 mod resample;

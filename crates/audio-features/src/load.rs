@@ -1,11 +1,15 @@
-//! The whole path from a file to a mono signal at the wanted rate: decoding runs on its own
-//! thread and hands mono chunks to the resampler, so decoding (the slow part for MP3)
-//! overlaps with resampling and memory stays at a few chunks plus the output.
+//! The whole path from a file to a mono signal at the wanted rate. A 16-bit or float WAV can
+//! be read from any position, so it is decoded and resampled in parts on separate threads.
+//! Everything else is a stream: decoding runs on its own thread and hands mono chunks to the
+//! resampler, so decoding (the slow part for MP3) overlaps with resampling and memory stays
+//! at a few chunks plus the output.
 
-use crate::decode::{DecodeOptions, DecodeReport, StreamInfo, decode_mono_chunks};
+use crate::decode::{
+    DecodeOptions, DecodeReport, StreamInfo, decode_mono_chunks, open_random_access,
+};
 use crate::error::AudioError;
-use crate::features::{FeatureConfig, Features, FrameExtractor};
-use crate::resample::StreamResampler;
+use crate::features::{FeatureConfig, Features, FrameExtractor, stft_features};
+use crate::resample::{StreamResampler, resample_source};
 use std::path::Path;
 use std::sync::mpsc;
 
@@ -26,7 +30,11 @@ impl Audio {
 }
 
 /// Chunks in flight between the decoding thread and the resampler: bounds memory.
-const CHANNEL_CHUNKS: usize = 32;
+const CHANNEL_CHUNKS: usize = 16;
+
+/// Mono frames per chunk sent to the resampler: many decoded packets (an MP3 packet is 1152
+/// frames), so that the resampling thread wakes up rarely.
+const BATCH_FRAMES: usize = 16_384;
 
 enum Message {
     Start(StreamInfo),
@@ -43,6 +51,17 @@ pub fn load_mono(
     sample_rate: Option<u32>,
     options: &DecodeOptions,
 ) -> Result<(Audio, DecodeReport), AudioError> {
+    if sample_rate == Some(0) {
+        return Err(AudioError::invalid("sample_rate", 0, "> 0 Hz"));
+    }
+    if let Some(source) = open_random_access(path)? {
+        let rate = sample_rate.unwrap_or(source.sample_rate());
+        let audio = Audio {
+            samples: resample_source(&source, source.sample_rate(), rate)?.into_vec(),
+            sample_rate: rate,
+        };
+        return Ok((audio, source.report()));
+    }
     stream_mono(path, sample_rate, options, |_| {})
 }
 
@@ -59,18 +78,26 @@ fn stream_mono(
     let (sender, receiver) = mpsc::sync_channel::<Message>(CHANNEL_CHUNKS);
     std::thread::scope(|scope| {
         let decoder = scope.spawn(move || {
-            let start_sender = sender.clone();
-            decode_mono_chunks(
+            let mut batch = Vec::with_capacity(BATCH_FRAMES);
+            // A send only fails when the receiver is gone, i.e. it already failed.
+            let result = decode_mono_chunks(
                 path,
                 options,
-                // A send only fails when the receiver is gone, i.e. it already failed.
                 |info| {
-                    let _ = start_sender.send(Message::Start(info));
+                    let _ = sender.send(Message::Start(info));
                 },
                 |chunk| {
-                    let _ = sender.send(Message::Chunk(chunk.to_vec()));
+                    batch.extend_from_slice(chunk);
+                    if batch.len() >= BATCH_FRAMES {
+                        let full = std::mem::replace(&mut batch, Vec::with_capacity(BATCH_FRAMES));
+                        let _ = sender.send(Message::Chunk(full));
+                    }
                 },
-            )
+            );
+            if !batch.is_empty() {
+                let _ = sender.send(Message::Chunk(batch));
+            }
+            result
         });
         let mut resampler: Option<StreamResampler> = None;
         let mut resample_error = None;
@@ -116,8 +143,10 @@ fn stream_mono(
 }
 
 /// The whole `stft755` pipeline for one file: decode, mono, resample to
-/// `config.sample_rate`, features. Decoding runs on its own thread; resampling and the
-/// features of every slice whose samples have arrived run on the calling thread meanwhile.
+/// `config.sample_rate`, features. A 16-bit or float WAV is decoded and resampled in parts
+/// on separate threads, then its features are computed in parts. Any other file is decoded
+/// on its own thread while resampling and the features of every slice whose samples have
+/// arrived run on the calling thread.
 ///
 /// # Errors
 /// See [`AudioError`].
@@ -127,6 +156,10 @@ pub fn features_from_file(
     options: &DecodeOptions,
 ) -> Result<(Features, DecodeReport), AudioError> {
     config.validate()?;
+    if let Some(source) = open_random_access(path)? {
+        let signal = resample_source(&source, source.sample_rate(), config.sample_rate)?;
+        return Ok((stft_features(signal.samples(), config)?, source.report()));
+    }
     let mut extractor = FrameExtractor::new(config);
     let dim = config.dim();
     let mut data: Vec<f32> = Vec::new();

@@ -2,6 +2,7 @@
 //! power spectrogram in dB, its positive first difference between frames, aggregated over
 //! the bands and shifted to compensate for the centred STFT.
 
+use crate::median::median;
 use crate::spectrum::stft;
 
 /// FFT size of the onset analysis, in samples (librosa's default).
@@ -55,22 +56,11 @@ pub fn onset_strength(samples: &[f32], sample_rate: u32, aggregate: Aggregate) -
                 Aggregate::Mean => {
                     rises.iter().map(|&v| f64::from(v)).sum::<f64>() as f32 / ONSET_MELS as f32
                 }
-                Aggregate::Median => median(&mut rises),
+                Aggregate::Median => median(&mut rises).unwrap_or(0.0),
             };
         }
     }
     envelope
-}
-
-/// numpy's median: the mean of the two middle values for an even count.
-fn median(values: &mut [f32]) -> f32 {
-    values.sort_unstable_by(f32::total_cmp);
-    let middle = values.len() / 2;
-    if values.len().is_multiple_of(2) {
-        0.5 * (values[middle - 1] + values[middle])
-    } else {
-        values[middle]
-    }
 }
 
 /// `librosa.power_to_db(librosa.feature.melspectrogram(y=samples, sr=sample_rate))`,

@@ -9,6 +9,9 @@ use npyz::WriterBuilder;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
+/// Values converted to bytes at a time when writing a `.npy`.
+const NPY_BLOCK_VALUES: usize = 16_384;
+
 impl Features {
     /// Writes the matrix to `path` as a `(frames, dim)` little-endian `float32` `.npy`.
     ///
@@ -16,13 +19,20 @@ impl Features {
     /// [`AudioError::Write`] if the file cannot be created, written or renamed into place.
     pub fn write_npy(&self, path: &Path) -> Result<(), AudioError> {
         write_atomically(path, |writer| {
-            let mut npy = npyz::WriteOptions::<f32>::new()
+            npyz::WriteOptions::<f32>::new()
                 .default_dtype()
                 .shape(&[self.frames as u64, self.dim as u64])
-                .writer(writer)
-                .begin_nd()?;
-            npy.extend(self.data.iter().copied())?;
-            npy.finish()
+                .writer(&mut *writer)
+                .write_header_only()?;
+            // The data as the header's dtype `<f4` says, in large blocks (npyz's writer
+            // serialises one value per call, which costs more than computing them).
+            let mut bytes = Vec::with_capacity(NPY_BLOCK_VALUES * 4);
+            for block in self.data.chunks(NPY_BLOCK_VALUES) {
+                bytes.clear();
+                bytes.extend(block.iter().flat_map(|value| value.to_le_bytes()));
+                writer.write_all(&bytes)?;
+            }
+            Ok(())
         })
     }
 }

@@ -1,12 +1,18 @@
-//! Band-limited sample-rate conversion of a mono stream (rubato's synchronous FFT resampler).
+//! Band-limited sample-rate conversion of a mono signal (rubato's synchronous FFT resampler).
 //!
 //! The output has librosa's length, `ceil(n * to / from)`, and is aligned with the input
 //! (the resampler's delay is removed), so it can be compared sample by sample with
 //! `librosa.resample(y, orig_sr=from, target_sr=to)` (soxr "HQ").
+//!
+//! The resampler works on fixed input chunks, and output chunk `c` depends only on input
+//! chunks `c - 1` and `c` (the filter is as long as one FFT block). So a long signal can be
+//! cut at chunk boundaries and its parts resampled on separate threads, each part starting
+//! one chunk early to fill the filter: the joined output has exactly the samples of a single
+//! pass (the same arithmetic on the same blocks).
 
 use crate::error::AudioError;
 use rubato::audioadapter_buffers::direct::InterleavedSlice;
-use rubato::{Fft, FixedSync, Indexing, Resampler, WindowFunction};
+use rubato::{Fft, FixedSync, Resampler, WindowFunction};
 
 /// Input block the FFT resampler works on, in seconds. Longer blocks give a steeper
 /// anti-aliasing filter (closer to soxr HQ's) at a slightly higher cost per sample.
@@ -14,6 +20,12 @@ const BLOCK_SECONDS: f64 = 0.02;
 
 /// Blocks per processing chunk (rubato's "sub chunks").
 const SUB_BLOCKS: usize = 4;
+
+/// Fewest chunks worth a thread of their own (a part costs one extra chunk of warm-up).
+const MIN_CHUNKS_PER_PART: usize = 64;
+
+/// Most threads one resampling uses.
+const MAX_PARTS: usize = 8;
 
 /// The FFT block length on the input side: about [`BLOCK_SECONDS`], a multiple of the
 /// smallest block the rate pair allows, and an even number of those. rubato centres its
@@ -36,14 +48,89 @@ fn greatest_common_divisor(mut a: u32, mut b: u32) -> u32 {
     a
 }
 
+fn check_rates(from: u32, to: u32) -> Result<(), AudioError> {
+    if from == 0 {
+        return Err(AudioError::invalid("from", from, "a sample rate > 0 Hz"));
+    }
+    if to == 0 {
+        return Err(AudioError::invalid("to", to, "a sample rate > 0 Hz"));
+    }
+    Ok(())
+}
+
+/// `ceil(frames * to / from)`: librosa's output length.
+fn output_len(frames: u64, from: u32, to: u32) -> usize {
+    (frames * u64::from(to)).div_ceil(u64::from(from)) as usize
+}
+
+/// One rubato FFT resampler driven a whole chunk at a time: `chunk_in` input samples give
+/// exactly `chunk_out` raw output samples, the first `delay` of which are the filter's delay.
+struct ChunkResampler {
+    fft: Fft<f32>,
+    chunk_in: usize,
+    chunk_out: usize,
+    delay: usize,
+    /// Zero-padded copy of a short last chunk.
+    padded: Vec<f32>,
+}
+
+impl ChunkResampler {
+    /// `from` and `to` must be different and above 0.
+    fn new(from: u32, to: u32) -> Result<Self, AudioError> {
+        let fft = Fft::<f32>::new_custom(
+            from as usize,
+            to as usize,
+            SUB_BLOCKS * aligned_block_len(from, to),
+            SUB_BLOCKS,
+            1,
+            WindowFunction::BlackmanHarris2,
+            FixedSync::Input,
+        )
+        .map_err(|_| AudioError::invalid("to", to, "a rate pair rubato supports"))?;
+        let chunk_in = fft.input_frames_next();
+        let chunk_out = fft.output_frames_next();
+        Ok(ChunkResampler {
+            delay: fft.output_delay(),
+            padded: vec![0.0; chunk_in],
+            fft,
+            chunk_in,
+            chunk_out,
+        })
+    }
+
+    /// Resamples the next chunk (`input.len() <= chunk_in`, zeros after it) into `output`
+    /// (`chunk_out` samples).
+    fn process(&mut self, input: &[f32], output: &mut [f32]) {
+        let input = if input.len() < self.chunk_in {
+            self.padded[..input.len()].copy_from_slice(input);
+            self.padded[input.len()..].fill(0.0);
+            &self.padded[..]
+        } else {
+            input
+        };
+        // The adapters and rubato only fail on length mismatches, which the sizes rule out.
+        let input = InterleavedSlice::new(input, 1, self.chunk_in).expect("a whole chunk");
+        let mut output =
+            InterleavedSlice::new_mut(output, 1, self.chunk_out).expect("a whole output chunk");
+        self.fft
+            .process_into_buffer(&input, &mut output, None)
+            .expect("buffers sized by the resampler's own chunk sizes");
+    }
+
+    /// Output chunks that hold the delay and `expected` samples.
+    fn chunks_for(&self, expected: usize) -> usize {
+        (self.delay + expected).div_ceil(self.chunk_out)
+    }
+}
+
 /// Converts a mono stream from one sample rate to another, chunk by chunk.
 pub struct StreamResampler {
     /// `None` when the rates are equal: samples pass through.
-    resampler: Option<Fft<f32>>,
+    resampler: Option<ChunkResampler>,
+    /// Input that does not fill a chunk yet.
     pending: Vec<f32>,
-    output: Vec<f32>,
-    scratch: Vec<f32>,
-    delay_to_skip: usize,
+    /// Raw output, the resampler's delay included.
+    raw: Vec<f32>,
     input_frames: u64,
     from: u32,
     to: u32,
@@ -55,35 +142,16 @@ impl StreamResampler {
     /// # Errors
     /// [`AudioError::InvalidParameter`] if a rate is 0.
     pub fn new(from: u32, to: u32) -> Result<Self, AudioError> {
-        if from == 0 {
-            return Err(AudioError::invalid("from", from, "a sample rate > 0 Hz"));
-        }
-        if to == 0 {
-            return Err(AudioError::invalid("to", to, "a sample rate > 0 Hz"));
-        }
+        check_rates(from, to)?;
         let resampler = if from == to {
             None
         } else {
-            let resampler = Fft::<f32>::new_custom(
-                from as usize,
-                to as usize,
-                SUB_BLOCKS * aligned_block_len(from, to),
-                SUB_BLOCKS,
-                1,
-                WindowFunction::BlackmanHarris2,
-                FixedSync::Input,
-            )
-            .map_err(|_| AudioError::invalid("to", to, "a rate pair rubato supports"))?;
-            Some(resampler)
+            Some(ChunkResampler::new(from, to)?)
         };
-        let delay_to_skip = resampler.as_ref().map_or(0, |r| r.output_delay());
-        let scratch_len = resampler.as_ref().map_or(0, |r| r.output_frames_max());
         Ok(StreamResampler {
             resampler,
             pending: Vec::new(),
-            output: Vec::new(),
-            scratch: vec![0.0; scratch_len],
-            delay_to_skip,
+            raw: Vec::new(),
             input_frames: 0,
             from,
             to,
@@ -91,93 +159,286 @@ impl StreamResampler {
     }
 
     /// Feeds the next input samples.
-    pub fn push(&mut self, input: &[f32]) {
+    pub fn push(&mut self, mut input: &[f32]) {
         self.input_frames += input.len() as u64;
         let Some(resampler) = self.resampler.as_mut() else {
-            self.output.extend_from_slice(input);
+            self.raw.extend_from_slice(input);
             return;
         };
-        self.pending.extend_from_slice(input);
-        let mut consumed = 0;
-        while self.pending.len() - consumed >= resampler.input_frames_next() {
-            let needed = resampler.input_frames_next();
-            let chunk = &self.pending[consumed..consumed + needed];
-            consumed += needed;
-            Self::run(
-                resampler,
-                chunk,
-                None,
-                &mut self.scratch,
-                &mut self.output,
-                &mut self.delay_to_skip,
-            );
+        if !self.pending.is_empty() {
+            let take = (resampler.chunk_in - self.pending.len()).min(input.len());
+            self.pending.extend_from_slice(&input[..take]);
+            input = &input[take..];
+            if self.pending.len() < resampler.chunk_in {
+                return;
+            }
+            Self::append_chunk(resampler, &self.pending, &mut self.raw);
+            self.pending.clear();
         }
-        self.pending.drain(..consumed);
+        let mut chunks = input.chunks_exact(resampler.chunk_in);
+        for chunk in &mut chunks {
+            Self::append_chunk(resampler, chunk, &mut self.raw);
+        }
+        self.pending.extend_from_slice(chunks.remainder());
     }
 
     /// Flushes the filter and returns the whole output: `ceil(n * to / from)` samples.
     pub fn finish(mut self) -> Vec<f32> {
-        let expected = self.expected_len();
+        let expected = output_len(self.input_frames, self.from, self.to);
         if let Some(resampler) = self.resampler.as_mut() {
-            let mut pending = std::mem::take(&mut self.pending);
-            // The last partial block, then silence until the delayed tail is out.
-            while self.output.len() < expected {
-                let needed = resampler.input_frames_next();
-                let valid = pending.len().min(needed);
-                pending.resize(needed, 0.0);
-                Self::run(
-                    resampler,
-                    &pending,
-                    Some(valid),
-                    &mut self.scratch,
-                    &mut self.output,
-                    &mut self.delay_to_skip,
-                );
-                pending.clear();
+            // The last partial chunk, then silence until the delayed tail is out.
+            let chunks = resampler.chunks_for(expected);
+            while self.raw.len() < chunks * resampler.chunk_out {
+                Self::append_chunk(resampler, &self.pending, &mut self.raw);
+                self.pending.clear();
             }
+            self.raw.drain(..resampler.delay);
         }
-        self.output.truncate(expected);
-        self.output
+        self.raw.truncate(expected);
+        self.raw
     }
 
     /// Output samples produced so far (after delay compensation).
     pub fn output(&self) -> &[f32] {
-        &self.output
+        let delay = self.resampler.as_ref().map_or(0, |r| r.delay);
+        &self.raw[delay.min(self.raw.len())..]
     }
 
-    fn expected_len(&self) -> usize {
-        (self.input_frames * u64::from(self.to)).div_ceil(u64::from(self.from)) as usize
-    }
-
-    fn run(
-        resampler: &mut Fft<f32>,
-        chunk: &[f32],
-        valid: Option<usize>,
-        scratch: &mut [f32],
-        output: &mut Vec<f32>,
-        delay_to_skip: &mut usize,
-    ) {
-        let frames_out = resampler.output_frames_next();
-        // The adapters only fail on a length mismatch, which the sizes above rule out.
-        let input = InterleavedSlice::new(chunk, 1, chunk.len()).expect("input sized to chunk");
-        let mut out = InterleavedSlice::new_mut(&mut scratch[..frames_out], 1, frames_out)
-            .expect("output sized to output_frames_next");
-        let indexing = valid.map(|frames| Indexing::new().partial_len(frames));
-        let (_, produced) = resampler
-            .process_into_buffer(&input, &mut out, indexing.as_ref())
-            .expect("buffers sized by the resampler's own input/output_frames_next");
-        let skip = (*delay_to_skip).min(produced);
-        *delay_to_skip -= skip;
-        output.extend_from_slice(&scratch[skip..produced]);
+    fn append_chunk(resampler: &mut ChunkResampler, chunk: &[f32], raw: &mut Vec<f32>) {
+        let start = raw.len();
+        raw.resize(start + resampler.chunk_out, 0.0);
+        resampler.process(chunk, &mut raw[start..]);
     }
 }
 
-/// Resamples a whole mono signal from `from` Hz to `to` Hz (see [`StreamResampler`]).
+/// Mono input that can be read from any frame, so that parts of it can be resampled on
+/// separate threads: a slice in memory, or a file with fixed-size frames.
+pub(crate) trait MonoSource: Sync {
+    /// Number of mono frames.
+    fn frames(&self) -> u64;
+
+    /// A reader of consecutive frames, positioned at `frame` (`<= frames()`).
+    fn reader_at(&self, frame: u64) -> Result<impl MonoReader + '_, AudioError>;
+}
+
+/// Consecutive frames of a [`MonoSource`].
+pub(crate) trait MonoReader {
+    /// Fills `out` with the next `out.len()` frames (which the source holds).
+    fn read(&mut self, out: &mut [f32]) -> Result<(), AudioError>;
+}
+
+impl MonoSource for [f32] {
+    fn frames(&self) -> u64 {
+        self.len() as u64
+    }
+
+    fn reader_at(&self, frame: u64) -> Result<impl MonoReader + '_, AudioError> {
+        Ok(&self[frame as usize..])
+    }
+}
+
+/// A slice reads from its front, which moves forward.
+impl MonoReader for &[f32] {
+    fn read(&mut self, out: &mut [f32]) -> Result<(), AudioError> {
+        let (now, later) = self.split_at(out.len());
+        out.copy_from_slice(now);
+        *self = later;
+        Ok(())
+    }
+}
+
+/// A resampled signal inside the resampler's raw output (which starts with its delay), so
+/// that a caller who only reads it need not move 4 bytes per sample to drop the delay.
+pub(crate) struct Resampled {
+    raw: Vec<f32>,
+    start: usize,
+    len: usize,
+}
+
+impl Resampled {
+    /// The signal.
+    pub(crate) fn samples(&self) -> &[f32] {
+        &self.raw[self.start..self.start + self.len]
+    }
+
+    /// The signal, owned.
+    pub(crate) fn into_vec(mut self) -> Vec<f32> {
+        self.raw.drain(..self.start);
+        self.raw.truncate(self.len);
+        self.raw
+    }
+}
+
+/// Resamples all of `source` from `from` Hz to `to` Hz, in parts on separate threads when it
+/// is long: the same samples as [`StreamResampler`].
+pub(crate) fn resample_source<S: MonoSource + ?Sized>(
+    source: &S,
+    from: u32,
+    to: u32,
+) -> Result<Resampled, AudioError> {
+    check_rates(from, to)?;
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    resample_in_parts(source, from, to, threads.min(MAX_PARTS))
+}
+
+/// [`resample_source`] in at most `max_parts` parts (each at least [`MIN_CHUNKS_PER_PART`]
+/// chunks long).
+fn resample_in_parts<S: MonoSource + ?Sized>(
+    source: &S,
+    from: u32,
+    to: u32,
+    max_parts: usize,
+) -> Result<Resampled, AudioError> {
+    let frames = source.frames();
+    if from == to {
+        let mut samples = vec![0.0; frames as usize];
+        source.reader_at(0)?.read(&mut samples)?;
+        return Ok(Resampled {
+            len: samples.len(),
+            raw: samples,
+            start: 0,
+        });
+    }
+    let expected = output_len(frames, from, to);
+    let mut first = ChunkResampler::new(from, to)?;
+    let (chunk_out, delay) = (first.chunk_out, first.delay);
+    let chunks = first.chunks_for(expected);
+    let parts = (chunks / MIN_CHUNKS_PER_PART).clamp(1, max_parts.max(1));
+    let chunks_per_part = chunks.div_ceil(parts);
+    let mut raw = vec![0.0f32; chunks * chunk_out];
+    std::thread::scope(|scope| {
+        let mut outputs = raw.chunks_mut(chunks_per_part * chunk_out);
+        let head = outputs.next().expect("at least one chunk");
+        let others: Vec<_> = outputs
+            .enumerate()
+            .map(|(index, output)| {
+                let first_chunk = (index + 1) * chunks_per_part;
+                scope.spawn(move || {
+                    let mut resampler = ChunkResampler::new(from, to)?;
+                    resample_part(source, &mut resampler, first_chunk, output)
+                })
+            })
+            .collect();
+        let mut result = resample_part(source, &mut first, 0, head);
+        for part in others {
+            let part_result = part
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            // The error of the earliest part is the one a single pass would have met.
+            result = result.and(part_result);
+        }
+        result
+    })?;
+    Ok(Resampled {
+        raw,
+        start: delay,
+        len: expected,
+    })
+}
+
+/// Raw output chunks `first_chunk..` of `source` into `output` (whole chunks), starting the
+/// fresh `resampler` one chunk early so that its filter holds what a single pass would.
+fn resample_part<S: MonoSource + ?Sized>(
+    source: &S,
+    resampler: &mut ChunkResampler,
+    first_chunk: usize,
+    output: &mut [f32],
+) -> Result<(), AudioError> {
+    let (chunk_in, chunk_out) = (resampler.chunk_in, resampler.chunk_out);
+    let frames = source.frames();
+    let warm_up = first_chunk.saturating_sub(1);
+    let start_of = |chunk: usize| (chunk as u64 * chunk_in as u64).min(frames);
+    let mut reader = source.reader_at(start_of(warm_up))?;
+    let mut input = vec![0.0f32; chunk_in];
+    let mut discarded = vec![0.0f32; chunk_out];
+    let last_chunk = first_chunk + output.len() / chunk_out;
+    for chunk in warm_up..last_chunk {
+        let valid = (start_of(chunk + 1) - start_of(chunk)) as usize;
+        reader.read(&mut input[..valid])?;
+        let target = if chunk < first_chunk {
+            &mut discarded[..]
+        } else {
+            &mut output[(chunk - first_chunk) * chunk_out..][..chunk_out]
+        };
+        resampler.process(&input[..valid], target);
+    }
+    Ok(())
+}
+
+/// Resamples a whole mono signal from `from` Hz to `to` Hz (see [`StreamResampler`]); a long
+/// signal is resampled in parts on separate threads, with the same result.
 ///
 /// # Errors
 /// [`AudioError::InvalidParameter`] if a rate is 0.
+///
+/// # Example
+/// ```
+/// use audio_features::resample;
+/// let one_second = vec![0.25f32; 44_100];
+/// let resampled = resample(&one_second, 44_100, 16_000)?;
+/// assert_eq!(resampled.len(), 16_000);
+/// // A constant passes the low-pass filter unchanged (away from the abrupt edges).
+/// assert!((resampled[8_000] - 0.25).abs() < 1e-4);
+/// # Ok::<(), audio_features::AudioError>(())
+/// ```
 pub fn resample(samples: &[f32], from: u32, to: u32) -> Result<Vec<f32>, AudioError> {
-    let mut resampler = StreamResampler::new(from, to)?;
-    resampler.push(samples);
-    Ok(resampler.finish())
+    resample_source(samples, from, to).map(Resampled::into_vec)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A test signal with energy across the band: a chirp plus a little deterministic noise.
+    fn chirp(len: usize, rate: f64) -> Vec<f32> {
+        let mut state = 12_345u32;
+        (0..len)
+            .map(|n| {
+                let t = n as f64 / rate;
+                state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                let noise = f64::from(state >> 8) / f64::from(1u32 << 24) - 0.5;
+                (0.5 * (2.0 * std::f64::consts::PI * (100.0 + 400.0 * t) * t).sin() + 0.1 * noise)
+                    as f32
+            })
+            .collect()
+    }
+
+    #[test]
+    fn parts_give_the_samples_of_one_streamed_pass() {
+        // 40 s at 44.1 kHz: 500 chunks, so up to 7 parts of at least 64 chunks.
+        let signal = chirp(44_100 * 40 + 777, 44_100.0);
+        let mut stream = StreamResampler::new(44_100, 16_000).unwrap();
+        // Odd push sizes, so chunk boundaries fall inside pushes.
+        for piece in signal.chunks(1_000 + 153) {
+            stream.push(piece);
+        }
+        let streamed = stream.finish();
+        assert_eq!(streamed.len(), (signal.len() * 16_000).div_ceil(44_100));
+        for parts in [1, 2, 3, 7] {
+            let joined = resample_in_parts(&signal[..], 44_100, 16_000, parts)
+                .unwrap()
+                .into_vec();
+            assert_eq!(joined.len(), streamed.len(), "{parts} parts");
+            let worst = joined
+                .iter()
+                .zip(&streamed)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f32, f32::max);
+            assert!(worst <= 1e-6, "{parts} parts: max difference {worst}");
+        }
+    }
+
+    #[test]
+    fn parts_are_used_only_for_long_signals() {
+        // Shorter than two parts' worth of chunks: one part, same as a stream.
+        let signal = chirp(10_000, 44_100.0);
+        let mut stream = StreamResampler::new(44_100, 16_000).unwrap();
+        stream.push(&signal);
+        assert_eq!(
+            resample_in_parts(&signal[..], 44_100, 16_000, 4)
+                .unwrap()
+                .into_vec(),
+            stream.finish()
+        );
+    }
 }

@@ -54,8 +54,10 @@ impl StftPlan {
     /// The magnitudes `|X|` of [`StftPlan::spectrum`].
     pub fn magnitudes(&mut self, frame: &[f32]) -> &[f32] {
         self.spectrum(frame);
+        // sqrt(re² + im²) rather than `Complex::norm` (hypot): the values are far from
+        // overflow, and hypot's careful scaling costs more than the FFT itself.
         for (magnitude, bin) in self.magnitudes.iter_mut().zip(&self.spectrum) {
-            *magnitude = bin.norm();
+            *magnitude = bin.norm_sqr().sqrt();
         }
         &self.magnitudes
     }

@@ -3,7 +3,10 @@
 
 mod common;
 
-use audio_features::{AudioError, DecodeOptions, load_mono};
+use audio_features::{
+    AudioError, DecodeOptions, FeatureConfig, StreamResampler, decode_mono_chunks,
+    features_from_file, load_mono, stft_features,
+};
 use std::path::{Path, PathBuf};
 
 fn write_wav<S: hound::Sample + Copy>(path: &Path, spec: hound::WavSpec, samples: &[S]) {
@@ -269,4 +272,150 @@ fn zero_target_rate_is_rejected() {
             ..
         })
     ));
+}
+
+/// 20 s of a stereo 44.1 kHz chirp with different channels: long enough that a WAV is
+/// decoded and resampled in parts on separate threads.
+fn long_stereo_chirp() -> Vec<f32> {
+    (0..44_100 * 20)
+        .flat_map(|n| {
+            let t = n as f64 / 44_100.0;
+            let left = 0.4 * (2.0 * std::f64::consts::PI * (50.0 + 300.0 * t) * t).sin();
+            let right = 0.3 * (2.0 * std::f64::consts::PI * 3_000.0 * t).sin();
+            [left as f32, right as f32]
+        })
+        .collect()
+}
+
+#[test]
+fn a_long_wav_read_in_parallel_parts_equals_the_streamed_decode() {
+    let dir = tempfile::tempdir().unwrap();
+    let float_path = dir.path().join("long-float.wav");
+    let int_path = dir.path().join("long-int16.wav");
+    let samples = long_stereo_chirp();
+    write_wav(
+        &float_path,
+        hound::WavSpec {
+            sample_rate: 44_100,
+            ..spec(2, 32, hound::SampleFormat::Float)
+        },
+        &samples,
+    );
+    let ints: Vec<i16> = samples.iter().map(|&v| (v * 32_767.0) as i16).collect();
+    write_wav(
+        &int_path,
+        hound::WavSpec {
+            sample_rate: 44_100,
+            ..spec(2, 16, hound::SampleFormat::Int)
+        },
+        &ints,
+    );
+    let config = FeatureConfig::default();
+    for path in [float_path, int_path] {
+        // The reference: one sequential pass, decoding and resampling chunk by chunk.
+        let mut stream = StreamResampler::new(44_100, 16_000).unwrap();
+        let mut mono = Vec::new();
+        decode_mono_chunks(
+            &path,
+            &DecodeOptions::default(),
+            |_| {},
+            |chunk| {
+                mono.extend_from_slice(chunk);
+                stream.push(chunk);
+            },
+        )
+        .unwrap();
+        // The mono mix is the channel mean.
+        let pairs = if path.ends_with("long-float.wav") {
+            samples.clone()
+        } else {
+            ints.iter().map(|&v| f32::from(v) / 32_768.0).collect()
+        };
+        for (n, frame) in pairs.chunks(2).enumerate().step_by(997) {
+            assert!((mono[n] - (frame[0] + frame[1]) / 2.0).abs() < 1e-7, "{n}");
+        }
+        let streamed = stream.finish();
+
+        let (audio, report) = load_mono(&path, Some(16_000), &DecodeOptions::default()).unwrap();
+        assert_eq!((report.source_frames, report.channels), (44_100 * 20, 2));
+        assert_eq!(audio.samples.len(), streamed.len());
+        let worst = audio
+            .samples
+            .iter()
+            .zip(&streamed)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f32, f32::max);
+        assert!(worst <= 1e-6, "{}: max difference {worst}", path.display());
+
+        let (features, _) = features_from_file(&path, &config, &DecodeOptions::default()).unwrap();
+        assert_eq!(features, stft_features(&audio.samples, &config).unwrap());
+    }
+}
+
+#[test]
+fn nan_late_in_a_long_float_wav_is_reported_at_its_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("late-nan.wav");
+    let mut samples = long_stereo_chirp();
+    // Frame 700 000 (15.9 s, in the second half), right channel.
+    samples[2 * 700_000 + 1] = f32::NAN;
+    write_wav(
+        &path,
+        hound::WavSpec {
+            sample_rate: 44_100,
+            ..spec(2, 32, hound::SampleFormat::Float)
+        },
+        &samples,
+    );
+    expect_error(&path, DecodeOptions::default(), |e| {
+        matches!(
+            e,
+            AudioError::NonFiniteSample {
+                index: 700_000,
+                channel: 1,
+                ..
+            }
+        )
+    });
+}
+
+#[test]
+fn a_long_wav_cut_short_is_truncated() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cut.wav");
+    let ints: Vec<i16> = long_stereo_chirp()
+        .iter()
+        .map(|&v| (v * 32_767.0) as i16)
+        .collect();
+    write_wav(
+        &path,
+        hound::WavSpec {
+            sample_rate: 44_100,
+            ..spec(2, 16, hound::SampleFormat::Int)
+        },
+        &ints,
+    );
+    // Keep the header (which still declares 20 s) and the first 10 s of samples.
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..44 + 44_100 * 10 * 4]).unwrap();
+    expect_error(
+        &path,
+        DecodeOptions::default(),
+        |e| matches!(e, AudioError::Truncated { seconds_decoded, .. } if *seconds_decoded > 5.0 && *seconds_decoded <= 10.0),
+    );
+}
+
+#[test]
+fn features_written_as_npy_read_back_with_their_shape_and_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("feats.npy");
+    // More values than one write block (16 384).
+    let signal: Vec<f32> = (0..50_000)
+        .map(|n| ((n as f32) * 0.37).sin() * 0.5)
+        .collect();
+    let features = stft_features(&signal, &FeatureConfig::default()).unwrap();
+    features.write_npy(&path).unwrap();
+    let (shape, values) = common::read_npy(&path);
+    assert_eq!(shape, [features.frames as u64, features.dim as u64]);
+    assert_eq!(values, features.data);
 }

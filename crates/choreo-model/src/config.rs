@@ -88,8 +88,9 @@ pub struct TrainingConfig {
     /// Clip each parameter's gradient to this L2 norm; `0` disables clipping.
     #[config(default = 1.0)]
     pub gradient_clip_norm: f32,
-    /// Write a checkpoint every this many optimizer steps (and always at the end of training);
-    /// `0` checkpoints only at epoch ends.
+    /// Write a checkpoint every this many optimizer steps, at the first epoch end after that
+    /// many steps, at every epoch end with a new best validation loss (the `MODEL` snapshot)
+    /// and always at the end of training; `0` checkpoints at every epoch end.
     #[config(default = 200)]
     pub checkpoint_every_steps: usize,
     /// Seed for initialisation, shuffling and dropout.

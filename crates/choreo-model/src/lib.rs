@@ -32,6 +32,7 @@
 //! let dir = std::env::temp_dir().join(format!("choreo-doc-{}", std::process::id()));
 //! let summary = train(&dir, &data, &ChoreoConfig::new(model, training), &TrainOptions::default(), |p| {
 //!     if p.event == TrainEvent::EpochEnd { println!("epoch {} val {:?}", p.epoch, p.val_loss) }
+//!     std::ops::ControlFlow::Continue(()) // `Break` would stop training, checkpoint saved
 //! })?;
 //! assert_eq!(summary.epochs, 3);
 //!
@@ -51,6 +52,8 @@ pub mod error;
 mod fsutil;
 pub mod generate;
 pub mod lstm;
+pub mod lstm_kernel;
+pub mod lstm_op;
 pub mod metrics;
 pub mod model;
 pub mod normaliser;
@@ -58,6 +61,7 @@ pub mod pipeline;
 pub mod report;
 pub mod skeleton;
 pub mod store;
+pub mod targets;
 pub mod train;
 
 pub use audio_features;

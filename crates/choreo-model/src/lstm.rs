@@ -2,10 +2,13 @@
 //!
 //! burn's `nn::Lstm` projects the input inside the time loop with eight small matmuls per step,
 //! and the backward of each per-step slice allocates a zero tensor as large as the whole
-//! sequence, so training cost grows with the square of the sequence length. This layer instead
-//! (a) projects all frames with one matmul, (b) does one fused `[H, 4H]` recurrent matmul per
-//! step and (c) slices the projected input in blocks of about `sqrt(T)` steps, then single steps
-//! inside a block, so the zero tensors of the slice backwards total `O(T^1.5)` instead of `O(T^2)`.
+//! sequence, so training cost grows with the square of the sequence length. This layer
+//! projects all frames with one matmul and runs the recurrence in a fused kernel with its own
+//! backward pass ([`crate::lstm_kernel`], wired into burn by [`crate::lstm_op`]).
+//! [`KerasLstm::forward_composed`] is the same layer built from burn tensor operations: one
+//! fused `[H, 4H]` recurrent matmul per step, the projected input sliced in blocks of about
+//! `sqrt(T)` steps so that the zero tensors of the slice backwards total `O(T^1.5)`; it is the
+//! reference the kernel is tested against.
 //!
 //! The parameters are Keras's: `kernel [input, 4H]`, `recurrent_kernel [H, 4H]` and a single
 //! `bias [4H]`, gates in the order input, forget, cell, output.
@@ -14,6 +17,8 @@ use burn::module::{Module, Param};
 use burn::nn::Initializer;
 use burn::tensor::activation::sigmoid;
 use burn::tensor::{Device, Tensor, TensorData};
+
+use crate::lstm_op::{self, lstm_states};
 
 /// The recurrent state of an [`KerasLstm`] layer: hidden and cell, each `[batch, hidden]`.
 #[derive(Clone, Debug)]
@@ -70,23 +75,73 @@ impl KerasLstm {
     /// Runs the layer over `input [batch, time, features]`, starting from `state` (zeros when
     /// `None`), and returns the hidden states of every step `[batch, time, hidden]` and the
     /// final state.
+    ///
+    /// On CPU devices the recurrence runs in the fused kernel of [`crate::lstm_op`], which has
+    /// its own backward pass; elsewhere (GPUs) it is [`forward_composed`](Self::forward_composed),
+    /// the same layer written with burn's tensor operations (the reference the kernel is tested
+    /// against).
     pub fn forward(&self, input: Tensor<3>, state: Option<LstmState>) -> (Tensor<3>, LstmState) {
-        let [batch, time, features] = input.dims();
+        if !lstm_op::runs_on(&input.device()) {
+            return self.forward_composed(input, state);
+        }
+        let [batch, time, _] = input.dims();
         let hidden = self.hidden_size();
-        let device = input.device();
+        let projected = self.project(input);
+        let device = projected.device();
+        let LstmState {
+            hidden: h0,
+            cell: c0,
+        } = state.unwrap_or_else(|| zero_state(batch, hidden, &device));
+        if time == 0 {
+            return (
+                Tensor::zeros([batch, 0, hidden], &device),
+                LstmState {
+                    hidden: h0,
+                    cell: c0,
+                },
+            );
+        }
+        let states = lstm_states(projected, self.recurrent_kernel.val(), h0, c0);
+        let output = states.clone().slice([0..batch, 0..time, 0..hidden]);
+        let last = |range: std::ops::Range<usize>| {
+            states
+                .clone()
+                .slice([0..batch, time - 1..time, range])
+                .reshape([batch, hidden])
+        };
+        let final_state = LstmState {
+            hidden: last(0..hidden),
+            cell: last(hidden..2 * hidden),
+        };
+        (output, final_state)
+    }
+
+    /// The input projection of every frame plus the bias: the gates' pre-activations without
+    /// the recurrent term, `[batch, time, 4 * hidden]`.
+    fn project(&self, input: Tensor<3>) -> Tensor<3> {
+        let [batch, time, features] = input.dims();
         let projected = input
             .reshape([batch * time, features])
             .matmul(self.kernel.val())
             + self.bias.val().unsqueeze_dim::<2>(0);
-        let projected = projected.reshape([batch, time, 4 * hidden]);
+        projected.reshape([batch, time, 4 * self.hidden_size()])
+    }
 
+    /// [`forward`](Self::forward) composed of burn tensor operations, one small graph per step
+    /// (slow to train, see the module docs; kept as the reference implementation).
+    pub fn forward_composed(
+        &self,
+        input: Tensor<3>,
+        state: Option<LstmState>,
+    ) -> (Tensor<3>, LstmState) {
+        let [batch, time, _] = input.dims();
+        let hidden = self.hidden_size();
+        let projected = self.project(input);
+        let device = projected.device();
         let LstmState {
             hidden: mut h,
             cell: mut c,
-        } = state.unwrap_or_else(|| LstmState {
-            hidden: Tensor::zeros([batch, hidden], &device),
-            cell: Tensor::zeros([batch, hidden], &device),
-        });
+        } = state.unwrap_or_else(|| zero_state(batch, hidden, &device));
         let recurrent = self.recurrent_kernel.val();
         let block = block_length(time);
         let mut blocks = Vec::with_capacity(time.div_ceil(block.max(1)));
@@ -113,6 +168,13 @@ impl KerasLstm {
             Tensor::cat(blocks, 1)
         };
         (output, LstmState { hidden: h, cell: c })
+    }
+}
+
+fn zero_state(batch: usize, hidden: usize, device: &Device) -> LstmState {
+    LstmState {
+        hidden: Tensor::zeros([batch, hidden], device),
+        cell: Tensor::zeros([batch, hidden], device),
     }
 }
 

@@ -1,6 +1,7 @@
 //! The whole pipeline on files: train on a data-set folder, dance to a song file, evaluate on
 //! a data-set folder. The CLI and the Python package are thin layers over these functions.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use audio_features::{DecodeOptions, FeatureConfig, features_from_file};
@@ -15,6 +16,7 @@ use crate::error::{ModelError, Result};
 use crate::generate::Choreographer;
 use crate::metrics::{NearestNeighbour, mean_angle_error_degrees, mean_pose, mse, sse};
 use crate::skeleton::SkeletonHeader;
+use crate::targets::canonicalise_targets;
 use crate::train::{TrainOptions, TrainProgress, TrainSummary, TrainingData, train};
 
 /// The Euler order of generated BVH files (the thesis's and the data set's).
@@ -78,12 +80,13 @@ pub fn load_dataset(data_dir: &Path, fps: f64) -> Result<DatasetSplits> {
 ///
 /// The feature dimension, the number of joints and the frame rate are taken from the data:
 /// `config`'s `input_dim`, `joints` are overridden, and its `fps` selects the feature rate.
+/// `on_progress` can stop training by returning [`ControlFlow::Break`], as for [`train`].
 pub fn train_on_dataset(
     data_dir: &Path,
     model_dir: &Path,
     config: &ChoreoConfig,
     options: &TrainOptions,
-    on_progress: impl FnMut(&TrainProgress),
+    on_progress: impl FnMut(&TrainProgress) -> ControlFlow<()>,
 ) -> Result<TrainSummary> {
     let splits = load_dataset(data_dir, config.fps)?;
     let first = splits.train.first().ok_or_else(|| {
@@ -137,7 +140,26 @@ impl Choreographer {
             crate::generate::DEFAULT_CHUNK_FRAMES,
             on_progress,
         )?;
-        let dance = crate::generate::raw_to_dance(&raw, self.config().model.joints, fps);
+        self.raw_to_motion(&raw).map_err(|e| match e {
+            ModelError::Motion { message, .. } => ModelError::Motion {
+                path: audio_path.to_path_buf(),
+                message,
+            },
+            other => other,
+        })
+    }
+
+    /// The dance for audio features `[frames, input_dim]` (extracted like the training data's)
+    /// as a BVH with the training skeleton in ZXY order at the model's frame rate: what
+    /// [`dance`](Self::dance) does after computing a song's features.
+    pub fn dance_to_features(&self, features: &[f32]) -> Result<Bvh> {
+        let raw = self.predict(features)?;
+        self.raw_to_motion(&raw)
+    }
+
+    fn raw_to_motion(&self, raw: &[f32]) -> Result<Bvh> {
+        let fps = self.config().fps;
+        let dance = crate::generate::raw_to_dance(raw, self.config().model.joints, fps);
         let skeleton = self.skeleton_bvh()?;
         Bvh::from_quaternions(
             &skeleton.skeleton,
@@ -146,7 +168,7 @@ impl Choreographer {
             DANCE_ROTATION_ORDER,
         )
         .map_err(|e| ModelError::Motion {
-            path: audio_path.to_path_buf(),
+            path: PathBuf::from("generated dance"),
             message: format!("building the dance: {e}"),
         })
     }
@@ -220,6 +242,13 @@ pub fn evaluate_on_dataset(choreographer: &Choreographer, data_dir: &Path) -> Re
     for named in splits.train.iter().chain(&splits.validation) {
         named.sequence.check_feature_dim(input_dim)?;
         named.sequence.check_target_dim(output_dim)?;
+    }
+    if splits.train.is_empty() {
+        // Both baselines are made from the training split.
+        return Err(ModelError::NoData(format!(
+            "{}: no pair in the training split, which the baselines need",
+            data_dir.display()
+        )));
     }
     let train: Vec<Sequence> = splits.train.iter().map(|n| n.sequence.clone()).collect();
     let pose = mean_pose(&train, output_dim);
@@ -339,5 +368,9 @@ fn to_sequence(pair: LoadedPair) -> Result<Sequence> {
     let frames = pair.frames;
     let mut features = pair.audio_features.data;
     features.truncate(frames * pair.audio_features.dim);
-    Sequence::new(features, pair.quaternions.values, frames)
+    let mut targets = pair.quaternions.values;
+    // Joint 0 of the skeleton is its root; its rotation is in world axes.
+    let first_is_root = pair.quaternions.joints.first() == Some(&0);
+    canonicalise_targets(&mut targets, pair.quaternions.joints.len(), first_is_root);
+    Sequence::new(features, targets, frames)
 }

@@ -6,6 +6,7 @@
 //! records no data-loader position, so a resumed run would replay the epoch from its start.
 //! The loop below keeps everything of one step in one snapshot directory (see [`crate::store`]).
 
+use std::ops::ControlFlow;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
@@ -109,11 +110,18 @@ pub struct TrainSummary {
     pub final_train_loss: Option<f64>,
     /// Whether early stopping ended training.
     pub stopped_early: bool,
+    /// Whether the progress callback stopped training (see [`train`]).
+    pub interrupted: bool,
     /// The whole loss history.
     pub history: Vec<HistoryRow>,
 }
 
 /// Trains a model into `dir` (created if missing), reporting progress to `on_progress`.
+///
+/// When `on_progress` returns [`ControlFlow::Break`] (the user pressed Ctrl-C, say), training
+/// stops there: the last step is saved as the checkpoint (so `resume` continues from it), and
+/// `train` returns `Ok` with [`TrainSummary::interrupted`] set. The `MODEL` snapshot stays the
+/// best one so far.
 ///
 /// With `options.resume`, training continues from the directory's checkpoint: weights,
 /// optimizer state, loss history and the position in the epoch are restored, and the
@@ -127,7 +135,7 @@ pub fn train(
     data: &TrainingData,
     config: &ChoreoConfig,
     options: &TrainOptions,
-    mut on_progress: impl FnMut(&TrainProgress),
+    mut on_progress: impl FnMut(&TrainProgress) -> ControlFlow<()>,
 ) -> Result<TrainSummary> {
     std::fs::create_dir_all(dir).map_err(|e| ModelError::io(dir, e))?;
     let device = options.device.clone().autodiff();
@@ -215,6 +223,7 @@ pub fn train(
     };
 
     let mut stopped_early = false;
+    let mut interrupted = false;
     let mut steps_since_checkpoint = 0;
     while !state.finished && state.epoch < config.training.epochs {
         let order = epoch_order(&windows, config.training.seed, state.epoch);
@@ -247,18 +256,26 @@ pub fn train(
                 train_loss: loss_value,
                 val_loss: None,
             });
-            on_progress(&report(TrainEvent::Step, &state));
+            interrupted = on_progress(&report(TrainEvent::Step, &state)).is_break();
             steps_since_checkpoint += 1;
+            if interrupted {
+                break; // the checkpoint after the loop saves this step
+            }
             let every = config.training.checkpoint_every_steps;
             if every > 0 && steps_since_checkpoint >= every && state.next_batch < batches.len() {
                 state.elapsed_seconds = elapsed().as_secs_f64();
                 save(&model, &optimizer, &state, &[Pointer::Checkpoint])?;
                 steps_since_checkpoint = 0;
-                on_progress(&report(TrainEvent::Checkpoint, &state));
+                interrupted = on_progress(&report(TrainEvent::Checkpoint, &state)).is_break();
+                if interrupted {
+                    break;
+                }
             }
         }
-        if state.next_batch < batches.len() {
-            break; // the step limit was reached mid-epoch
+        // The step limit or the callback stopped training mid-epoch (or before the epoch's
+        // validation: a resumed run does that first, as `next_batch` is past the last batch).
+        if interrupted || state.next_batch < batches.len() {
+            break;
         }
         let val_loss = validation_loss(&model.valid(), &val_set, &config, &options.device);
         if let (Some(val), Some(last)) = (val_loss, state.history.last_mut()) {
@@ -281,26 +298,45 @@ pub fn train(
         stopped_early = patience > 0 && state.epochs_without_improvement >= patience;
         state.finished = stopped_early || state.epoch >= config.training.epochs;
         state.elapsed_seconds = elapsed().as_secs_f64();
-        let pointers: &[Pointer] = if improved {
+        // A new best validation loss must be kept now; otherwise an epoch end is just a step,
+        // and saving a snapshot after each one would dominate training in the thesis mode
+        // (one step per epoch).
+        let every = config.training.checkpoint_every_steps;
+        let checkpoint_due = every == 0 || steps_since_checkpoint >= every || state.finished;
+        let new_best = improved && val_loss.is_some();
+        if checkpoint_due || new_best {
+            let pointers: &[Pointer] = if improved {
+                &[Pointer::Checkpoint, Pointer::Model]
+            } else {
+                &[Pointer::Checkpoint]
+            };
+            save(&model, &optimizer, &state, pointers)?;
+            steps_since_checkpoint = 0;
+        }
+        if on_progress(&report(TrainEvent::EpochEnd, &state)).is_break() {
+            interrupted = !state.finished;
+            break;
+        }
+    }
+    if steps_since_checkpoint > 0 {
+        state.elapsed_seconds = elapsed().as_secs_f64();
+        // Without validation data the model to use is simply the latest one.
+        let pointers: &[Pointer] = if val_set.is_empty() {
             &[Pointer::Checkpoint, Pointer::Model]
         } else {
             &[Pointer::Checkpoint]
         };
         save(&model, &optimizer, &state, pointers)?;
-        steps_since_checkpoint = 0;
-        on_progress(&report(TrainEvent::EpochEnd, &state));
     }
-    if steps_since_checkpoint > 0 {
-        state.elapsed_seconds = elapsed().as_secs_f64();
-        save(&model, &optimizer, &state, &[Pointer::Checkpoint])?;
-    }
-    on_progress(&report(TrainEvent::Finished, &state));
+    // Training is over either way: a request to stop here changes nothing.
+    let _ = on_progress(&report(TrainEvent::Finished, &state));
     Ok(TrainSummary {
         steps: state.step,
         epochs: state.epoch,
         best_val_loss: state.best_val_loss,
         final_train_loss: last_epoch_mean(&state.history),
         stopped_early,
+        interrupted,
         history: state.history,
     })
 }

@@ -41,7 +41,7 @@ fn child_trains_until_killed() {
         &common::data(),
         &config(),
         &options(false),
-        |_| {},
+        common::keep_going,
     )
     .unwrap();
 }
@@ -54,7 +54,7 @@ fn killed_training_loads_and_resumes_where_it_stopped() {
         &common::data(),
         &config(),
         &options(false),
-        |_| {},
+        common::keep_going,
     )
     .unwrap();
     assert_eq!(reference.steps, TOTAL_STEPS);
@@ -80,7 +80,14 @@ fn killed_training_loads_and_resumes_where_it_stopped() {
         if !dir.join("CHECKPOINT").exists() {
             continue;
         }
-        let resumed = train(&dir, &common::data(), &config(), &options(true), |_| {}).unwrap();
+        let resumed = train(
+            &dir,
+            &common::data(),
+            &config(),
+            &options(true),
+            common::keep_going,
+        )
+        .unwrap();
         assert_eq!(resumed.steps, TOTAL_STEPS);
         // The history is the uninterrupted run's, step for step: no restart from step 0, and the
         // same batches, dropout masks and Adam state after the resume point.

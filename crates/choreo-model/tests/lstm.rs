@@ -127,3 +127,84 @@ fn thesis_model_has_the_keras_parameter_count() {
     let model = DanceModel::new(&ModelConfig::new(), &default_device());
     assert_eq!(model.num_params(), expected);
 }
+
+#[test]
+fn fused_kernel_and_composed_layer_agree_in_outputs_and_gradients() {
+    let device = default_device().autodiff();
+    device.seed(11);
+    let (batch, time, input, hidden) = (3, 9, 4, 5);
+    let layer = KerasLstm::new(input, hidden, &device);
+    let x = Tensor::<3>::random(
+        [batch, time, input],
+        burn::tensor::Distribution::Default,
+        &device,
+    )
+    .require_grad();
+    let h0 = Tensor::<2>::random(
+        [batch, hidden],
+        burn::tensor::Distribution::Default,
+        &device,
+    )
+    .require_grad();
+    let c0 = Tensor::<2>::random(
+        [batch, hidden],
+        burn::tensor::Distribution::Default,
+        &device,
+    )
+    .require_grad();
+    // A loss that weighs every output and the final cell differently.
+    let weights = Tensor::<3>::random(
+        [batch, time, hidden],
+        burn::tensor::Distribution::Default,
+        &device,
+    );
+    let loss = |(out, state): (Tensor<3>, LstmState)| {
+        (out * weights.clone()).sum() + state.cell.mul_scalar(0.7).sum()
+    };
+    let start = || {
+        Some(LstmState {
+            hidden: h0.clone(),
+            cell: c0.clone(),
+        })
+    };
+    let fused = loss(layer.forward(x.clone(), start()));
+    let composed = loss(layer.forward_composed(x.clone(), start()));
+    let (f, c) = (values(fused.clone()), values(composed.clone()));
+    assert!(
+        (f[0] - c[0]).abs() < 1e-4 * (1.0 + c[0].abs()),
+        "{f:?} vs {c:?}"
+    );
+
+    let fused_grads = fused.backward();
+    let composed_grads = composed.backward();
+    let close = |name: &str, a: Vec<f64>, b: Vec<f64>| {
+        assert_eq!(a.len(), b.len(), "{name}");
+        let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert!(
+                (x - y).abs() < 1e-4 * (1.0 + scale),
+                "{name}[{i}]: {x} vs {y}"
+            );
+        }
+    };
+    let grad = |t: &Tensor<2>, g: &burn::tensor::Gradients| values(t.grad(g).unwrap());
+    close(
+        "input",
+        values(x.grad(&fused_grads).unwrap()),
+        values(x.grad(&composed_grads).unwrap()),
+    );
+    close("h0", grad(&h0, &fused_grads), grad(&h0, &composed_grads));
+    close("c0", grad(&c0, &fused_grads), grad(&c0, &composed_grads));
+    let kernel = layer.recurrent_kernel.val();
+    close(
+        "recurrent kernel",
+        grad(&kernel, &fused_grads),
+        grad(&kernel, &composed_grads),
+    );
+    let bias = layer.bias.val();
+    close(
+        "bias",
+        values(bias.grad(&fused_grads).unwrap()),
+        values(bias.grad(&composed_grads).unwrap()),
+    );
+}

@@ -16,7 +16,14 @@ fn overfits_a_tiny_pair() {
     let mut config = common::config();
     config.training.epochs = 150;
     config.training.checkpoint_every_steps = 0;
-    let summary = train(&dir, &data, &config, &TrainOptions::default(), |_| {}).unwrap();
+    let summary = train(
+        &dir,
+        &data,
+        &config,
+        &TrainOptions::default(),
+        common::keep_going,
+    )
+    .unwrap();
     let first = summary.history[0].train_loss;
     let last = summary.final_train_loss.unwrap();
     // The targets' variance is about 0.01; a model that learned nothing stays near it.
@@ -80,7 +87,14 @@ fn training_is_deterministic_for_a_seed() {
     config.model.dropout = 0.3;
     let run = |name: &str| {
         let dir = common::temp_dir(name);
-        let s = train(&dir, &data, &config, &TrainOptions::default(), |_| {}).unwrap();
+        let s = train(
+            &dir,
+            &data,
+            &config,
+            &TrainOptions::default(),
+            common::keep_going,
+        )
+        .unwrap();
         std::fs::remove_dir_all(dir).unwrap();
         s.history.iter().map(|r| r.train_loss).collect::<Vec<_>>()
     };
@@ -95,7 +109,8 @@ fn save_then_load_gives_identical_outputs_and_reports_progress() {
     let config = common::config();
     let mut events = Vec::new();
     let summary = train(&dir, &data, &config, &TrainOptions::default(), |p| {
-        events.push(p.event)
+        events.push(p.event);
+        std::ops::ControlFlow::Continue(())
     })
     .unwrap();
     assert_eq!(summary.epochs, config.training.epochs);
@@ -141,7 +156,14 @@ fn wrong_feature_dimension_fails_clearly() {
     let data = common::data();
     let mut config = common::config();
     config.training.epochs = 1;
-    train(&dir, &data, &config, &TrainOptions::default(), |_| {}).unwrap();
+    train(
+        &dir,
+        &data,
+        &config,
+        &TrainOptions::default(),
+        common::keep_going,
+    )
+    .unwrap();
     let model = Choreographer::load(&dir, &default_device()).unwrap();
     let err = model.predict(&[0.0; 7]).unwrap_err();
     assert!(matches!(err, ModelError::Shape { .. }), "{err}");
@@ -151,7 +173,14 @@ fn wrong_feature_dimension_fails_clearly() {
     let mut bad = config.clone();
     bad.model.input_dim = 5;
     let other_dir = common::temp_dir("wrongdim2");
-    let err = train(&other_dir, &data, &bad, &TrainOptions::default(), |_| {}).unwrap_err();
+    let err = train(
+        &other_dir,
+        &data,
+        &bad,
+        &TrainOptions::default(),
+        common::keep_going,
+    )
+    .unwrap_err();
     let _ = std::fs::remove_dir_all(&other_dir);
     assert!(
         err.to_string()
@@ -182,7 +211,14 @@ fn mismatched_skeleton_fails_clearly() {
         "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n}\n",
     );
     let dir = common::temp_dir("skel");
-    let err = train(&dir, &data, &config, &TrainOptions::default(), |_| {}).unwrap_err();
+    let err = train(
+        &dir,
+        &data,
+        &config,
+        &TrainOptions::default(),
+        common::keep_going,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("joints of the skeleton"), "{err}");
     assert!(err.to_string().contains("expected 2, found 1"), "{err}");
 
@@ -190,7 +226,14 @@ fn mismatched_skeleton_fails_clearly() {
     let data = common::data();
     let mut short = config.clone();
     short.training.epochs = 1;
-    train(&dir, &data, &short, &TrainOptions::default(), |_| {}).unwrap();
+    train(
+        &dir,
+        &data,
+        &short,
+        &TrainOptions::default(),
+        common::keep_going,
+    )
+    .unwrap();
     let snapshot = std::fs::read_to_string(dir.join("MODEL")).unwrap();
     let skeleton = dir
         .join("snapshots")
@@ -235,4 +278,68 @@ fn baselines_behave_as_defined() {
     assert!((metrics::mean_angle_error_degrees(&[0.0, 0.0, s, s], &id) - 90.0).abs() < 1e-4);
     // q and -q are the same rotation.
     assert!(metrics::mean_angle_error_degrees(&[0.0, 0.0, 0.0, -1.0], &id) < 1e-6);
+}
+
+#[test]
+fn a_callback_that_breaks_saves_that_step_and_resuming_continues_exactly() {
+    use std::ops::ControlFlow;
+    let _serial = common::serial();
+    let data = common::data();
+    let config = common::config();
+    let reference_dir = common::temp_dir("break-reference");
+    let reference = train(
+        &reference_dir,
+        &data,
+        &config,
+        &TrainOptions::default(),
+        common::keep_going,
+    )
+    .unwrap();
+    // 9 windows in batches of 2: 5 batches per epoch. Step 5 ends epoch 0 before its
+    // validation; step 7 is mid-epoch, after the checkpoint of step 6.
+    for stop in [5, 7] {
+        let dir = common::temp_dir(&format!("break-{stop}"));
+        let mut last_step = 0;
+        let stopped = train(&dir, &data, &config, &TrainOptions::default(), |p| {
+            last_step = p.step;
+            if p.step == stop {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })
+        .unwrap();
+        assert!(stopped.interrupted);
+        assert_eq!((stopped.steps, last_step), (stop, stop));
+        Choreographer::load(&dir, &default_device()).unwrap();
+
+        let mut first_step = None;
+        let options = TrainOptions {
+            resume: true,
+            ..TrainOptions::default()
+        };
+        let resumed = train(&dir, &data, &config, &options, |p| {
+            first_step.get_or_insert(p.step);
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+        assert!(!resumed.interrupted);
+        // The stopped step itself was checkpointed: the resumed run goes on after it (step 5
+        // first finishes epoch 0 with its validation, reported at step 5).
+        let expected_first = if stop == 5 { 5 } else { stop + 1 };
+        assert_eq!(first_step, Some(expected_first), "stop at {stop}");
+        assert_eq!(resumed.history.len(), reference.history.len());
+        for (r, e) in resumed.history.iter().zip(&reference.history) {
+            assert_eq!(r.step, e.step);
+            assert!((r.train_loss - e.train_loss).abs() < 1e-5 * e.train_loss.abs().max(1e-3));
+            assert_eq!(
+                r.val_loss.is_some(),
+                e.val_loss.is_some(),
+                "step {}",
+                r.step
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    std::fs::remove_dir_all(reference_dir).unwrap();
 }

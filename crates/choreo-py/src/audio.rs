@@ -235,7 +235,7 @@ fn warn_skipped_packets(py: Python<'_>, report: &DecodeReport) -> PyResult<()> {
 }
 
 /// `Some(path)` for a `str` or `os.PathLike`, `None` for anything else (an array-like).
-fn as_path(value: &Bound<'_, PyAny>) -> PyResult<Option<PathBuf>> {
+pub(crate) fn as_path(value: &Bound<'_, PyAny>) -> PyResult<Option<PathBuf>> {
     let os = value.py().import("os")?;
     let path_like = os.getattr("PathLike")?;
     if value.is_instance_of::<pyo3::types::PyString>() || value.is_instance(&path_like)? {

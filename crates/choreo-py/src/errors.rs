@@ -11,6 +11,8 @@ use std::path::Path;
 
 use audio_features::AudioError;
 use bvh::{BvhError, BvhErrorKind, EditError};
+use choreo_model::ModelError;
+use dataset::DatasetError;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use render::RenderError;
@@ -23,6 +25,9 @@ enum Class {
     BvhFileNotFound,
     Audio,
     AudioFileNotFound,
+    Model,
+    ModelFileNotFound,
+    ModelInput,
 }
 
 impl Class {
@@ -33,6 +38,9 @@ impl Class {
             Class::BvhFileNotFound => "BvhFileNotFoundError",
             Class::Audio => "AudioError",
             Class::AudioFileNotFound => "AudioFileNotFoundError",
+            Class::Model => "ModelError",
+            Class::ModelFileNotFound => "ModelFileNotFoundError",
+            Class::ModelInput => "ModelInputError",
         }
     }
 }
@@ -43,7 +51,10 @@ fn exception(py: Python<'_>, class: Class, message: String, path: Option<&Path>)
     let build = || -> PyResult<PyErr> {
         let class_object = py.import("choreo._errors")?.getattr(class.name())?;
         let instance = match (class, path) {
-            (Class::BvhFileNotFound | Class::AudioFileNotFound, Some(path)) => {
+            (
+                Class::BvhFileNotFound | Class::AudioFileNotFound | Class::ModelFileNotFound,
+                Some(path),
+            ) => {
                 let enoent = py.import("errno")?.getattr("ENOENT")?;
                 class_object.call1((enoent, message, path.display().to_string()))?
             }
@@ -122,6 +133,59 @@ impl IntoPyException for RenderError {
             _ => exception(py, Class::Choreo, self.to_string(), None),
         }
     }
+}
+
+impl IntoPyException for ModelError {
+    fn into_exception(self, py: Python<'_>) -> PyErr {
+        match self {
+            ModelError::Audio(error) => error.into_exception(py),
+            ModelError::Dataset(error) => error.into_exception(py),
+            ModelError::InvalidConfig(_) => PyValueError::new_err(self.to_string()),
+            ModelError::Io {
+                ref path,
+                ref source,
+            } if source.kind() == ErrorKind::NotFound => {
+                let path = path.clone();
+                exception(py, Class::ModelFileNotFound, self.to_string(), Some(&path))
+            }
+            ModelError::NoModel { ref path, .. } => {
+                let path = path.clone();
+                exception(py, Class::ModelFileNotFound, self.to_string(), Some(&path))
+            }
+            // Features of another dimension than the model's, or data of another skeleton.
+            ModelError::Shape { .. } | ModelError::Mismatch { .. } => {
+                exception(py, Class::ModelInput, self.to_string(), None)
+            }
+            _ => exception(py, Class::Model, self.to_string(), None),
+        }
+    }
+}
+
+impl IntoPyException for DatasetError {
+    fn into_exception(self, py: Python<'_>) -> PyErr {
+        match self {
+            DatasetError::Bvh(error) => error.into_exception(py),
+            DatasetError::Audio { source, .. } => source.into_exception(py),
+            DatasetError::Io {
+                ref path,
+                ref source,
+            } if source.kind() == ErrorKind::NotFound => {
+                let path = path.clone();
+                exception(py, Class::ModelFileNotFound, self.to_string(), Some(&path))
+            }
+            _ => exception(py, Class::Model, self.to_string(), None),
+        }
+    }
+}
+
+/// A `ModelError` saying `message`.
+pub fn model_error(py: Python<'_>, message: String) -> PyErr {
+    exception(py, Class::Model, message, None)
+}
+
+/// A `ModelInputError` (a `ModelError` and a `ValueError`) saying `message`.
+pub fn model_input_error(py: Python<'_>, message: String) -> PyErr {
+    exception(py, Class::ModelInput, message, None)
 }
 
 /// Runs `work` without the GIL (other Python threads go on meanwhile) and turns its error, or

@@ -1,6 +1,6 @@
 //! The compiled core of the Python package `choreo` (`choreo._choreo`): a thin binding that
 //! converts numpy arrays and Python paths into the types of the Rust crates (`bvh`,
-//! `audio_features`, `choreo_render`) and their errors into Python exceptions. No logic of its
+//! `audio_features`, `choreo_model`, `dataset`, `render`) and their errors into Python exceptions. No logic of its
 //! own lives here; the pure-Python part of the package (`python/choreo`) re-exports it.
 //!
 //! Long calls release the GIL, and a panic in the core becomes a `choreo.ChoreoError`.
@@ -8,9 +8,14 @@
 
 mod arrays;
 mod audio;
+mod datasets;
 mod errors;
+mod evaluation;
+mod json;
+mod model;
 mod motion;
 mod player;
+mod training;
 
 use pyo3::prelude::*;
 
@@ -30,6 +35,13 @@ fn _choreo(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(audio::audio_features, module)?)?;
     module.add_function(wrap_pyfunction!(audio::time_stretch, module)?)?;
     module.add_function(wrap_pyfunction!(audio::beat_track, module)?)?;
+    module.add_class::<model::Model>()?;
+    module.add_function(wrap_pyfunction!(training::_train, module)?)?;
+    module.add_function(wrap_pyfunction!(evaluation::evaluate, module)?)?;
+    module.add_function(wrap_pyfunction!(
+        datasets::import_dance_with_melody,
+        module
+    )?)?;
     module.add_function(wrap_pyfunction!(_panic_for_tests, module)?)?;
     Ok(())
 }

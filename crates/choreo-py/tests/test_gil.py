@@ -58,3 +58,12 @@ def test_time_stretch_lets_other_threads_run() -> None:
     ticks, seconds = ticks_during(lambda: [choreo.time_stretch(y, 1.1) for _ in range(2)])
     assert seconds > 0.1, "the call is too short to measure"
     assert ticks >= MIN_TICKS, (ticks, seconds)
+
+
+def test_generate_lets_other_threads_run() -> None:
+    model = choreo.Model.default()
+    # Two minutes of random features at 26 fps: the LSTM over 3120 frames.
+    features = np.random.default_rng(0).standard_normal((26 * 120, 755)).astype(np.float32)
+    ticks, seconds = ticks_during(lambda: model.generate(features))
+    assert seconds > 0.1, "the call is too short to measure"
+    assert ticks >= MIN_TICKS, (ticks, seconds)

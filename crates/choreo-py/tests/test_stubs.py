@@ -36,6 +36,10 @@ def test_package_ships_its_stubs() -> None:
         (choreo.load_audio, ["Returns", "shape=(n,)", "Hz"]),
         (choreo.time_stretch, ["rate : float", "faster"]),
         (choreo.beat_track, ["tempo : float", "beats per minute", "512 samples"]),
+        (choreo.Model.generate, ["shape=(frames, feature_dim)", "ceil(n * fps / sr)", "Hz"]),
+        (choreo.Model.load, ["Parameters", "ModelFileNotFoundError"]),
+        (choreo.evaluate, ["split : {'train', 'val'}", "degrees", "'mse'", "baselines"]),
+        (choreo.import_dance_with_melody, ["25 fps", "dataset.toml", "17-joint"]),
     ],
 )
 def test_docstrings_state_units_and_shapes(function, words: list[str]) -> None:
@@ -44,3 +48,17 @@ def test_docstrings_state_units_and_shapes(function, words: list[str]) -> None:
         assert word in text, (function.__name__, word)
     # help() shows the real signature with its defaults, librosa style.
     assert function.__text_signature__ is not None
+
+
+def test_train_documents_its_progress_and_ctrl_c() -> None:
+    import inspect
+
+    text = choreo.train.__doc__ or ""
+    for word in ["progress(step, total, metrics)", "KeyboardInterrupt", "resume", "Returns"]:
+        assert word in text, word
+    parameters = inspect.signature(choreo.train).parameters
+    assert list(parameters) == [
+        "data_dir", "out_dir", "config", "progress", "resume", "max_steps",
+    ]
+    assert parameters["progress"].kind is inspect.Parameter.KEYWORD_ONLY
+    assert parameters["progress"].default is True

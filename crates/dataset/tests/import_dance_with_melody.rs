@@ -69,7 +69,8 @@ fn every_written_file_reproduces_its_points() {
     for ((name, fit), quality) in fits.iter().zip(&imported.qualities) {
         eprintln!(
             "{name:<11} {:>5} frames  bone angle mean {:.2} p95 {:.2} max {:.1} deg  position mean \
-             {:.2} max {:.1} cm  max Euler step {:.1} deg  fallbacks twist {} jumps {} bone {}",
+             {:.2} max {:.1} cm  max Euler step {:.1} deg  fallbacks twist {} jumps {} bone {}  \
+             gimbal hand-offs {} locked {}",
             quality.frames,
             fit.mean_angle_deg,
             fit.p95_angle_deg,
@@ -80,6 +81,8 @@ fn every_written_file_reproduces_its_points() {
             quality.solve.twist_fallbacks.iter().sum::<usize>(),
             quality.solve.twist_jumps.iter().sum::<usize>(),
             quality.solve.bone_fallbacks.iter().sum::<usize>(),
+            quality.solve.total_gimbal_hand_offs(),
+            quality.solve.gimbal_locked.iter().sum::<usize>(),
         );
     }
     for (name, fit) in &fits {
@@ -103,9 +106,6 @@ fn every_written_file_reproduces_its_points() {
 }
 
 #[test]
-#[ignore = "known failure: 4 of 32 sequences (C_2, C_6, R_3, R_4) have 1-2 Euler steps of \
-            90.1-102 degrees, all on an upper arm or forearm passing close to ZXY gimbal lock \
-            (rotation steps of 5-40 degrees; a 90-degree twist about an X bone), see issue 3"]
 fn no_euler_channel_jumps_more_than_90_degrees() {
     let Some(imported) = imported() else { return };
     for (name, fit) in written_fits(imported) {

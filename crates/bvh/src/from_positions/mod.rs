@@ -5,7 +5,8 @@
 //! and what fixes its twist about the bone ([`TwistRef`]); its rest pose is given by unit
 //! directions. [`PointSkeleton::measure`] averages bone lengths (over one sequence, or over many
 //! with [`BoneLengths::merge`]), [`solve`] computes the motion and [`fit_quality`] measures, by
-//! forward kinematics, how well it reproduces the points.
+//! forward kinematics, how well it reproduces the points. Joints near gimbal lock of their
+//! Euler channels hand twist on to their children (see [`PointSkeleton::gimbal_margin_deg`]).
 //!
 //! ```
 //! use bvh::from_positions::{
@@ -36,6 +37,7 @@
 //!     max_twist_step_deg: 90.0,
 //!     max_twist_speed_deg: 90.0,
 //!     max_rotation_step_deg: 180.0,
+//!     gimbal_margin_deg: 15.0,
 //!     order: EulerOrder::ZXY,
 //!     root_translation: RootTranslation::RootPoint,
 //! };
@@ -52,6 +54,7 @@
 //! # Ok::<(), bvh::from_positions::FromPositionsError>(())
 //! ```
 
+mod hand_off;
 mod quality;
 mod solve;
 mod spec;
@@ -75,6 +78,16 @@ pub enum FromPositionsError {
         joint: String,
         /// What is wrong with it.
         why: String,
+    },
+    /// A setting of the skeleton is out of range.
+    #[error("point skeleton: {setting} is {value}, expected {expected}")]
+    Setting {
+        /// The field of [`PointSkeleton`].
+        setting: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        expected: &'static str,
     },
     /// The number of points is not a whole number of frames.
     #[error("expected a multiple of {per_frame} points (one frame each), found {values}")]

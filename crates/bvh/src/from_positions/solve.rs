@@ -2,6 +2,7 @@
 //! then local rotations and continuous Euler angles.
 
 use super::FromPositionsError;
+use super::hand_off::TwistHandOff;
 use super::spec::{BoneLengths, JointSpec, PointSkeleton, RootTranslation, TwistRef};
 use crate::Skeleton;
 use crate::{Bvh, Motion};
@@ -30,6 +31,16 @@ pub struct SolveReport {
     /// Per joint: frames whose local rotation would have changed by more than
     /// [`PointSkeleton::max_rotation_step_deg`], so it turned only that far towards the points.
     pub rotation_limits: Vec<usize>,
+    /// Per joint: frames whose twist was handed off to its children to keep its middle Euler
+    /// angle out of [`PointSkeleton::gimbal_margin_deg`] of ±90 degrees (not fallbacks: no
+    /// point and no other joint's world rotation moved).
+    pub gimbal_hand_offs: Vec<usize>,
+    /// Per joint: frames whose middle Euler angle stayed within
+    /// [`PointSkeleton::gimbal_margin_deg`] of ±90 degrees, because no twist that moves no
+    /// point could change it: the twist axis cannot turn the middle angle (a leg along Y
+    /// turned 90 degrees about X, where ZXY's last angle is its twist), or the joint has no
+    /// such twist (children along different axes, or no children and a measured twist).
+    pub gimbal_locked: Vec<usize>,
 }
 
 impl SolveReport {
@@ -44,6 +55,11 @@ impl SolveReport {
         .map(|counts| counts.iter().sum::<usize>())
         .sum()
     }
+
+    /// All twist hand-offs of all joints ([`SolveReport::gimbal_hand_offs`]).
+    pub fn total_gimbal_hand_offs(&self) -> usize {
+        self.gimbal_hand_offs.iter().sum()
+    }
 }
 
 /// Solves joint rotations for every frame of `points` (frame-major world positions,
@@ -54,7 +70,9 @@ impl SolveReport {
 /// twist about the bone follows the joint's [`TwistRef`]. Frames where that is impossible
 /// (coincident points, a twist reference along the bone) keep the previous frame's twist and
 /// are counted in the [`SolveReport`]; nothing produces NaN. Euler angles continue from frame to
-/// frame (no 359 -> -1 jumps).
+/// frame (no 359 -> -1 jumps), and joints that can twist without moving a point (an upper arm
+/// whose forearm lies along it) hand twist on to their children when near gimbal lock (see
+/// [`PointSkeleton::gimbal_margin_deg`]).
 pub fn solve(
     spec: &PointSkeleton,
     lengths: &BoneLengths,
@@ -79,7 +97,10 @@ pub fn solve(
         bone_fallbacks: vec![0; joint_count],
         twist_eased: vec![0; joint_count],
         rotation_limits: vec![0; joint_count],
+        gimbal_hand_offs: vec![0; joint_count],
+        gimbal_locked: vec![0; joint_count],
     };
+    let mut hand_off = TwistHandOff::new(spec);
     let mut values = Vec::with_capacity(frame_count * channels);
     let mut previous_world: Option<Vec<DQuat>> = None;
     let mut previous_local = vec![DQuat::IDENTITY; joint_count];
@@ -128,12 +149,10 @@ pub fn solve(
             RootTranslation::BestFit => best_fit_root(spec, &skeleton, &world, frame),
         };
         values.extend(root_position.to_array());
-        for index in 0..joint_count {
-            let angles = quat_to_euler_degrees_near(
-                spec.order,
-                previous_local[index],
-                previous_angles[index],
-            );
+        // Only the written rotations change: the solve goes on from the measured twists.
+        let written = hand_off.apply(&previous_local, &mut report);
+        for (index, local) in written.into_iter().enumerate() {
+            let angles = quat_to_euler_degrees_near(spec.order, local, previous_angles[index]);
             previous_angles[index] = angles;
             values.extend(angles);
         }

@@ -115,6 +115,23 @@ pub struct PointSkeleton {
     /// folding back through the opposite of its rest direction on a too short bone); it turns
     /// only this far towards the points. Use 180 for no limit.
     pub max_rotation_step_deg: f64,
+    /// Gimbal-lock avoidance: a joint whose middle Euler angle comes within this many degrees
+    /// of ±90 and whose children all lie along one rest axis is twisted about that axis just
+    /// back to the margin, and the opposite twist is handed to its children, which moves no
+    /// point and no other joint's world rotation (counted in
+    /// [`crate::from_positions::SolveReport::gimbal_hand_offs`]). Once the lock is left the
+    /// twist returns to the measured one, never across a lock, at
+    /// [`PointSkeleton::max_twist_speed_deg`] times `sin(margin)` per frame: on the margin
+    /// that moves the Euler angles by at most the twist easing speed. 0 turns it off.
+    ///
+    /// Why it helps: the outer two angles turn up to `1 / cos(middle)` times as fast as the
+    /// joint, without bound at ±90. Within the margin `m` they turn at most `1 / sin(m)` times
+    /// as fast: 3.9 for 15 degrees, so a channel step over 90 degrees takes a joint turning
+    /// more than 23 degrees in one frame (580 degrees per second at 25 fps). A larger margin
+    /// hands off more twist for a lower factor (2.0 at 30 degrees). A margin of
+    /// `asin(max_twist_step_deg / 90)` (30 degrees for a 45-degree step) makes every channel
+    /// step over 90 degrees need a turn that the twist checks would already call a glitch.
+    pub gimbal_margin_deg: f64,
     /// Rotation channel order of every joint in the output.
     pub order: EulerOrder,
     /// How the root's translation is chosen.
@@ -177,13 +194,21 @@ impl BoneLengths {
 }
 
 impl PointSkeleton {
-    /// Checks that the description is usable: parents first, point numbers in range, rest
-    /// directions non-zero and twist references not along their bones.
+    /// Checks that the description is usable: a gimbal margin in `[0, 90)`, parents first,
+    /// point numbers in range, rest directions non-zero and twist references not along their
+    /// bones.
     pub fn validate(&self) -> Result<(), FromPositionsError> {
         let invalid = |joint: &JointSpec, why: String| FromPositionsError::InvalidSkeleton {
             joint: joint.name.clone(),
             why,
         };
+        if !(0.0..90.0).contains(&self.gimbal_margin_deg) {
+            return Err(FromPositionsError::Setting {
+                setting: "gimbal_margin_deg",
+                value: self.gimbal_margin_deg,
+                expected: "at least 0 and below 90 degrees",
+            });
+        }
         if self.joints.first().is_none_or(|root| root.parent.is_some()) {
             return Err(FromPositionsError::NoRoot);
         }

@@ -30,6 +30,8 @@ fn marked_chain() -> PointSkeleton {
         max_twist_step_deg: 180.0,
         max_twist_speed_deg: 180.0,
         max_rotation_step_deg: 180.0,
+        // Off here: these tests check the solved rotations themselves.
+        gimbal_margin_deg: 0.0,
         order: EulerOrder::ZXY,
         root_translation: RootTranslation::RootPoint,
     }
@@ -239,4 +241,184 @@ fn bad_descriptions_and_input_are_errors() {
     points[5].y = f64::NAN;
     let error = solve(&spec, &lengths, &points, 0.04).unwrap_err();
     assert_eq!(error, FromPositionsError::NotFinite { frame: 0, point: 5 });
+}
+
+// Twist hand-off near gimbal lock.
+
+/// An arm along +X: a fixed root, then upper arm, forearm (a hinge about Y, bending towards
+/// +Z) and hand (twist unobserved). Points: 0 root, 1 shoulder, 2 elbow, 3 wrist, 4 hand tip.
+fn arm_chain(gimbal_margin_deg: f64) -> PointSkeleton {
+    let joint = |name: &str, at: usize, twist: TwistRef| JointSpec {
+        name: name.into(),
+        parent: at.checked_sub(1),
+        at: PointRef::Point(at),
+        rest_offset: DVec3::X,
+        aim: PointRef::Point(at + 1),
+        rest_aim: DVec3::X,
+        twist,
+        end_site: at == 3,
+    };
+    let elbow_plane = TwistRef::Towards {
+        from: PointRef::Point(2),
+        to: PointRef::Point(3),
+        rest: DVec3::Z,
+    };
+    PointSkeleton {
+        point_count: 5,
+        joints: vec![
+            joint("Root", 0, TwistRef::LeastRotation),
+            joint("Arm", 1, elbow_plane),
+            joint("ForeArm", 2, TwistRef::ParentAxis { rest: DVec3::Y }),
+            joint("Hand", 3, TwistRef::LeastRotation),
+        ],
+        min_twist_angle_deg: 5.0,
+        max_twist_step_deg: 180.0,
+        max_twist_speed_deg: 15.0,
+        max_rotation_step_deg: 180.0,
+        gimbal_margin_deg,
+        order: EulerOrder::ZXY,
+        root_translation: RootTranslation::RootPoint,
+    }
+}
+
+/// Points of `arm_chain` for the upper arm's local rotation `arm`, the elbow bent 60 degrees.
+fn arm_points(arm: DQuat) -> Vec<DVec3> {
+    let forearm = arm * DQuat::from_rotation_y(-60f64.to_radians());
+    let elbow = arm * DVec3::X * 30.0;
+    let wrist = elbow + forearm * DVec3::X * 25.0;
+    vec![
+        -DVec3::X * 10.0,
+        DVec3::ZERO,
+        elbow,
+        wrist,
+        wrist + forearm * DVec3::X * 8.0,
+    ]
+}
+
+/// Solves `points` with `spec` and with the hand-off turned off.
+fn solve_with_and_without_hand_off(
+    spec: &PointSkeleton,
+    points: &[DVec3],
+) -> ((Bvh, SolveReport), Bvh) {
+    let lengths = spec.measure(points).unwrap();
+    let off = PointSkeleton {
+        gimbal_margin_deg: 0.0,
+        ..spec.clone()
+    };
+    let (plain, plain_report) = solve(&off, &lengths, points, 0.04).unwrap();
+    assert_eq!(plain_report.total_gimbal_hand_offs(), 0);
+    (solve(spec, &lengths, points, 0.04).unwrap(), plain)
+}
+
+fn assert_same_world_positions(a: &Bvh, b: &Bvh) {
+    let (a, b) = (a.world_positions(), b.world_positions());
+    let largest = a
+        .positions
+        .iter()
+        .zip(&b.positions)
+        .map(|(p, q)| p.distance(*q))
+        .fold(0.0, f64::max);
+    assert!(largest < 1e-9, "positions differ by {largest}");
+}
+
+/// The upper arm, tilted 6 degrees out of the parent's X-Y plane, twists from 12 to 172 degrees
+/// about its bone in steps of 20, passing 6 degrees from ZXY gimbal lock (its Y axis near the
+/// parent's Z): its Z and Y angles swing by about 90 degrees between the frames at 72 and 92
+/// degrees of twist unless the twist is handed on.
+#[test]
+fn a_twist_across_gimbal_lock_is_handed_down_the_arm_without_moving_a_point() {
+    let tilt = DQuat::from_rotation_y(6f64.to_radians());
+    let twists: Vec<f64> = (0..9).map(|n| 12.0 + 20.0 * n as f64).collect();
+    let points: Vec<DVec3> = twists
+        .iter()
+        .flat_map(|twist| arm_points(tilt * DQuat::from_rotation_x(twist.to_radians())))
+        .collect();
+    let spec = arm_chain(15.0);
+    let ((bvh, report), plain) = solve_with_and_without_hand_off(&spec, &points);
+
+    let plain_fit = fit_quality(&spec, &plain, &points).unwrap();
+    assert!(plain_fit.max_euler_step_deg > 90.0, "{plain_fit:?}");
+    let fit = fit_quality(&spec, &bvh, &points).unwrap();
+    assert!(fit.max_euler_step_deg < 60.0, "{fit:?}");
+    assert!(
+        fit.max_position_error < 1e-9 && fit.max_angle_deg < 1e-5,
+        "{fit:?}"
+    );
+    assert_same_world_positions(&bvh, &plain);
+
+    // Off the margin (twist up to 72 degrees: middle angle asin(cos 6 · sin 72) = 71.0) nothing
+    // is touched.
+    for frame in 0..4 {
+        assert_eq!(
+            bvh.motion.frame(frame),
+            plain.motion.frame(frame),
+            "{frame}"
+        );
+    }
+    // Entering it at 92 degrees (middle angle 83.7), the arm turns back exactly onto the
+    // margin: 75 degrees, or its equivalent 105 on the other branch of the Euler angles.
+    let arm_x_channel = 3 + 3 + 1;
+    let entering = bvh.motion.frame(4)[arm_x_channel].to_radians().sin();
+    assert!(
+        (entering - 75f64.to_radians().sin()).abs() < 1e-9,
+        "{entering}"
+    );
+    assert_eq!(report.gimbal_hand_offs[0], 0);
+    assert!(report.gimbal_hand_offs[1] >= 4, "{report:?}");
+    assert_eq!(report.gimbal_locked, [0; 4], "{report:?}");
+}
+
+/// A joint whose children lie along the middle axis's partner (a leg along -Y, raised 85 degrees
+/// about X) cannot leave the lock by twisting: it is left alone and counted.
+#[test]
+fn a_joint_whose_twist_cannot_leave_the_lock_is_counted_and_left_alone() {
+    let mut spec = arm_chain(15.0);
+    for joint in &mut spec.joints {
+        joint.rest_offset = -DVec3::Y;
+        joint.rest_aim = -DVec3::Y;
+        joint.twist = TwistRef::LeastRotation;
+    }
+    let raised = DQuat::from_rotation_x(85f64.to_radians());
+    let frame = [
+        DVec3::Y * 10.0,
+        DVec3::ZERO,
+        raised * DVec3::Y * -40.0,
+        raised * DVec3::Y * -80.0,
+        raised * DVec3::Y * -90.0,
+    ];
+    let points = frame.repeat(3);
+    let ((bvh, report), plain) = solve_with_and_without_hand_off(&spec, &points);
+    assert_eq!(report.gimbal_locked[1], 3, "{report:?}");
+    assert_eq!(report.total_gimbal_hand_offs(), 0, "{report:?}");
+    assert_eq!(bvh.motion.values, plain.motion.values);
+}
+
+proptest! {
+    /// Any pose: the same points, and no joint that can twist freely near gimbal lock.
+    #[test]
+    fn hand_offs_move_no_point_and_leave_no_free_joint_near_lock(
+        a in angles(), b in angles(), c in angles(), d in angles(),
+    ) {
+        let mut spec = marked_chain();
+        spec.gimbal_margin_deg = 15.0;
+        let mut points = Vec::new();
+        for [first, second] in [[a, b], [c, d]] {
+            let locals = [first, second, [0.0, 0.0, 0.0]]
+                .map(|angles| euler_degrees_to_quat(EulerOrder::ZXY, angles));
+            points.extend(chain_points(&locals, DVec3::ZERO));
+        }
+        let ((bvh, report), plain) = solve_with_and_without_hand_off(&spec, &points);
+        assert_same_world_positions(&bvh, &plain);
+        // Joints 0 and 1 hand off to the next along X; joint 2 ends the chain with a measured
+        // twist, so it is never twisted itself.
+        prop_assert_eq!(&report.gimbal_locked[..2], &[0, 0]);
+        for frame in 0..2 {
+            let values = bvh.motion.frame(frame);
+            for joint in 0..2 {
+                let middle = values[3 + 3 * joint + 1];
+                let sine = middle.to_radians().sin().abs();
+                prop_assert!(sine <= 75f64.to_radians().sin() + 1e-9, "{values:?}");
+            }
+        }
+    }
 }

@@ -2,8 +2,11 @@
 //! function of them, small enough to overfit in seconds.
 #![allow(dead_code)]
 
+use std::ops::ControlFlow;
+
 use choreo_model::{
-    ChoreoConfig, ModelConfig, Sequence, SkeletonHeader, TrainingConfig, TrainingData, WindowConfig,
+    ChoreoConfig, ModelConfig, Sequence, SkeletonHeader, TrainProgress, TrainingConfig,
+    TrainingData, WindowConfig,
 };
 
 pub const INPUT_DIM: usize = 6;
@@ -73,6 +76,11 @@ pub fn config() -> ChoreoConfig {
                 .with_batch_size(2),
         );
     ChoreoConfig::new(model, training)
+}
+
+/// A progress callback that lets training run to its end.
+pub fn keep_going(_: &TrainProgress) -> ControlFlow<()> {
+    ControlFlow::Continue(())
 }
 
 pub fn temp_dir(name: &str) -> std::path::PathBuf {

@@ -8,15 +8,19 @@ release the GIL.
 >>> motion = choreo.read_bvh("dance.bvh")              # doctest: +SKIP
 >>> motion.resample(26).center().write_bvh("out.bvh")  # doctest: +SKIP
 >>> features = choreo.audio_features("song.mp3")       # (frames, 755) float32  # doctest: +SKIP
+>>> dance = choreo.Model.default().generate("song.mp3")  # a Motion at 26 fps  # doctest: +SKIP
 """
 
 from __future__ import annotations
 
 from ._choreo import (
+    Model,
     Motion,
     __version__,
     audio_features,
     beat_track,
+    evaluate,
+    import_dance_with_melody,
     load_audio,
     read_bvh,
     time_stretch,
@@ -29,7 +33,9 @@ from ._errors import (
     ChoreoError,
     ModelError,
     ModelFileNotFoundError,
+    ModelInputError,
 )
+from ._training import train
 
 __all__ = [
     "AudioError",
@@ -39,11 +45,16 @@ __all__ = [
     "ChoreoError",
     "ModelError",
     "ModelFileNotFoundError",
+    "ModelInputError",
+    "Model",
     "Motion",
     "__version__",
     "audio_features",
     "beat_track",
+    "evaluate",
+    "import_dance_with_melody",
     "load_audio",
     "read_bvh",
     "time_stretch",
+    "train",
 ]

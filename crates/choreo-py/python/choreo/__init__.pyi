@@ -1,7 +1,9 @@
 """Type stubs of choreo. Arrays are numpy arrays; shapes are in the docstrings."""
 
 import os
-from typing import Literal, final, overload
+import pathlib
+from collections.abc import Callable, Mapping
+from typing import Any, Literal, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -14,6 +16,7 @@ from ._errors import (
     ChoreoError as ChoreoError,
     ModelError as ModelError,
     ModelFileNotFoundError as ModelFileNotFoundError,
+    ModelInputError as ModelInputError,
 )
 
 __version__: str
@@ -25,13 +28,18 @@ __all__ = [
     "ChoreoError",
     "ModelError",
     "ModelFileNotFoundError",
+    "ModelInputError",
+    "Model",
     "Motion",
     "__version__",
     "audio_features",
     "beat_track",
+    "evaluate",
+    "import_dance_with_melody",
     "load_audio",
     "read_bvh",
     "time_stretch",
+    "train",
 ]
 
 _Path = str | os.PathLike[str]
@@ -141,3 +149,56 @@ def beat_track(
 def beat_track(
     y: npt.ArrayLike, sr: int = 22050, *, units: Literal["time"]
 ) -> tuple[float, npt.NDArray[np.float64]]: ...
+
+@final
+class Model:
+    """A trained music-to-motion model: the thesis LSTM with its normaliser and skeleton."""
+
+    @staticmethod
+    def load(path: _Path) -> Model:
+        """The model of a model directory (its ``MODEL`` snapshot); raises
+        :class:`ModelFileNotFoundError` when it is missing."""
+    @staticmethod
+    def default() -> Model:
+        """The built-in model (Dance-with-Melody, 17 joints, 26 fps, ``stft755``)."""
+    @property
+    def fps(self) -> float:
+        """Frames per second of the features read and the motion generated."""
+    @property
+    def feature_dim(self) -> int:
+        """Columns of the audio features the model reads (755)."""
+    @property
+    def joint_names(self) -> list[str]:
+        """Joints of the model's skeleton, one quaternion each."""
+    @property
+    def config(self) -> dict[str, Any]:
+        """The training configuration (``fps``, ``model``, ``training``)."""
+    @property
+    def path(self) -> pathlib.Path | None:
+        """The model directory, ``None`` for the built-in model."""
+    def generate(self, path_or_features: _Path | npt.ArrayLike) -> Motion:
+        """A dance for a song, or for its features of shape ``(frames, feature_dim)``:
+        ``frames`` frames at ``fps``, quaternions ``(frames, len(joint_names), 4)``."""
+
+def train(
+    data_dir: _Path,
+    out_dir: _Path,
+    config: Mapping[str, Any] | _Path | None = None,
+    *,
+    progress: bool | Callable[[int, int, dict[str, Any]], object] = True,
+    resume: bool = False,
+    max_steps: int | None = None,
+) -> dict[str, Any]:
+    """Trains a model into ``out_dir``; ``progress(step, total, metrics)`` or a bar; Ctrl-C
+    stops at the next step with it checkpointed and raises ``KeyboardInterrupt``."""
+
+def evaluate(
+    data_dir: _Path,
+    model: Model | _Path | None = None,
+    split: Literal["train", "val"] | None = None,
+) -> dict[str, Any]:
+    """MSE, SSE and mean angle (degrees) per sequence and per split, for the model and the
+    mean-pose and nearest-neighbour baselines."""
+
+def import_dance_with_melody(source: _Path, destination: _Path) -> list[dict[str, Any]]:
+    """The Dance-with-Melody points as a BVH data set with a ``dataset.toml``."""

@@ -28,7 +28,8 @@ def show_page(page: str, width: int, height: int) -> str | None:
     except ImportError:
         get_ipython = None
     if get_ipython is not None and get_ipython() is not None:
-        display(HTML(iframe(page, width, height)))
+        # In a <div>: IPython warns about HTML that starts with <iframe>, but srcdoc is meant.
+        display(HTML(f"<div>{iframe(page, width, height)}</div>"))
         return None
     descriptor, path = tempfile.mkstemp(prefix="choreo-dance-", suffix=".html")
     with os.fdopen(descriptor, "w", encoding="utf-8") as file:

@@ -40,4 +40,10 @@ class AudioFileNotFoundError(AudioError, FileNotFoundError):
 
 
 class ModelFileNotFoundError(ModelError, FileNotFoundError):
-    """The model directory, or a file in it, does not exist."""
+    """The model directory (or a file in it), or a data-set folder (or a file it lists), does
+    not exist. ``filename`` is the missing path."""
+
+
+class ModelInputError(ModelError, ValueError):
+    """Input that does not fit the model: audio features whose dimension is not the model's,
+    or a data set whose skeleton or features differ from the model's."""

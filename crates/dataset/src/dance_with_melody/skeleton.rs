@@ -168,6 +168,14 @@ pub fn point_skeleton() -> PointSkeleton {
         // 147 degrees). 60 degrees in 40 ms is still far faster than a dancer turns; 36 of
         // 52632 frames are limited.
         max_rotation_step_deg: 60.0,
+        // An upper arm or forearm (along X at rest) whose twist turns its Y axis close to the
+        // parent's Z is near gimbal lock of ZXY channels; it hands twist down to the hand.
+        // Within a margin m the Euler angles move at most 1 / sin(m) times as fast as the joint
+        // (see the field's documentation). 30 degrees is the margin at which a channel step
+        // over 90 degrees takes a turn over 90 * sin(30) = 45 degrees in one frame, the speed
+        // above which `max_twist_step_deg` already calls a twist a marker glitch. (15 degrees
+        // left 3 sequences with arms turning 22-40 degrees in a frame over 90-degree steps.)
+        gimbal_margin_deg: 30.0,
         order: EulerOrder::ZXY,
         root_translation: RootTranslation::BestFit,
     }

@@ -1,0 +1,188 @@
+//! `choreo._choreo._train`, the core of `choreo.train` (whose progress display is Python, in
+//! `choreo/_training.py`): the configuration from a dict or a TOML file, training without the
+//! GIL, a progress callback that takes the GIL back for each report, and Ctrl-C.
+
+use std::ops::ControlFlow;
+use std::path::PathBuf;
+
+use choreo_model::{
+    ChoreoConfig, ModelConfig, TrainEvent, TrainOptions, TrainProgress, TrainingConfig,
+    train_on_dataset,
+};
+use pyo3::exceptions::{PyFileNotFoundError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use serde_json::{Map, Value};
+
+use crate::audio::as_path;
+use crate::errors::detached;
+use crate::json::{from_python, to_python};
+
+/// Frames per second when the configuration names none: the thesis's and the built-in model's.
+const DEFAULT_FPS: f64 = 26.0;
+
+/// Trains a model into `out_dir` on the data set in `data_dir`; see `choreo.train`.
+///
+/// `on_progress(step, total, metrics)` is called for every report of training. A
+/// `KeyboardInterrupt` (checked before each call) or an exception of `on_progress` stops
+/// training at that step, with the step saved as the checkpoint, and is raised here.
+#[pyfunction]
+#[pyo3(signature = (data_dir, out_dir, config = None, on_progress = None, resume = false, max_steps = None))]
+pub fn _train<'py>(
+    py: Python<'py>,
+    data_dir: PathBuf,
+    out_dir: PathBuf,
+    config: Option<&Bound<'py, PyAny>>,
+    on_progress: Option<Py<PyAny>>,
+    resume: bool,
+    max_steps: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let config = training_config(config)?;
+    let options = TrainOptions {
+        resume,
+        max_steps,
+        ..TrainOptions::default()
+    };
+    let mut stopped_by: Option<PyErr> = None;
+    let summary = detached(py, || {
+        train_on_dataset(&data_dir, &out_dir, &config, &options, |progress| {
+            if stopped_by.is_some() {
+                return ControlFlow::Break(()); // the Finished report after a stop
+            }
+            Python::attach(
+                |py| match report(py, on_progress.as_ref(), progress, max_steps) {
+                    Ok(()) => ControlFlow::Continue(()),
+                    Err(error) => {
+                        stopped_by = Some(error);
+                        ControlFlow::Break(())
+                    }
+                },
+            )
+        })
+    })?;
+    if let Some(error) = stopped_by {
+        return Err(error);
+    }
+    let summary = serde_json::json!({
+        "model_dir": out_dir,
+        "steps": summary.steps,
+        "epochs": summary.epochs,
+        "best_val_loss": summary.best_val_loss,
+        "final_train_loss": summary.final_train_loss,
+        "stopped_early": summary.stopped_early,
+        "history": summary.history,
+    });
+    to_python(py, &summary)
+}
+
+/// Hands one progress report to Python: first a pending Ctrl-C (`KeyboardInterrupt`), then
+/// `callback(step, total, metrics)`.
+fn report(
+    py: Python<'_>,
+    callback: Option<&Py<PyAny>>,
+    progress: &TrainProgress,
+    max_steps: Option<usize>,
+) -> PyResult<()> {
+    py.check_signals()?;
+    let Some(callback) = callback else {
+        return Ok(());
+    };
+    let planned = progress.epochs * progress.batches_per_epoch;
+    let total = max_steps.map_or(planned, |max| max.min(planned));
+    let metrics = PyDict::new(py);
+    metrics.set_item("event", event_name(progress.event))?;
+    metrics.set_item("epoch", progress.epoch)?;
+    metrics.set_item("epochs", progress.epochs)?;
+    metrics.set_item("batch", progress.batch)?;
+    metrics.set_item("batches_per_epoch", progress.batches_per_epoch)?;
+    metrics.set_item("train_loss", progress.train_loss)?;
+    metrics.set_item("val_loss", progress.val_loss)?;
+    metrics.set_item("elapsed_s", progress.elapsed.as_secs_f64())?;
+    metrics.set_item("eta_s", progress.eta.map(|eta| eta.as_secs_f64()))?;
+    callback.call1(py, (progress.step, total, metrics))?;
+    Ok(())
+}
+
+fn event_name(event: TrainEvent) -> &'static str {
+    match event {
+        TrainEvent::Step => "step",
+        TrainEvent::EpochEnd => "epoch_end",
+        TrainEvent::Checkpoint => "checkpoint",
+        TrainEvent::Finished => "finished",
+    }
+}
+
+/// The thesis's configuration at 26 fps, with the values of `config` (a dict, or the path of
+/// a TOML file, of the same nesting) put over it.
+fn training_config(config: Option<&Bound<'_, PyAny>>) -> PyResult<ChoreoConfig> {
+    let defaults =
+        ChoreoConfig::new(ModelConfig::new(), TrainingConfig::new()).with_fps(DEFAULT_FPS);
+    let Some(config) = config else {
+        return Ok(defaults);
+    };
+    let (overrides, source) = if let Some(path) = as_path(config)? {
+        (read_toml(&path)?, path.display().to_string())
+    } else if config.is_instance_of::<PyDict>() {
+        (from_python(config, "config")?, "config".to_string())
+    } else {
+        return Err(PyTypeError::new_err(format!(
+            "config: expected a dict, the path of a TOML file or None, got {}",
+            config.get_type().name()?
+        )));
+    };
+    let mut merged = serde_json::to_value(&defaults)
+        .map_err(|error| PyValueError::new_err(format!("internal JSON error: {error}")))?;
+    merge(&mut merged, overrides, "")
+        .map_err(|message| PyValueError::new_err(format!("{source}: {message}")))?;
+    serde_json::from_value(merged)
+        .map_err(|error| PyValueError::new_err(format!("{source}: {error}")))
+}
+
+fn read_toml(path: &std::path::Path) -> PyResult<Value> {
+    let text = std::fs::read_to_string(path).map_err(|error| {
+        let message = format!("{}: {error}", path.display());
+        match error.kind() {
+            std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err((
+                2, // ENOENT
+                message,
+                path.display().to_string(),
+            )),
+            _ => PyValueError::new_err(message),
+        }
+    })?;
+    toml::from_str(&text)
+        .map_err(|error| PyValueError::new_err(format!("{}: {error}", path.display())))
+}
+
+/// Puts `overrides` over `base`, table by table; a key `base` does not have is an error (a
+/// typo must not be ignored silently).
+fn merge(base: &mut Value, overrides: Value, prefix: &str) -> Result<(), String> {
+    match (base, overrides) {
+        (Value::Object(base), Value::Object(overrides)) => {
+            for (key, value) in overrides {
+                let name = if prefix.is_empty() {
+                    key.clone()
+                } else {
+                    format!("{prefix}.{key}")
+                };
+                if !base.contains_key(&key) {
+                    return Err(unknown_key(&name, base));
+                }
+                merge(&mut base[&key], value, &name)?;
+            }
+            Ok(())
+        }
+        (base, value) => {
+            *base = value;
+            Ok(())
+        }
+    }
+}
+
+fn unknown_key(name: &str, known: &Map<String, Value>) -> String {
+    let known: Vec<&str> = known.keys().map(String::as_str).collect();
+    format!(
+        "unknown key {name:?} (expected one of {})",
+        known.join(", ")
+    )
+}

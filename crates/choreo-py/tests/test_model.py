@@ -1,0 +1,116 @@
+"""The model as a user meets it: the built-in model dances to a song or to its features, and
+bad input raises the model's exceptions."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import choreo
+from tiny_data import SAMPLE_RATE, tone, write_wav
+
+# The built-in model's own files, in the repository.
+BUILTIN = Path(__file__).resolve().parents[3] / "models" / "builtin"
+
+
+@pytest.fixture(scope="module")
+def model() -> choreo.Model:
+    return choreo.Model.default()
+
+
+@pytest.fixture
+def song(tmp_path: Path) -> tuple[Path, int]:
+    """A tone that is not a whole number of frames long: 2 s + 123 samples at 16 kHz."""
+    samples = 2 * SAMPLE_RATE + 123
+    path = tmp_path / "tone.wav"
+    write_wav(path, tone(samples, 440.0))
+    return path, samples
+
+
+def builtin_skeleton() -> choreo.Motion:
+    header = (BUILTIN / "snapshots" / "builtin" / "skeleton.bvh").read_text()
+    return choreo.Motion.from_bvh_string(header + "MOTION\nFrames: 0\nFrame Time: 0.04\n")
+
+
+def test_the_builtin_model_describes_itself(model: choreo.Model) -> None:
+    config_text = (BUILTIN / "config.toml").read_text()
+    assert "fps = 26.0" in config_text
+    assert model.fps == 26.0
+    assert model.feature_dim == 755
+    assert model.joint_names == builtin_skeleton().joint_names
+    assert len(model.joint_names) == 17
+    assert model.path is None
+    config = model.config
+    assert config["fps"] == 26.0
+    assert config["model"]["joints"] == 17
+    assert config["model"]["hidden"] == 300
+    assert "learning_rate" in config["training"]
+    assert "built-in" in repr(model)
+
+
+def test_generate_from_a_song(model: choreo.Model, song: tuple[Path, int]) -> None:
+    path, samples = song
+    motion = model.generate(path)
+    frames = math.ceil(samples * 26 / SAMPLE_RATE)
+    assert frames == 53
+    assert motion.frame_count == frames
+    assert motion.fps == pytest.approx(26.0)
+    assert motion.joint_names == model.joint_names
+    quaternions = motion.quaternions
+    assert quaternions.shape == (frames, 17, 4)
+    assert quaternions.dtype == np.float32
+    np.testing.assert_allclose(np.linalg.norm(quaternions, axis=2), 1.0, atol=1e-4)
+    # A dance, not a statue: the joints turn over the song.
+    assert np.abs(np.diff(quaternions, axis=0)).max() > 1e-3
+    # Pose only: no root translation.
+    positions = motion.positions()
+    np.testing.assert_allclose(positions[:, 0], positions[:1, 0].repeat(frames, axis=0))
+
+
+def test_generate_from_features_equals_generate_from_the_song(
+    model: choreo.Model, song: tuple[Path, int]
+) -> None:
+    path, _ = song
+    features = choreo.audio_features(path, fps=26)
+    from_features = model.generate(features)
+    from_song = model.generate(path)
+    assert from_features.frame_count == from_song.frame_count
+    np.testing.assert_array_equal(from_features.quaternions, from_song.quaternions)
+    assert from_features.to_bvh_string() == from_song.to_bvh_string()
+    # float64 and a strided view convert without changing the result.
+    doubled = np.repeat(features.astype(np.float64), 2, axis=0)[::2]
+    np.testing.assert_array_equal(model.generate(doubled).quaternions, from_song.quaternions)
+
+
+def test_wrong_feature_dimension_is_a_model_error(model: choreo.Model) -> None:
+    with pytest.raises(choreo.ModelError, match=r"feature_dim=755.*got shape \(10, 100\)") as raised:
+        model.generate(np.zeros((10, 100), dtype=np.float32))
+    assert isinstance(raised.value, choreo.ModelInputError)
+    assert isinstance(raised.value, ValueError)
+    with pytest.raises(ValueError, match=r"\(frames, feature_dim\), got shape \(755,\)"):
+        model.generate(np.zeros(755, dtype=np.float32))
+    with pytest.raises(ValueError, match="real numbers"):
+        model.generate(np.zeros((3, 755), dtype=np.complex64))
+
+
+def test_a_missing_model_directory(tmp_path: Path) -> None:
+    missing = tmp_path / "no-model-here"
+    with pytest.raises(choreo.ModelFileNotFoundError) as raised:
+        choreo.Model.load(missing)
+    assert isinstance(raised.value, FileNotFoundError)
+    assert isinstance(raised.value, choreo.ModelError)
+    assert raised.value.filename == str(missing)
+
+
+def test_a_directory_that_is_not_a_model(tmp_path: Path) -> None:
+    (tmp_path / "MODEL").write_text("snapshot-that-is-not-there\n")
+    with pytest.raises(choreo.ModelFileNotFoundError, match="config.toml"):
+        choreo.Model.load(tmp_path)
+
+
+def test_a_missing_song(model: choreo.Model, tmp_path: Path) -> None:
+    with pytest.raises(choreo.AudioFileNotFoundError):
+        model.generate(tmp_path / "song.mp3")

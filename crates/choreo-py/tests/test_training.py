@@ -1,0 +1,278 @@
+"""Training and evaluation on a tiny data set written by the test itself, progress reports,
+and Ctrl-C (SIGINT) during training."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+from pathlib import Path
+
+import pytest
+
+import choreo
+from conftest import data_dir
+from tiny_data import FPS, JOINTS, TINY_CONFIG, TINY_CONFIG_TOML, write_tiny_dataset
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return write_tiny_dataset(tmp_path_factory.mktemp("tiny-data"))
+
+
+@pytest.fixture(scope="module")
+def trained(tiny: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict, list]:
+    """A model trained on the tiny data set, its summary and every progress report."""
+    out = tmp_path_factory.mktemp("tiny-model")
+    reports: list[tuple[int, int, dict]] = []
+    summary = choreo.train(
+        tiny, out, TINY_CONFIG, progress=lambda step, total, m: reports.append((step, total, m))
+    )
+    return out, summary, reports
+
+
+def test_training_writes_a_model_that_loads_and_dances(
+    tiny: Path, trained: tuple[Path, dict, list]
+) -> None:
+    out, summary, _ = trained
+    # Two training sequences, one per batch, three epochs.
+    assert summary["steps"] == 6
+    assert summary["epochs"] == 3
+    assert summary["model_dir"] == str(out)
+    assert [row["step"] for row in summary["history"]] == [1, 2, 3, 4, 5, 6]
+    assert math.isfinite(summary["best_val_loss"])
+    model = choreo.Model.load(out)
+    assert model.path == out
+    assert model.joint_names == JOINTS
+    assert model.feature_dim == 755
+    assert model.fps == FPS
+    assert model.config["model"]["hidden"] == 8
+    assert model.config["training"]["windows"]["length"] == 0
+    motion = model.generate(tiny / "c.wav")
+    assert motion.quaternions.shape == (2 * FPS, 2, 4)
+    assert motion.joint_names == JOINTS
+    header = (out / "loss_history.csv").read_text().splitlines()[0]
+    assert header == "step,epoch,train_loss,val_loss"
+
+
+def test_progress_reports_increasing_steps(trained: tuple[Path, dict, list]) -> None:
+    _, _, reports = trained
+    steps = [step for step, _, metrics in reports if metrics["event"] == "step"]
+    assert steps == [1, 2, 3, 4, 5, 6]
+    all_steps = [step for step, _, _ in reports]
+    assert all_steps == sorted(all_steps)
+    assert {total for _, total, _ in reports} == {6}
+    epoch_ends = [m for _, _, m in reports if m["event"] == "epoch_end"]
+    assert [m["epoch"] for m in epoch_ends] == [1, 2, 3]  # epochs done after each
+    assert all(math.isfinite(m["val_loss"]) and m["val_loss"] > 0 for m in epoch_ends)
+    assert reports[-1][2]["event"] == "finished"
+    first = reports[0][2]
+    assert set(first) == {
+        "event", "epoch", "epochs", "batch", "batches_per_epoch",
+        "train_loss", "val_loss", "elapsed_s", "eta_s",
+    }
+    assert first["batches_per_epoch"] == 2 and first["epochs"] == 3
+
+
+def test_a_toml_config_file_equals_the_dict(tiny: Path, tmp_path: Path) -> None:
+    config_path = tmp_path / "tiny.toml"
+    config_path.write_text(TINY_CONFIG_TOML)
+    from_file = choreo.train(tiny, tmp_path / "a", config_path, progress=False, max_steps=2)
+    from_dict = choreo.train(tiny, tmp_path / "b", TINY_CONFIG, progress=False, max_steps=2)
+    assert from_file["steps"] == from_dict["steps"] == 2
+    assert choreo.Model.load(tmp_path / "a").config == choreo.Model.load(tmp_path / "b").config
+    # Same seed, same data: the same losses.
+    assert from_file["history"] == from_dict["history"]
+
+
+def test_bad_configs_are_value_errors(tiny: Path, tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r'unknown key "training.epoch"'):
+        choreo.train(tiny, tmp_path / "m", {"training": {"epoch": 3}}, progress=False)
+    with pytest.raises(ValueError, match="learning_rate must be positive"):
+        choreo.train(tiny, tmp_path / "m", {"training": {"learning_rate": -1.0}}, progress=False)
+    with pytest.raises(FileNotFoundError):
+        choreo.train(tiny, tmp_path / "m", tmp_path / "missing.toml", progress=False)
+    with pytest.raises(TypeError, match="config"):
+        choreo.train(tiny, tmp_path / "m", 42, progress=False)  # type: ignore[arg-type]
+
+
+def test_a_missing_data_set(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError):
+        choreo.train(tmp_path / "no-data", tmp_path / "m", TINY_CONFIG, progress=False)
+
+
+def test_progress_true_without_tqdm_draws_a_text_bar(
+    tiny: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)
+    choreo.train(tiny, tmp_path / "m", TINY_CONFIG, progress=True, max_steps=3)
+    err = capsys.readouterr().err
+    assert "3/3" in err and "[" + "#" * 30 + "]" in err
+    assert "loss" in err and err.endswith("\n")
+
+
+def test_progress_true_with_tqdm_draws_its_bar(
+    tiny: Path, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    pytest.importorskip("tqdm")
+    choreo.train(tiny, tmp_path / "m", TINY_CONFIG, progress=True, max_steps=3)
+    err = capsys.readouterr().err
+    # tqdm's own format: "train: 100%|##########| 3/3 [elapsed<left, rate, postfix]".
+    assert "train: 100%" in err and "| 3/3 [" in err
+    assert "epoch 2/3 loss" in err
+
+
+def test_an_exception_in_the_callback_stops_training(tiny: Path, tmp_path: Path) -> None:
+    class Stop(Exception):
+        pass
+
+    def callback(step: int, total: int, metrics: dict) -> None:
+        if step == 2:
+            raise Stop("enough")
+
+    with pytest.raises(Stop, match="enough"):
+        choreo.train(tiny, tmp_path / "m", TINY_CONFIG, progress=callback)
+    assert checkpoint_step(tmp_path / "m") == 2
+    choreo.Model.load(tmp_path / "m")
+
+
+def checkpoint_step(model_dir: Path) -> int:
+    """The step of the snapshot that ``CHECKPOINT`` names (the layout of a model directory:
+    ``CHECKPOINT`` holds a snapshot name, ``snapshots/<name>/progress.json`` its state)."""
+    name = (model_dir / "CHECKPOINT").read_text().strip()
+    progress = json.loads((model_dir / "snapshots" / name / "progress.json").read_text())
+    return progress["step"]
+
+
+CHILD = textwrap.dedent(
+    """
+    import sys
+    import choreo
+
+    data, out, config = sys.argv[1], sys.argv[2], eval(sys.argv[3])
+    def report(step, total, metrics):
+        if metrics["event"] == "step":
+            print(f"step {step}", flush=True)
+    choreo.train(data, out, config, progress=report)
+    print("finished without an interrupt", flush=True)
+    """
+)
+
+
+def test_sigint_stops_training_with_a_checkpoint_that_resumes(tiny: Path, tmp_path: Path) -> None:
+    out = tmp_path / "interrupted"
+    config = {**TINY_CONFIG, "training": {**TINY_CONFIG["training"], "epochs": 100_000}}
+    child = subprocess.Popen(
+        [sys.executable, "-c", CHILD, str(tiny), str(out), repr(config)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+    assert child.stdout is not None and child.stderr is not None
+    # A child that hangs before its first line must not hang the test.
+    watchdog = threading.Timer(300, child.kill)
+    watchdog.start()
+    try:
+        printed = [child.stdout.readline()]
+        if not printed[0].startswith("step "):
+            child.wait()
+            pytest.fail(f"no progress line: {printed} {child.stderr.read()}")
+        child.send_signal(signal.SIGINT)
+        rest, stderr = child.communicate(timeout=120)
+    finally:
+        watchdog.cancel()
+        child.kill()
+    printed += rest.splitlines()
+    assert "KeyboardInterrupt" in stderr, stderr
+    assert "finished without an interrupt" not in rest
+    # An uncaught KeyboardInterrupt ends Python by SIGINT (the shell shows 130).
+    assert child.returncode in (-signal.SIGINT, 130), (child.returncode, stderr)
+
+    last_printed = int(printed[-1].split()[1])
+    saved = checkpoint_step(out)
+    # Stopped at the next step after the signal, and that step is in the checkpoint.
+    assert last_printed <= saved <= last_printed + 1
+    model = choreo.Model.load(out)
+    assert model.joint_names == JOINTS
+
+    steps: list[int] = []
+    summary = choreo.train(
+        tiny,
+        out,
+        resume=True,
+        max_steps=saved + 2,
+        progress=lambda step, total, m: steps.append(step) if m["event"] == "step" else None,
+    )
+    assert steps == [saved + 1, saved + 2]
+    assert summary["steps"] == saved + 2
+    assert [row["step"] for row in summary["history"]] == list(range(1, saved + 3))
+
+
+def test_evaluate_reports_every_sequence_and_split(
+    tiny: Path, trained: tuple[Path, dict, list]
+) -> None:
+    out, _, _ = trained
+    report = choreo.evaluate(tiny, model=out)
+    assert set(report) == {"sequences", "train", "validation"}
+    assert [(s["name"], s["split"]) for s in report["sequences"]] == [
+        ("a", "train"), ("b", "train"), ("c", "val"),
+    ]
+    values_per_frame = 4 * len(JOINTS)
+    for scores in [s["scores"] for s in report["sequences"]] + [report["train"], report["validation"]]:
+        assert set(scores) == {"frames", "model", "mean_pose", "nearest_neighbour"}
+        for name in ("model", "mean_pose", "nearest_neighbour"):
+            metric = scores[name]
+            assert set(metric) == {"mse", "sse", "angle_deg"}
+            assert all(math.isfinite(value) for value in metric.values())
+            # MSE is the SSE per value; angles are between 0 and 180 degrees.
+            expected_sse = metric["mse"] * scores["frames"] * values_per_frame
+            assert metric["sse"] == pytest.approx(expected_sse, rel=1e-9)
+            assert 0.0 <= metric["angle_deg"] <= 180.0
+    assert report["train"]["frames"] == 2 * 2 * FPS
+    assert report["validation"]["frames"] == 2 * FPS
+    # The same model object, or its directory: the same report.
+    assert choreo.evaluate(tiny, model=choreo.Model.load(out)) == report
+
+    val_only = choreo.evaluate(tiny, model=out, split="val")
+    assert [s["name"] for s in val_only["sequences"]] == ["c"]
+    assert val_only["train"] is None
+    assert val_only["validation"] == report["validation"]
+    with pytest.raises(ValueError, match="split"):
+        choreo.evaluate(tiny, model=out, split="test")  # type: ignore[arg-type]
+
+
+def test_evaluate_refuses_data_of_another_skeleton(tiny: Path) -> None:
+    # The built-in model has 17 joints (68 quaternion values a frame), the tiny data set 2.
+    with pytest.raises(choreo.ModelInputError, match="expected 68, found 416 values over 52 frames"):
+        choreo.evaluate(tiny)
+
+
+def test_evaluate_needs_a_training_pair(tiny: Path, tmp_path: Path, trained) -> None:
+    only_val = tmp_path / "only-val"
+    only_val.mkdir()
+    manifest = f'[[pair]]\nmotion = "{tiny / "c.bvh"}"\naudio = "{tiny / "c.wav"}"\nsplit = "val"\n'
+    (only_val / "dataset.toml").write_text(manifest)
+    with pytest.raises(choreo.ModelError, match="no pair of the training split"):
+        choreo.evaluate(only_val, model=trained[0])
+
+
+def test_import_dance_with_melody_gives_the_builtin_models_skeleton(tmp_path: Path) -> None:
+    source = data_dir() / "dance-with-melody"
+    sequences = choreo.import_dance_with_melody(source, tmp_path / "dwm")
+    assert len(sequences) == len([p for p in source.iterdir() if p.name.startswith("DANCE_")])
+    assert sum(s["split"] == "val" for s in sequences) == 4
+    names = [s["name"] for s in sequences]
+    assert names.index("DANCE_W_3") < names.index("DANCE_W_10")  # sorted by number
+    first = sequences[0]
+    motion = choreo.read_bvh(tmp_path / "dwm" / f"{first['name']}.bvh")
+    assert motion.frame_count == first["frames"]
+    assert motion.fps == pytest.approx(25.0)
+    assert motion.rotating_joints == choreo.Model.default().joint_names
+    assert (tmp_path / "dwm" / "dataset.toml").is_file()
