@@ -143,7 +143,7 @@ fn evaluating_a_data_set_without_training_pairs_is_an_error_not_a_panic() {
     motion.motion.frame_time = 1.0 / 26.0;
     motion.motion.values = vec![0.0; 52 * channels];
     motion
-        .save(&dir.path().join("rest.bvh"), &WriteOptions::default())
+        .save(dir.path().join("rest.bvh"), &WriteOptions::default())
         .unwrap();
     write_song(
         &dir.path().join("rest.wav"),
