@@ -32,17 +32,8 @@ pub trait LstmBackend: Backend {
         hidden0: FloatTensor<Self>,
         cell0: FloatTensor<Self>,
     ) -> FloatTensor<Self> {
-        let device = projected.device();
         let inputs = Inputs::<Self>::read(projected, recurrent, hidden0, cell0);
-        let forward = lstm_kernel::forward(
-            inputs.dims,
-            &inputs.projected,
-            &inputs.recurrent,
-            &inputs.hidden0,
-            &inputs.cell0,
-        );
-        let [b, t, h] = [inputs.dims.batch, inputs.dims.time, inputs.dims.hidden];
-        to_tensor::<Self, _>(forward.states, [b, t, 2 * h], &device)
+        inputs.run().2
     }
 }
 
@@ -65,22 +56,13 @@ impl<B: Backend, C: CheckpointStrategy> LstmBackend for Autodiff<B, C> {
             hidden0.node(),
             cell0.node(),
         ];
-        let device = projected.primitive().device();
         let inputs = Inputs::<B>::read(
             projected.into_primitive(),
             recurrent.into_primitive(),
             hidden0.into_primitive(),
             cell0.into_primitive(),
         );
-        let forward = lstm_kernel::forward(
-            inputs.dims,
-            &inputs.projected,
-            &inputs.recurrent,
-            &inputs.hidden0,
-            &inputs.cell0,
-        );
-        let [b, t, h] = [inputs.dims.batch, inputs.dims.time, inputs.dims.hidden];
-        let output = to_tensor::<B, _>(forward.states.clone(), [b, t, 2 * h], &device);
+        let (inputs, forward, output) = inputs.run();
         match LstmBackward.prepare::<C>(nodes).compute_bound().stateful() {
             OpsKind::Tracked(prep) => prep.finish(
                 LstmState {
@@ -146,13 +128,13 @@ impl<B: Backend> Backward<B, 4> for LstmBackward {
 }
 
 /// The four inputs as `f32` buffers, with their sizes checked against each other.
-struct Inputs<B> {
+struct Inputs<B: Backend> {
     dims: Dims,
+    device: B::Device,
     projected: Vec<f32>,
     recurrent: Vec<f32>,
     hidden0: Vec<f32>,
     cell0: Vec<f32>,
-    _backend: std::marker::PhantomData<B>,
 }
 
 impl<B: Backend> Inputs<B> {
@@ -162,6 +144,7 @@ impl<B: Backend> Inputs<B> {
         hidden0: FloatTensor<B>,
         cell0: FloatTensor<B>,
     ) -> Self {
+        let device = projected.device();
         let shape = projected.shape();
         let [batch, time, gates] = [shape[0], shape[1], shape[2]];
         assert!(
@@ -174,12 +157,37 @@ impl<B: Backend> Inputs<B> {
                 time,
                 hidden: gates / 4,
             },
+            device,
             projected: to_vec::<B>(projected),
             recurrent: to_vec::<B>(recurrent),
             hidden0: to_vec::<B>(hidden0),
             cell0: to_vec::<B>(cell0),
-            _backend: std::marker::PhantomData,
         }
+    }
+}
+
+impl<B: Backend> Inputs<B> {
+    /// Runs the forward kernel: the inputs (kept for the backward pass), the kernel's results
+    /// and the `[B, T, 2H]` states as a tensor on the inputs' device.
+    fn run(self) -> (Self, Forward, FloatTensor<B>) {
+        let forward = lstm_kernel::forward(
+            self.dims,
+            &self.projected,
+            &self.recurrent,
+            &self.hidden0,
+            &self.cell0,
+        );
+        let Dims {
+            batch,
+            time,
+            hidden,
+        } = self.dims;
+        let output = to_tensor::<B, _>(
+            forward.states.clone(),
+            [batch, time, 2 * hidden],
+            &self.device,
+        );
+        (self, forward, output)
     }
 }
 
