@@ -16,14 +16,7 @@ fn overfits_a_tiny_pair() {
     let mut config = common::config();
     config.training.epochs = 150;
     config.training.checkpoint_every_steps = 0;
-    let summary = train(
-        &dir,
-        &data,
-        &config,
-        &TrainOptions::default(),
-        common::keep_going,
-    )
-    .unwrap();
+    let summary = common::train_to_end(&dir, &data, &config).unwrap();
     let first = summary.history[0].train_loss;
     let last = summary.final_train_loss.unwrap();
     // The targets' variance is about 0.01; a model that learned nothing stays near it.
@@ -87,14 +80,7 @@ fn training_is_deterministic_for_a_seed() {
     config.model.dropout = 0.3;
     let run = |name: &str| {
         let dir = common::temp_dir(name);
-        let s = train(
-            &dir,
-            &data,
-            &config,
-            &TrainOptions::default(),
-            common::keep_going,
-        )
-        .unwrap();
+        let s = common::train_to_end(&dir, &data, &config).unwrap();
         std::fs::remove_dir_all(dir).unwrap();
         s.history.iter().map(|r| r.train_loss).collect::<Vec<_>>()
     };
@@ -156,14 +142,7 @@ fn wrong_feature_dimension_fails_clearly() {
     let data = common::data();
     let mut config = common::config();
     config.training.epochs = 1;
-    train(
-        &dir,
-        &data,
-        &config,
-        &TrainOptions::default(),
-        common::keep_going,
-    )
-    .unwrap();
+    common::train_to_end(&dir, &data, &config).unwrap();
     let model = Choreographer::load(&dir, &default_device()).unwrap();
     let err = model.predict(&[0.0; 7]).unwrap_err();
     assert!(matches!(err, ModelError::Shape { .. }), "{err}");
@@ -173,14 +152,7 @@ fn wrong_feature_dimension_fails_clearly() {
     let mut bad = config.clone();
     bad.model.input_dim = 5;
     let other_dir = common::temp_dir("wrongdim2");
-    let err = train(
-        &other_dir,
-        &data,
-        &bad,
-        &TrainOptions::default(),
-        common::keep_going,
-    )
-    .unwrap_err();
+    let err = common::train_to_end(&other_dir, &data, &bad).unwrap_err();
     let _ = std::fs::remove_dir_all(&other_dir);
     assert!(
         err.to_string()
@@ -211,14 +183,7 @@ fn mismatched_skeleton_fails_clearly() {
         "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n}\n",
     );
     let dir = common::temp_dir("skel");
-    let err = train(
-        &dir,
-        &data,
-        &config,
-        &TrainOptions::default(),
-        common::keep_going,
-    )
-    .unwrap_err();
+    let err = common::train_to_end(&dir, &data, &config).unwrap_err();
     assert!(err.to_string().contains("joints of the skeleton"), "{err}");
     assert!(err.to_string().contains("expected 2, found 1"), "{err}");
 
@@ -226,14 +191,7 @@ fn mismatched_skeleton_fails_clearly() {
     let data = common::data();
     let mut short = config.clone();
     short.training.epochs = 1;
-    train(
-        &dir,
-        &data,
-        &short,
-        &TrainOptions::default(),
-        common::keep_going,
-    )
-    .unwrap();
+    common::train_to_end(&dir, &data, &short).unwrap();
     let snapshot = std::fs::read_to_string(dir.join("MODEL")).unwrap();
     let skeleton = dir
         .join("snapshots")
@@ -287,14 +245,7 @@ fn a_callback_that_breaks_saves_that_step_and_resuming_continues_exactly() {
     let data = common::data();
     let config = common::config();
     let reference_dir = common::temp_dir("break-reference");
-    let reference = train(
-        &reference_dir,
-        &data,
-        &config,
-        &TrainOptions::default(),
-        common::keep_going,
-    )
-    .unwrap();
+    let reference = common::train_to_end(&reference_dir, &data, &config).unwrap();
     // 9 windows in batches of 2: 5 batches per epoch. Step 5 ends epoch 0 before its
     // validation; step 7 is mid-epoch, after the checkpoint of step 6.
     for stop in [5, 7] {

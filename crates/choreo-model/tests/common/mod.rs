@@ -5,8 +5,8 @@
 use std::ops::ControlFlow;
 
 use choreo_model::{
-    ChoreoConfig, ModelConfig, Sequence, SkeletonHeader, TrainProgress, TrainingConfig,
-    TrainingData, WindowConfig,
+    ChoreoConfig, ModelConfig, Sequence, SkeletonHeader, TrainOptions, TrainProgress, TrainSummary,
+    TrainingConfig, TrainingData, WindowConfig,
 };
 
 pub const INPUT_DIM: usize = 6;
@@ -81,6 +81,15 @@ pub fn config() -> ChoreoConfig {
 /// A progress callback that lets training run to its end.
 pub fn keep_going(_: &TrainProgress) -> ControlFlow<()> {
     ControlFlow::Continue(())
+}
+
+/// Trains into `dir` with the default options until the config says stop.
+pub fn train_to_end(
+    dir: &std::path::Path,
+    data: &TrainingData,
+    config: &ChoreoConfig,
+) -> choreo_model::Result<TrainSummary> {
+    choreo_model::train(dir, data, config, &TrainOptions::default(), keep_going)
 }
 
 pub fn temp_dir(name: &str) -> std::path::PathBuf {
