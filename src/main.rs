@@ -24,7 +24,7 @@ enum Command {
     /// Inspect and convert BVH motion files.
     #[command(subcommand)]
     Bvh(commands::bvh::BvhCommand),
-    /// Import third-party music + dance data as BVH files and a dataset.toml.
+    /// Import third-party music + dance data as BVH files and a dataset.toml, or take a subset.
     #[command(subcommand)]
     Dataset(commands::dataset::DatasetCommand),
     /// Draw a BVH dance as an HTML player, GIF or MP4 (with the song), or a PNG contact sheet.

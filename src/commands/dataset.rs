@@ -1,4 +1,4 @@
-//! `choreo dataset`: import third-party data into choreo's data-set layout.
+//! `choreo dataset`: import third-party data into choreo's data-set layout, and take subsets.
 
 use anyhow::{Context, Result};
 use bvh::rotations::DVec3;
@@ -14,6 +14,45 @@ use std::time::Instant;
 pub enum DatasetCommand {
     /// Convert a third-party data set into BVH files and a dataset.toml manifest.
     Import(ImportArgs),
+    /// Write a data set of some pairs of another: DIR/dataset.toml naming DATA's files.
+    Subset(SubsetArgs),
+}
+
+/// Arguments of `choreo dataset subset`.
+#[derive(Args)]
+pub struct SubsetArgs {
+    /// The data set folder to take pairs from (a dataset.toml or stem pairs).
+    data: PathBuf,
+    /// The pairs to keep, by motion file stem, comma-separated (e.g. DANCE_W_5,DANCE_C_1).
+    #[arg(long, value_delimiter = ',', required = true)]
+    pairs: Vec<String>,
+    /// The folder to write the subset's dataset.toml to (created if missing).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Put every pair of the subset in this split instead of keeping DATA's.
+    #[arg(long, value_enum)]
+    split: Option<SplitArg>,
+}
+
+/// A split on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum SplitArg {
+    /// Used to fit the model.
+    Train,
+    /// Held out to choose models and stop training.
+    Val,
+    /// Held out for the final evaluation.
+    Test,
+}
+
+impl From<SplitArg> for dataset::Split {
+    fn from(split: SplitArg) -> Self {
+        match split {
+            SplitArg::Train => dataset::Split::Train,
+            SplitArg::Val => dataset::Split::Val,
+            SplitArg::Test => dataset::Split::Test,
+        }
+    }
 }
 
 /// The data sets `choreo dataset import` knows.
@@ -45,7 +84,25 @@ pub fn run(command: DatasetCommand) -> Result<()> {
         DatasetCommand::Import(args) => match args.source {
             Source::DanceWithMelody => import_dance_with_melody(&args),
         },
+        DatasetCommand::Subset(args) => subset(&args),
     }
+}
+
+fn subset(args: &SubsetArgs) -> Result<()> {
+    let manifest = dataset::write_subset(
+        &args.data,
+        &args.pairs,
+        args.split.map(Into::into),
+        &args.output,
+    )
+    .with_context(|| format!("taking a subset of {}", args.data.display()))?;
+    println!(
+        "wrote {} with {} of the pairs of {}",
+        args.output.join(dataset::MANIFEST_FILE).display(),
+        manifest.pairs.len(),
+        args.data.display()
+    );
+    Ok(())
 }
 
 fn import_dance_with_melody(args: &ImportArgs) -> Result<()> {

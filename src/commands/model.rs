@@ -1,11 +1,13 @@
 //! `choreo train`, `choreo dance` and `choreo eval`: the model pipeline of `choreo-model`.
 
 use anyhow::{Context, Result};
+use choreo_model::evaluation::{EvalOptions, evaluate_dances, evaluation_text};
 use choreo_model::pipeline::{EvalReport, Scores};
 use choreo_model::{
-    ChoreoConfig, Choreographer, ModelConfig, TrainEvent, TrainOptions, TrainingConfig,
-    default_device, evaluate_on_dataset, train_on_dataset,
+    ChoreoConfig, Choreographer, ModelConfig, TrainEvent, TrainOptions, TrainProgress,
+    TrainingConfig, default_device, evaluate_on_dataset, train_on_dataset,
 };
+use choreo_model::{DanceOptions, Generator, Method, train_choreography};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -35,6 +37,11 @@ pub struct TrainArgs {
     /// Continue from the model directory's checkpoint.
     #[arg(long)]
     resume: bool,
+    /// Which generator to train: `choreography` (the default: a unit library, a graph and a
+    /// music match, in MODEL_DIR/choreography) or `thesis` (the LSTM network). `--config`,
+    /// `--epochs`, `--max-steps` and `--resume` are the network's and imply `thesis`.
+    #[arg(long)]
+    method: Option<Method>,
 }
 
 /// Arguments of `choreo dance`.
@@ -48,16 +55,42 @@ pub struct DanceArgs {
     /// A model directory from `choreo train`; the built-in model when absent.
     #[arg(long)]
     model: Option<PathBuf>,
+    /// `choreography` (real motion re-composed on the song's beats; the default) or `thesis`
+    /// (the thesis's LSTM network). With --model, the default is what the directory holds.
+    #[arg(long)]
+    method: Option<Method>,
+    /// The same seed and song give the same dance; another seed, another dance.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
 }
 
 /// Arguments of `choreo eval`.
 #[derive(Args)]
 pub struct EvalArgs {
-    /// The data set folder.
+    /// The data set folder (its validation split is danced to, its training split is what
+    /// the generators and controls learned from).
     data: PathBuf,
-    /// The model directory.
+    /// A model directory: its choreography library and/or thesis network replace the
+    /// built-in ones in the table.
     #[arg(long)]
-    model: PathBuf,
+    model: Option<PathBuf>,
+    /// A folder of BVH files named like the data set's pairs (`DANCE_W_3.bvh`), scored as
+    /// one more row: any generator's dances, ours or another's.
+    #[arg(long)]
+    generated: Option<PathBuf>,
+    /// Write `report.md` with the tables and plots into this folder.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Seed of the generators and of the random-motion control.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Skip the slow/fast test (each song time-stretched by 0.8 and 1.25 and danced again).
+    #[arg(long)]
+    no_stretch: bool,
+    /// Also report the thesis's MSE and joint-angle error of the thesis network against the
+    /// mean-pose and nearest-neighbour baselines (they reward standing still).
+    #[arg(long)]
+    mse: bool,
     /// Print the report as JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -65,6 +98,22 @@ pub struct EvalArgs {
 
 /// Runs `choreo train`.
 pub fn train(args: TrainArgs) -> Result<()> {
+    let network_options =
+        args.config.is_some() || args.epochs.is_some() || args.max_steps.is_some() || args.resume;
+    let method = args.method.unwrap_or(if network_options {
+        Method::Thesis
+    } else {
+        Method::Choreography
+    });
+    if method == Method::Choreography {
+        if network_options {
+            anyhow::bail!(
+                "--config, --epochs, --max-steps and --resume train the thesis network: \
+                 add --method thesis, or leave them out"
+            );
+        }
+        return train_choreography_cli(&args);
+    }
     let mut config = match &args.config {
         Some(path) => {
             let text = std::fs::read_to_string(path)
@@ -93,7 +142,7 @@ pub fn train(args: TrainArgs) -> Result<()> {
     let summary = train_on_dataset(&args.data, &args.output, &config, &options, |p| {
         bar.set_length((p.epochs * p.batches_per_epoch) as u64);
         bar.set_position(p.step as u64);
-        bar.set_prefix(format!("{}/{}", p.epoch + 1, p.epochs));
+        bar.set_prefix(format!("{}/{}", epoch_number(p), p.epochs));
         bar.set_message(format!(
             "loss {} val {}",
             optional(p.train_loss),
@@ -102,7 +151,7 @@ pub fn train(args: TrainArgs) -> Result<()> {
         if p.event == TrainEvent::EpochEnd {
             let line = format!(
                 "epoch {:>3}: train loss {} val loss {} ({:.0} s)",
-                p.epoch + 1,
+                epoch_number(p),
                 optional(p.train_loss),
                 optional(p.val_loss),
                 p.elapsed.as_secs_f64()
@@ -119,9 +168,9 @@ pub fn train(args: TrainArgs) -> Result<()> {
     .with_context(|| format!("training on {}", args.data.display()))?;
     bar.finish_and_clear();
     println!(
-        "trained {} steps, {} epochs{} in {:.1} s: final train loss {}, best val loss {}; model in {}",
-        summary.steps,
-        summary.epochs,
+        "trained {}, {}{} in {:.1} s: final train loss {}, best val loss {}; model in {}",
+        counted(summary.steps, "step"),
+        counted(summary.epochs, "epoch"),
         if summary.stopped_early {
             " (stopped early)"
         } else {
@@ -135,41 +184,153 @@ pub fn train(args: TrainArgs) -> Result<()> {
     Ok(())
 }
 
-/// Runs `choreo dance`.
-pub fn dance(args: DanceArgs) -> Result<()> {
-    let choreographer = load_model(args.model.as_deref())?;
+/// The epoch a progress report is about, numbered from 1: the one running, or at an epoch's
+/// end (when `p.epoch` already counts it as done and no batch of the next has run) the one
+/// just finished.
+fn epoch_number(p: &TrainProgress) -> usize {
+    if p.batch == 0 && p.epoch > 0 {
+        p.epoch
+    } else {
+        p.epoch + 1
+    }
+}
+
+/// "1 step", "2 steps".
+fn counted(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
+/// Runs `choreo train --method choreography`: the unit library, graph and match.
+fn train_choreography_cli(args: &TrainArgs) -> Result<()> {
+    let started = Instant::now();
     let bar = ProgressBar::new(0).with_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} frames [{elapsed_precise}]")
+        ProgressStyle::with_template("{bar:30} {pos}/{len} dances analysed [{elapsed_precise}]")
             .expect("a valid template"),
     );
-    let motion = choreographer
-        .dance_with_progress(&args.audio, |done, total| {
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
-        })
-        .with_context(|| format!("dancing to {}", args.audio.display()))?;
+    println!("loading {} ...", args.data.display());
+    let stats = train_choreography(&args.data, &args.output, |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })
+    .with_context(|| format!("training on {}", args.data.display()))?;
     bar.finish_and_clear();
-    motion
-        .save(&args.output, &bvh::WriteOptions::default())
-        .with_context(|| format!("writing {}", args.output.display()))?;
     println!(
-        "wrote {} ({} frames at {} fps)",
-        args.output.display(),
-        motion.motion.frame_count(),
-        choreographer.config().fps
+        "built a choreography library in {:.1} s: {} units, {} edges ({} jumps), \
+         {:.1} % reachable, {:.1} % can continue, {:.1} % in the largest strongly connected part; \
+         model in {}",
+        started.elapsed().as_secs_f64(),
+        stats.units,
+        stats.edges,
+        stats.jumps,
+        100.0 * stats.reachable,
+        100.0 * stats.can_continue,
+        100.0 * stats.largest_component,
+        args.output.display()
     );
     Ok(())
 }
 
+/// Runs `choreo dance`.
+pub fn dance(args: DanceArgs) -> Result<()> {
+    let generator = load_generator(args.model.as_deref(), args.method)?;
+    let options = DanceOptions {
+        seed: args.seed,
+        ..DanceOptions::default()
+    };
+    let spinner = ProgressBar::new_spinner().with_message(format!(
+        "dancing ({}) to {}",
+        generator.method(),
+        args.audio.display()
+    ));
+    spinner.enable_steady_tick(std::time::Duration::from_millis(120));
+    let dance = generator
+        .dance(&args.audio, &options)
+        .with_context(|| format!("dancing to {}", args.audio.display()))?;
+    spinner.finish_and_clear();
+    dance
+        .motion
+        .save(&args.output, &bvh::WriteOptions::default())
+        .with_context(|| format!("writing {}", args.output.display()))?;
+    println!(
+        "wrote {} ({} frames at {} fps, {})",
+        args.output.display(),
+        dance.motion.motion.frame_count(),
+        generator.fps(&options),
+        generator.method()
+    );
+    Ok(())
+}
+
+fn load_generator(dir: Option<&Path>, method: Option<Method>) -> Result<Generator> {
+    match dir {
+        Some(dir) => Generator::load(dir, method)
+            .with_context(|| format!("loading the model in {}", dir.display())),
+        None => {
+            Generator::builtin(method.unwrap_or_default()).context("loading the built-in model")
+        }
+    }
+}
+
 /// Runs `choreo eval`.
 pub fn eval(args: EvalArgs) -> Result<()> {
-    let choreographer = load_model(Some(&args.model))?;
-    let report = evaluate_on_dataset(&choreographer, &args.data)
-        .with_context(|| format!("evaluating on {}", args.data.display()))?;
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+    let choreography = match &args.model {
+        Some(dir)
+            if choreo_model::choreography::Library::exists_in(
+                &choreo_model::choreography::library_dir(dir),
+            ) =>
+        {
+            Some(load_generator(Some(dir), Some(Method::Choreography))?)
+        }
+        _ => None,
+    };
+    let thesis = match &args.model {
+        Some(dir) if dir.join("MODEL").is_file() => {
+            Some(load_generator(Some(dir), Some(Method::Thesis))?)
+        }
+        _ => None,
+    };
+    let spinner = ProgressBar::new_spinner();
+    spinner.enable_steady_tick(std::time::Duration::from_millis(120));
+    let options = EvalOptions {
+        choreography: choreography.as_ref(),
+        thesis: thesis.as_ref(),
+        generated: args.generated.as_deref(),
+        stretch_test: !args.no_stretch,
+        seed: args.seed,
+        report: args.report.as_deref(),
+    };
+    let evaluation = evaluate_dances(&args.data, &options, |what| {
+        spinner.set_message(format!("evaluating: {what}"));
+    })
+    .with_context(|| format!("evaluating on {}", args.data.display()))?;
+    let mse = if args.mse {
+        spinner.set_message("evaluating: MSE of the thesis network");
+        let choreographer =
+            load_model(args.model.as_deref().filter(|d| d.join("MODEL").is_file()))?;
+        Some(
+            evaluate_on_dataset(&choreographer, &args.data)
+                .with_context(|| format!("evaluating on {}", args.data.display()))?,
+        )
     } else {
-        print!("{}", eval_table(&report));
+        None
+    };
+    spinner.finish_and_clear();
+    if args.json {
+        let json = serde_json::json!({ "dance": evaluation, "mse": mse });
+        println!("{}", serde_json::to_string_pretty(&json)?);
+    } else {
+        print!("{}", evaluation_text(&evaluation));
+        if let Some(report) = &mse {
+            println!();
+            print!("{}", eval_table(report));
+        }
+        if let Some(dir) = &args.report {
+            println!("report: {}", dir.join("report.md").display());
+        }
     }
     Ok(())
 }

@@ -42,6 +42,7 @@ mod error;
 mod features;
 mod load;
 mod median;
+mod metre;
 mod onset;
 mod output;
 mod resample;
@@ -53,6 +54,7 @@ pub use decode::{DecodeOptions, DecodeReport, DecodeWarning, StreamInfo, decode_
 pub use error::AudioError;
 pub use features::{FeatureConfig, Features, features_from, stft_features};
 pub use load::{Audio, features_from_file, load_mono};
+pub use metre::{Metre, estimate_metre};
 pub use onset::{Aggregate, ONSET_HOP, ONSET_MELS, ONSET_N_FFT, onset_strength};
 pub use resample::{StreamResampler, resample};
 pub use spectrum::{Spectrogram, StftPlan, hann_periodic, istft, stft};

@@ -80,3 +80,25 @@ fn unpack(dir: &Path) -> Result<()> {
     }
     Ok(())
 }
+
+/// The built-in choreography library (`models/builtin/choreography/`, made by
+/// `choreo train` on the Dance-with-Melody training split), read from the binary itself: no
+/// file is unpacked, so nothing outside the binary is trusted.
+pub(crate) fn library() -> Result<choreography::Library> {
+    macro_rules! library_file {
+        ($name:literal) => {
+            include_bytes!(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../models/builtin/choreography/",
+                $name
+            ))
+            .as_slice()
+        };
+    }
+    Ok(choreography::Library::from_files(
+        Path::new("<built-in model>/choreography"),
+        library_file!("library.json"),
+        library_file!("rotations.npy"),
+        library_file!("root.npy"),
+    )?)
+}

@@ -71,6 +71,12 @@ pub enum ModelError {
     /// A song could not be decoded or its features computed (the error names the file).
     #[error(transparent)]
     Audio(#[from] audio_features::AudioError),
+    /// The choreography generator failed (the error names the file or option).
+    #[error(transparent)]
+    Choreography(#[from] choreography::ChoreographyError),
+    /// A dance metric could not be computed (a joint it needs is missing, ...).
+    #[error(transparent)]
+    Metrics(#[from] ::metrics::MetricsError),
     /// A BVH skeleton or motion could not be read, built or written.
     #[error("{path}: {message}")]
     Motion {

@@ -49,8 +49,10 @@ mod builtin;
 pub mod config;
 pub mod data;
 pub mod error;
+pub mod evaluation;
 mod fsutil;
 pub mod generate;
+pub mod generator;
 pub mod lstm;
 pub mod lstm_kernel;
 pub mod lstm_op;
@@ -64,15 +66,21 @@ pub mod store;
 pub mod targets;
 pub mod train;
 
+pub use ::metrics as dance_metrics;
 pub use audio_features;
 pub use bvh;
+pub use choreography;
 pub use dataset;
 pub use rotations;
 
+pub use choreography::DanceOptions;
 pub use config::{ChoreoConfig, ModelConfig, TrainingConfig, WindowConfig};
 pub use data::Sequence;
 pub use error::{ModelError, Result};
 pub use generate::{Choreographer, Dance};
+pub use generator::{
+    GeneratedDance, Generator, Method, load_choreography_pairs, train_choreography,
+};
 pub use model::DanceModel;
 pub use normaliser::Normaliser;
 pub use pipeline::{EvalReport, evaluate_on_dataset, load_dataset, train_on_dataset};

@@ -8,6 +8,7 @@
 
 mod arrays;
 mod audio;
+mod dance;
 mod datasets;
 mod errors;
 mod evaluation;
@@ -36,6 +37,7 @@ fn _choreo(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(audio::time_stretch, module)?)?;
     module.add_function(wrap_pyfunction!(audio::beat_track, module)?)?;
     module.add_class::<model::Model>()?;
+    module.add_function(wrap_pyfunction!(dance::dance, module)?)?;
     module.add_function(wrap_pyfunction!(training::_train, module)?)?;
     module.add_function(wrap_pyfunction!(evaluation::evaluate, module)?)?;
     module.add_function(wrap_pyfunction!(

@@ -114,3 +114,31 @@ def test_a_directory_that_is_not_a_model(tmp_path: Path) -> None:
 def test_a_missing_song(model: choreo.Model, tmp_path: Path) -> None:
     with pytest.raises(choreo.AudioFileNotFoundError):
         model.generate(tmp_path / "song.mp3")
+
+
+def test_dance_with_the_default_generator_travels_and_follows_the_seed(
+    song: tuple[Path, int],
+) -> None:
+    path, samples = song
+    motion = choreo.dance(path)
+    frames = math.ceil(samples * 26 / SAMPLE_RATE)
+    assert motion.frame_count == frames
+    assert motion.fps == pytest.approx(26.0)
+    assert motion.quaternions.shape == (frames, 17, 4)
+    # Real motion with its root translation: the dancer moves over the floor.
+    root = motion.positions()[:, 0]
+    assert np.linalg.norm(root[:, [0, 2]] - root[:1, [0, 2]], axis=1).max() > 1.0
+    same = choreo.dance(path, seed=0)
+    np.testing.assert_array_equal(same.quaternions, motion.quaternions)
+    other = choreo.dance(path, seed=12345)
+    assert not np.array_equal(other.quaternions, motion.quaternions)
+
+
+def test_dance_with_the_thesis_method_is_the_models_dance(
+    model: choreo.Model, song: tuple[Path, int]
+) -> None:
+    path, _ = song
+    thesis = choreo.dance(path, method="thesis")
+    np.testing.assert_allclose(thesis.quaternions, model.generate(path).quaternions, atol=1e-6)
+    with pytest.raises(ValueError, match="unknown method"):
+        choreo.dance(path, method="bogus")

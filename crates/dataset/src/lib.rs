@@ -34,8 +34,10 @@ mod loader;
 mod manifest;
 mod parallel;
 mod split;
+mod subset;
 
 pub use error::DatasetError;
 pub use loader::{DataSet, LENGTH_MISMATCH_S, LoadOptions, LoadedPair, PairSource, load_pair};
 pub use manifest::{MANIFEST_FILE, Manifest, ManifestPair};
 pub use split::{Split, split_by_style};
+pub use subset::write_subset;

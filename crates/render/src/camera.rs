@@ -1,10 +1,12 @@
 //! The camera: a perspective view looking at the dance from a fixed direction (or turning
-//! around it), placed once so that every frame fits in the picture.
+//! around it), either placed once so that every frame fits in the picture, or sliding with a
+//! dancer who travels ([`CameraPath`], [`Framing`]).
 //!
 //! The HTML player projects with the same numbers (`assets/player.js`, `project`): the camera
-//! is fitted here and handed to it, so both pictures frame the dance alike.
+//! and its path are fitted here and handed to it, so both pictures frame the dance alike.
 
-use crate::scene::Bounds;
+use crate::body::{self, Body};
+use crate::scene::{Bounds, Scene};
 use glam::Vec3;
 use serde::Serialize;
 use std::f32::consts::PI;
@@ -37,6 +39,48 @@ impl FromStr for CameraMode {
         }
     }
 }
+
+/// How the camera frames a dance over time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Framing {
+    /// [`Framing::Follow`] when the dance travels so far that one fixed camera would show the
+    /// figure at less than 1 / [`FOLLOW_WHEN_LARGER`] of the size a following camera shows it;
+    /// otherwise [`Framing::Whole`] (a dance in place keeps a still background).
+    #[default]
+    Auto,
+    /// One fixed camera that keeps every frame of the dance in the picture.
+    Whole,
+    /// A camera that keeps its direction and zoom and slides along with the dancer: it looks at
+    /// the dancer's horizontal position smoothed over about 1.5 s ([`FOLLOW_SMOOTHING_SECONDS`]),
+    /// from as far as needed for the figure of every frame to fit around that point.
+    Follow,
+}
+
+impl FromStr for Framing {
+    type Err = String;
+
+    fn from_str(name: &str) -> Result<Framing, String> {
+        match name {
+            "auto" => Ok(Framing::Auto),
+            "whole" => Ok(Framing::Whole),
+            "follow" => Ok(Framing::Follow),
+            other => Err(format!(
+                "unknown framing `{other}`, expected auto, whole or follow"
+            )),
+        }
+    }
+}
+
+/// [`Framing::Auto`] follows the dancer when that shows the figure this many times larger than
+/// one camera fitted to the whole dance.
+pub const FOLLOW_WHEN_LARGER: f32 = 1.5;
+/// The standard deviation, in seconds, of the Gaussian that smooths the followed position
+/// (centred: no lag at steady travel; about 1.5 s wide at half height).
+pub const FOLLOW_SMOOTHING_SECONDS: f64 = 0.6;
+
+/// The share of the shadow's radius a following camera keeps in the picture (the rest is its
+/// faint rim).
+const SHADOW_FRAMED: f32 = 0.6;
 
 /// Seconds the orbiting camera takes for one turn around the dance.
 pub const ORBIT_SECONDS_PER_TURN: f32 = 12.0;
@@ -149,6 +193,331 @@ impl Camera {
     }
 }
 
+/// The camera over the whole picture: one [`Camera`] whose target moves (or not) along a path
+/// sampled once per frame of the scene, linearly in between.
+///
+/// ```
+/// use choreo_render::{CameraMode, CameraPath, Figure, Framing, Scene};
+///
+/// // A two-point figure that walks 10 units along X in 5 seconds.
+/// let positions = (0..50)
+///     .flat_map(|frame| {
+///         let x = frame as f32 * 0.2;
+///         [[x, 1.0, 0.0], [x, 2.0, 0.0]]
+///     })
+///     .collect();
+/// let figure = Figure::new(10.0, vec!["hip".into(), "head".into()], vec![None, Some(0)], positions)?;
+/// let path = CameraPath::fit(Scene::from(&figure), Framing::Auto, CameraMode::Front, 320, 240);
+/// assert!(path.follows());
+/// assert!(path.at(4.0).target[0] > path.at(1.0).target[0] + 2.0);
+/// # Ok::<(), choreo_render::RenderError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraPath {
+    camera: Camera,
+    targets: Vec<[f32; 3]>,
+    frames_per_second: f64,
+    follows: bool,
+}
+
+impl CameraPath {
+    /// The camera path for `scene` seen from `mode` in a `width` x `height` picture, framed as
+    /// `framing` says. Either way everything drawn of every frame (body thickness and shadow
+    /// included) stays inside the picture.
+    pub fn fit(
+        scene: Scene<'_>,
+        framing: Framing,
+        mode: CameraMode,
+        width: u32,
+        height: u32,
+    ) -> CameraPath {
+        let bodies = body::bodies(&scene);
+        let floors = body::floor_track(&scene, &bodies);
+        CameraPath::fit_bodies(&scene, &bodies, &floors, framing, mode, width, height)
+    }
+
+    pub(crate) fn fit_bodies(
+        scene: &Scene<'_>,
+        bodies: &[Body],
+        floors: &[f32],
+        framing: Framing,
+        mode: CameraMode,
+        width: u32,
+        height: u32,
+    ) -> CameraPath {
+        let whole = || {
+            let lowest = floors.iter().copied().fold(f32::INFINITY, f32::min);
+            let bounds = body::drawn_bounds(scene, bodies, lowest);
+            CameraPath {
+                camera: Camera::fit(&bounds, mode, width, height),
+                targets: Vec::new(),
+                frames_per_second: scene.frames_per_second(),
+                follows: false,
+            }
+        };
+        match framing {
+            Framing::Whole => whole(),
+            Framing::Follow => follow(scene, bodies, floors, mode, width, height),
+            Framing::Auto => {
+                let fixed = whole();
+                let following = follow(scene, bodies, floors, mode, width, height);
+                if fixed.camera.distance > FOLLOW_WHEN_LARGER * following.camera.distance {
+                    following
+                } else {
+                    fixed
+                }
+            }
+        }
+    }
+
+    /// Whether the camera moves with the dancer.
+    pub fn follows(&self) -> bool {
+        self.follows
+    }
+
+    /// The camera at time 0 (the only one, when it does not follow).
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    /// The targets of a following camera, one per frame of the scene (at
+    /// [`CameraPath::frames_per_second`]); empty for a fixed camera.
+    pub fn targets(&self) -> &[[f32; 3]] {
+        &self.targets
+    }
+
+    /// The rate at which [`CameraPath::targets`] are sampled: the scene's.
+    pub fn frames_per_second(&self) -> f64 {
+        self.frames_per_second
+    }
+
+    /// The camera at `seconds`: the target moves linearly between frames, clamped to the
+    /// first and last.
+    pub fn at(&self, seconds: f64) -> Camera {
+        let Some(last) = self.targets.len().checked_sub(1) else {
+            return self.camera;
+        };
+        let place = (seconds * self.frames_per_second).clamp(0.0, last as f64);
+        let index = (place.floor() as usize).min(last);
+        let next = (index + 1).min(last);
+        let t = (place - index as f64) as f32;
+        let (a, b) = (self.targets[index], self.targets[next]);
+        Camera {
+            target: std::array::from_fn(|k| a[k] + (b[k] - a[k]) * t),
+            ..self.camera
+        }
+    }
+
+    /// The view at `seconds` for a `width` x `height` picture.
+    pub fn view(&self, seconds: f64, width: u32, height: u32) -> View {
+        self.at(seconds).view(seconds, width, height)
+    }
+
+    /// A path that stays at `camera` (sampled at `frames_per_second`, which a fixed camera
+    /// does not use).
+    pub fn fixed(camera: Camera, frames_per_second: f64) -> CameraPath {
+        CameraPath {
+            camera,
+            targets: Vec::new(),
+            frames_per_second,
+            follows: false,
+        }
+    }
+}
+
+/// The horizontal (x, z) centre of the scene's framed points at each frame time of the scene.
+fn centres(scene: &Scene<'_>, bodies: &[Body]) -> Vec<[f32; 2]> {
+    let fps = scene.frames_per_second();
+    crate::scene::frame_times(scene.duration(), fps)
+        .map(|seconds| {
+            let mut low = [f32::INFINITY; 2];
+            let mut high = [f32::NEG_INFINITY; 2];
+            for (figure, body) in scene.figures().iter().zip(bodies) {
+                let (l, h) = body.horizontal_box(figure.frame_at(seconds));
+                low = [low[0].min(l[0]), low[1].min(l[1])];
+                high = [high[0].max(h[0]), high[1].max(h[1])];
+            }
+            if low[0].is_finite() {
+                [(low[0] + high[0]) * 0.5, (low[1] + high[1]) * 0.5]
+            } else {
+                [0.0, 0.0]
+            }
+        })
+        .collect()
+}
+
+/// `values` smoothed by a centred Gaussian of `sigma` samples (cut at 3 sigma). Past the ends
+/// the track is mirrored through its end point, which keeps a steady travel straight to the
+/// last frame (no lag or bend at the ends).
+pub(crate) fn smooth(values: &[[f32; 2]], sigma: f64) -> Vec<[f32; 2]> {
+    let count = values.len();
+    if count < 2 || sigma <= 0.0 {
+        return values.to_vec();
+    }
+    let reach = (3.0 * sigma).ceil() as isize;
+    let weights: Vec<f64> = (-reach..=reach)
+        .map(|k| (-0.5 * (k as f64 / sigma).powi(2)).exp())
+        .collect();
+    let total: f64 = weights.iter().sum();
+    let last = count as isize - 1;
+    let at = |index: isize, axis: usize| -> f64 {
+        // Odd reflection about the end points, repeated for very short tracks.
+        let (mut index, mut sign, mut offset) = (index, 1.0, 0.0);
+        for _ in 0..64 {
+            if index < 0 {
+                offset += sign * 2.0 * values[0][axis] as f64;
+                sign = -sign;
+                index = -index;
+            } else if index > last {
+                offset += sign * 2.0 * values[last as usize][axis] as f64;
+                sign = -sign;
+                index = 2 * last - index;
+            } else {
+                break;
+            }
+        }
+        let index = index.clamp(0, last) as usize;
+        offset + sign * values[index][axis] as f64
+    };
+    (0..count as isize)
+        .map(|i| {
+            std::array::from_fn(|axis| {
+                let sum: f64 = weights
+                    .iter()
+                    .zip(-reach..=reach)
+                    .map(|(w, k)| w * at(i + k, axis))
+                    .sum();
+                (sum / total) as f32
+            })
+        })
+        .collect()
+}
+
+/// The following camera: its track is the smoothed horizontal centre at the floor's height,
+/// and its zoom fits the box of everything drawn relative to the track, over all frames.
+fn follow(
+    scene: &Scene<'_>,
+    bodies: &[Body],
+    floors: &[f32],
+    mode: CameraMode,
+    width: u32,
+    height: u32,
+) -> CameraPath {
+    let fps = scene.frames_per_second();
+    let track = smooth(&centres(scene, bodies), FOLLOW_SMOOTHING_SECONDS * fps);
+    let largest_step = track
+        .windows(2)
+        .map(|pair| (pair[1][0] - pair[0][0]).hypot(pair[1][1] - pair[0][1]))
+        .fold(0.0f32, f32::max);
+    // Between frames the camera moves by up to one step while the pose holds (and a figure
+    // at another frame rate may change pose in between): room for two steps.
+    let slack = 2.0 * largest_step;
+    // Everything drawn, as spheres (centre relative to the track at the floor's height, and
+    // radius): the body's points, the head, and the rim of the shadow.
+    let mut spheres: Vec<(Vec3, f32)> = Vec::new();
+    for (index, seconds) in crate::scene::frame_times(scene.duration(), fps).enumerate() {
+        let [x, z] = track[index];
+        let target = Vec3::new(x, floors[index], z);
+        for (figure, body) in scene.figures().iter().zip(bodies) {
+            let positions = figure.frame_at(seconds);
+            for &p in &body.framed {
+                let offset = Vec3::from_array(positions[p]) - target;
+                spheres.push((offset, body.radii[p] + slack));
+            }
+            if let (Some(head), Some(centre)) = (body.head, body.head_centre(positions)) {
+                spheres.push((centre - target, head.radius + slack));
+            }
+            if !body.framed.is_empty() {
+                // The shadow's darker middle: its faint rim may touch the picture's edge.
+                let ([sx, sz], radius) = body.shadow(positions);
+                let radius = radius * SHADOW_FRAMED;
+                for k in 0..8 {
+                    let (sin, cos) = (k as f32 * PI / 4.0).sin_cos();
+                    let rim = Vec3::new(sx + radius * cos, floors[index], sz + radius * sin);
+                    spheres.push((rim - target, slack));
+                }
+            }
+        }
+    }
+    if spheres.is_empty() {
+        spheres.push((Vec3::ZERO, 0.0));
+    }
+    let camera = fit_spheres(&spheres, mode, width, height);
+    let targets: Vec<[f32; 3]> = track
+        .iter()
+        .zip(floors)
+        .map(|([x, z], y)| {
+            [
+                camera.target[0] + x,
+                camera.target[1] + y,
+                camera.target[2] + z,
+            ]
+        })
+        .collect();
+    CameraPath {
+        camera: Camera {
+            target: targets[0],
+            ..camera
+        },
+        targets,
+        frames_per_second: fps,
+        follows: true,
+    }
+}
+
+/// The camera for `mode` that keeps every sphere `(centre, radius)` inside a `width` x
+/// `height` picture, looking at the middle of their box: like [`Camera::fit`], but fitted to the
+/// spheres themselves rather than the corners of their box, which is much closer for a body
+/// that never fills its box's corners (arms out to the side and towards the camera at once).
+/// An orbiting camera fits the box's upright cylinder as [`Camera::fit`] does.
+fn fit_spheres(spheres: &[(Vec3, f32)], mode: CameraMode, width: u32, height: u32) -> Camera {
+    let mut bounds = Bounds {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+    };
+    for (centre, radius) in spheres {
+        bounds.min = bounds.min.min(*centre - Vec3::splat(*radius));
+        bounds.max = bounds.max.max(*centre + Vec3::splat(*radius));
+    }
+    let mut camera = Camera::fit(&bounds, mode, width, height);
+    if mode == CameraMode::Orbit {
+        return camera;
+    }
+    let view = camera.view(0.0, width, height);
+    let tan_y = (VERTICAL_FIELD_OF_VIEW / 2.0).tan() * FILL;
+    let tan_x = (VERTICAL_FIELD_OF_VIEW / 2.0).tan() * aspect(width, height) * FILL;
+    let nearest = at_least_a_little(&bounds).diagonal() * 0.05;
+    // A sphere at offset q from the target lies at depth q·forward + distance; it fits when
+    // |q·right| + r <= tan_x * depth and |q·up| + r <= tan_y * depth (its outline grows with
+    // perspective by less than the margin FILL leaves).
+    let distance = |target: Vec3| {
+        spheres
+            .iter()
+            .map(|(centre, radius)| {
+                let q = *centre - target;
+                ((q.dot(view.right).abs() + radius) / tan_x)
+                    .max((q.dot(view.up).abs() + radius) / tan_y)
+                    .max(nearest + radius)
+                    - q.dot(view.forward)
+            })
+            .fold(0.0, f32::max)
+    };
+    // Perspective and the downward look make the nearest floor the lowest in the picture: the
+    // height looked at that needs the least distance is a little below the box's middle.
+    let middle = Vec3::from_array(camera.target);
+    let (target, best) = (0..=20)
+        .map(|k| {
+            let y = bounds.min.y + (bounds.max.y - bounds.min.y) * k as f32 / 20.0;
+            let target = Vec3::new(middle.x, y, middle.z);
+            (target, distance(target))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((middle, distance(middle)));
+    camera.target = target.to_array();
+    camera.distance = best;
+    camera
+}
+
 /// A camera at one moment: turns world points into pixel coordinates (x right, y down).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct View {
@@ -170,7 +539,7 @@ pub struct View {
 
 impl View {
     /// `(right, up, depth)` coordinates of a world point relative to the camera.
-    fn camera_space(&self, point: Vec3) -> Vec3 {
+    pub(crate) fn camera_space(&self, point: Vec3) -> Vec3 {
         let offset = point - self.eye;
         Vec3::new(
             offset.dot(self.right),
@@ -179,7 +548,7 @@ impl View {
         )
     }
 
-    fn pixels_of(&self, camera: Vec3) -> [f32; 2] {
+    pub(crate) fn pixels_of(&self, camera: Vec3) -> [f32; 2] {
         [
             self.centre[0] + self.focal * camera.x / camera.z,
             self.centre[1] - self.focal * camera.y / camera.z,
@@ -265,6 +634,33 @@ pub fn ground_grid(bounds: &Bounds) -> Vec<[Vec3; 2]> {
             ]
         })
         .collect()
+}
+
+/// Lines of a square grid on the floor at `floor` with cells of about `cell` (rounded to 1, 2
+/// or 5 times a power of ten), covering `area` (x and z) and `margin` around it: the floor a
+/// following camera slides over. At most 200 lines each way (the cells grow to fit).
+pub(crate) fn travel_grid(area: &Bounds, cell: f32, margin: f32, floor: f32) -> Vec<[Vec3; 2]> {
+    let low = [area.min.x - margin, area.min.z - margin];
+    let high = [area.max.x + margin, area.max.z + margin];
+    let widest = (high[0] - low[0]).max(high[1] - low[1]).max(1e-3);
+    let step = nice_step(cell.max(widest / 200.0).max(1e-4));
+    let first = [(low[0] / step).floor(), (low[1] / step).floor()];
+    let last = [(high[0] / step).ceil(), (high[1] / step).ceil()];
+    let (x0, x1) = (first[0] * step, last[0] * step);
+    let (z0, z1) = (first[1] * step, last[1] * step);
+    let along_x = (first[1] as i64..=last[1] as i64).map(|k| {
+        [
+            Vec3::new(x0, floor, k as f32 * step),
+            Vec3::new(x1, floor, k as f32 * step),
+        ]
+    });
+    let along_z = (first[0] as i64..=last[0] as i64).map(|k| {
+        [
+            Vec3::new(k as f32 * step, floor, z0),
+            Vec3::new(k as f32 * step, floor, z1),
+        ]
+    });
+    along_z.chain(along_x).collect()
 }
 
 /// The smallest of 1, 2 and 5 times a power of ten that is at least `rough`.

@@ -1,13 +1,13 @@
 //! Animated GIF output.
 //!
 //! Frames are drawn anti-aliased in RGBA, then mapped to a small fixed palette (the background,
-//! the grid, and shades of each figure colour over the background) through a lookup table, which
-//! is far faster than quantising each frame and looks the same: every pixel of the picture is a
-//! blend of those few colours. Frames are drawn and LZW-compressed on all cores; only the
+//! the grid, the shadow's darkening of both, and the shades each figure colour is drawn in)
+//! through a lookup table, which is far faster than quantising each frame and looks nearly the
+//! same: every pixel of the picture is close to a blend of those few colours. Frames are drawn and LZW-compressed on all cores; only the
 //! writing is sequential.
 
 use crate::atomic::write_file;
-use crate::draw::{BACKGROUND, FrameRenderer, GRID, RenderOptions};
+use crate::draw::{BACKGROUND, FrameRenderer, GRID, RenderOptions, Shades};
 use crate::error::{RenderError, Result};
 use crate::scene::{FIGURE_COLOURS, Scene, frame_times};
 use std::path::Path;
@@ -96,7 +96,8 @@ const FRAMES_PER_RUN: usize = 16;
 /// The frame that turns `previous` into `current` (palette indices of `width` x `height`
 /// pictures): the smallest rectangle holding every changed pixel, drawn over what was shown
 /// (disposal "keep"). Only the figure moves under a fixed camera, so this is a small part of
-/// the picture and compresses in a fraction of the time.
+/// the picture and compresses in a fraction of the time (a camera that follows the dancer
+/// moves the floor too, and most of each frame changes).
 fn changed_region(
     previous: Option<&[u8]>,
     current: &[u8],
@@ -183,25 +184,32 @@ struct Palette {
 }
 
 impl Palette {
-    /// Background, grid, two grid shades, and five shades of each of the first `figures`
-    /// figure colours over the background.
+    /// Background, grid and their shades under the shadow, and for each of the first
+    /// `figures` figure colours: five shades over the background, the shading of limbs from
+    /// lit to dark, and the outline (with its blends over the background).
     fn new(figures: usize) -> Palette {
-        let blend = |from: [u8; 3], to: [u8; 3], t: f32| -> [u8; 3] {
-            std::array::from_fn(|c| {
-                (from[c] as f32 + (to[c] as f32 - from[c] as f32) * t).round() as u8
-            })
-        };
+        let blend = crate::draw::mix;
         let mut colours = vec![
             BACKGROUND,
             GRID,
             blend(BACKGROUND, GRID, 0.33),
             blend(BACKGROUND, GRID, 0.66),
         ];
+        // The shadow darkens the floor by up to a third, in fine steps (a soft gradient).
+        for step in 1..=16 {
+            colours.push(blend(BACKGROUND, [0; 3], step as f32 * 0.02));
+        }
+        colours.extend([0.1, 0.2, 0.3].map(|t| blend(GRID, [0; 3], t)));
         for colour in FIGURE_COLOURS
             .iter()
             .take(figures.clamp(1, FIGURE_COLOURS.len()))
         {
+            let shades = Shades::of(*colour);
             colours.extend([0.2, 0.4, 0.6, 0.8, 1.0].map(|t| blend(BACKGROUND, *colour, t)));
+            colours.extend([1.0 / 3.0, 2.0 / 3.0, 1.0].map(|t| blend(*colour, shades.light, t)));
+            colours.extend([0.5, 1.0].map(|t| blend(*colour, shades.dark, t)));
+            colours.extend([0.5, 1.0].map(|t| blend(shades.dark, shades.outline, t)));
+            colours.extend([0.33, 0.66].map(|t| blend(BACKGROUND, shades.outline, t)));
         }
         let lookup = (0..1 << 15)
             .map(|key: u32| {

@@ -2,12 +2,19 @@
 //! with play/pause, a time slider, a frame counter and the song.
 //!
 //! The page's script and style are `assets/player.js` and `assets/player.css`, compiled in;
-//! the camera is fitted here (the same as for GIF and MP4) and handed to the script with the
-//! figures, as base64 of little-endian `f32` positions.
+//! the camera and its path are fitted here (the same as for GIF and MP4) and handed to the
+//! script with the figures (base64 of little-endian `f32` positions), the body measured around
+//! them (limb radii, head, joints) and the shading constants, so that the page draws what the
+//! PNG, GIF and MP4 show.
 
 use crate::atomic::write_file;
 use crate::audio::AudioClip;
-use crate::draw::{BACKGROUND, FrameRenderer, GRID, RenderOptions};
+use crate::body::SHADOW_LEAST;
+use crate::body::SHADOW_MARGIN;
+use crate::draw::{
+    BACKGROUND, FrameRenderer, GRID, HEAD_HIGHLIGHT, HEAD_STOPS, JOINT_DOT, LIMB_STOPS,
+    RenderOptions, SHADOW_ALPHA, Shades, TOWARDS_LIGHT,
+};
 use crate::error::{RenderError, Result};
 use crate::scene::{FIGURE_COLOURS, Scene};
 use base64::Engine;
@@ -29,6 +36,14 @@ struct PlayerData<'a> {
     frames_per_second: f64,
     duration: f64,
     camera: crate::camera::Camera,
+    /// Per-frame camera targets (x, y, z) of a camera that follows the dancer, base64 `f32`;
+    /// empty for a fixed camera.
+    camera_targets: String,
+    camera_frames_per_second: f64,
+    /// The floor's height at each frame time (at `camera_frames_per_second`), base64 `f32`.
+    floors: String,
+    outline_width: f32,
+    shading: Shading,
     grid: String,
     background: String,
     grid_colour: String,
@@ -46,7 +61,46 @@ struct FigureData<'a> {
     names: &'a [String],
     parents: &'a [Option<usize>],
     colour: String,
+    shades: ShadesData,
     positions: String,
+    /// The figure's size (typical height), world units.
+    size: f32,
+    /// `[from, to, from_radius, to_radius]` per limb.
+    limbs: Vec<(usize, usize, f32, f32)>,
+    joints: &'a [usize],
+    head: Option<HeadData>,
+    framed: &'a [usize],
+    dot_radius: Option<f32>,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct HeadData {
+    base: usize,
+    top: Option<usize>,
+    radius: f32,
+    neck: Option<usize>,
+}
+
+#[derive(Serialize)]
+struct ShadesData {
+    light: String,
+    base: String,
+    dark: String,
+    outline: String,
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct Shading {
+    towards_light: [f32; 2],
+    head_highlight: f32,
+    joint_dot: f32,
+    limb_stops: [f32; 3],
+    head_stops: [f32; 3],
+    shadow_alpha: [f32; 3],
+    shadow_margin: f32,
+    shadow_least: f32,
 }
 
 /// The HTML page of a player for `scene`, with `audio` playing in sync when given (its
@@ -79,23 +133,64 @@ pub fn html_player(
     let figures = scene
         .figures()
         .iter()
+        .zip(renderer.bodies())
         .enumerate()
-        .map(|(index, figure)| FigureData {
-            frames_per_second: figure.frames_per_second(),
-            frames: figure.frame_count(),
-            points: figure.point_count(),
-            names: figure.names(),
-            parents: figure.parents(),
-            colour: hex(FIGURE_COLOURS[index % FIGURE_COLOURS.len()]),
-            positions: base64_floats(figure.positions().iter().flatten().copied()),
+        .map(|(index, (figure, body))| {
+            let colour = FIGURE_COLOURS[index % FIGURE_COLOURS.len()];
+            let shades = Shades::of(colour);
+            FigureData {
+                frames_per_second: figure.frames_per_second(),
+                frames: figure.frame_count(),
+                points: figure.point_count(),
+                names: figure.names(),
+                parents: figure.parents(),
+                colour: hex(colour),
+                shades: ShadesData {
+                    light: hex(shades.light),
+                    base: hex(shades.base),
+                    dark: hex(shades.dark),
+                    outline: hex(shades.outline),
+                },
+                positions: base64_floats(figure.positions().iter().flatten().copied()),
+                size: body.size,
+                limbs: body
+                    .limbs
+                    .iter()
+                    .map(|limb| (limb.from, limb.to, limb.from_radius, limb.to_radius))
+                    .collect(),
+                joints: &body.joints,
+                head: body.head.map(|head| HeadData {
+                    base: head.base,
+                    top: head.top,
+                    radius: head.radius,
+                    neck: head.neck,
+                }),
+                framed: &body.framed,
+                dot_radius: body.dot_radius,
+            }
         })
         .collect();
+    let path = renderer.camera_path();
     let data = PlayerData {
         width: options.width,
         height: options.height,
         frames_per_second: scene.frames_per_second(),
         duration: scene.duration(),
         camera: *renderer.camera(),
+        camera_targets: base64_floats(path.targets().iter().flatten().copied()),
+        camera_frames_per_second: path.frames_per_second(),
+        floors: base64_floats(renderer.floors().iter().copied()),
+        outline_width: renderer.outline_width(),
+        shading: Shading {
+            towards_light: TOWARDS_LIGHT,
+            head_highlight: HEAD_HIGHLIGHT,
+            joint_dot: JOINT_DOT,
+            limb_stops: LIMB_STOPS,
+            head_stops: HEAD_STOPS,
+            shadow_alpha: SHADOW_ALPHA,
+            shadow_margin: SHADOW_MARGIN,
+            shadow_least: SHADOW_LEAST,
+        },
         grid: base64_floats(grid),
         background: hex(BACKGROUND),
         grid_colour: hex(GRID),
@@ -243,6 +338,43 @@ mod tests {
         );
         assert!(page.contains(&expected));
         assert_eq!(data_of(&page)["audioStart"], 0.0);
+    }
+
+    #[test]
+    fn a_following_camera_path_is_embedded_frame_by_frame() {
+        // Two points walking 10 units along X in 5 s: the camera follows.
+        let positions = (0..50)
+            .flat_map(|f| [[f as f32 * 0.2, 1.0, 0.0], [f as f32 * 0.2, 2.0, 0.0]])
+            .collect();
+        let figure = Figure::new(
+            10.0,
+            vec!["hip".into(), "head".into()],
+            vec![None, Some(0)],
+            positions,
+        )
+        .unwrap();
+        let scene = Scene::from(&figure);
+        let options = RenderOptions::default();
+        let data = data_of(&html_player(scene, None, &options).unwrap());
+        let decode = |key: &str| -> Vec<f32> {
+            BASE64
+                .decode(data[key].as_str().unwrap())
+                .unwrap()
+                .chunks_exact(4)
+                .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                .collect()
+        };
+        let renderer = FrameRenderer::new(scene, &options).unwrap();
+        let path = renderer.camera_path();
+        assert!(path.follows());
+        let targets: Vec<f32> = path.targets().iter().flatten().copied().collect();
+        assert_eq!(decode("cameraTargets"), targets);
+        assert_eq!(targets.len(), 3 * 50);
+        assert_eq!(decode("floors"), renderer.floors());
+        assert_eq!(data["cameraFramesPerSecond"], 10.0);
+        // The body the page draws: one limb (hip to head, the neck), a head disc.
+        assert_eq!(data["figures"][0]["limbs"].as_array().unwrap().len(), 1);
+        assert_eq!(data["figures"][0]["head"]["base"], 1);
     }
 
     #[test]

@@ -1,11 +1,13 @@
-//! Pictures of dances: a stick figure drawn from joint positions, as a self-contained HTML
-//! player (with the song), an animated GIF, an MP4 (through `ffmpeg`), or PNG stills and
-//! contact sheets.
+//! Pictures of dances: a figure drawn from joint positions with volume (shaded tapered limbs, a
+//! head, joints, a soft shadow on the floor), as a self-contained HTML player (with the song),
+//! an animated GIF, an MP4 (through `ffmpeg`), or PNG stills and contact sheets.
 //!
 //! A [`Figure`] is world positions of points per frame and the bone from each point to its
 //! parent ([`Figure::from_bvh`] makes one from a BVH file). A [`Scene`] is one figure or several
-//! overlaid in different colours. Every output fits one camera ([`Camera::fit`]) to all frames
-//! of the scene, so the whole dance stays in view and the pictures of one scene agree.
+//! overlaid in different colours. Every output fits one camera path ([`CameraPath`]) to all
+//! frames of the scene: a fixed camera for a dance in place, one that slides smoothly along
+//! with a dancer who travels far ([`Framing`]); either way the whole figure stays in view in
+//! every frame, and the pictures of one scene agree.
 //!
 //! ```
 //! use choreo_render::{ContactSheet, Figure, RenderOptions, Scene, html_player, write_gif};
@@ -32,23 +34,29 @@
 
 mod atomic;
 mod audio;
+mod body;
 mod camera;
 mod draw;
 mod error;
 mod figure;
 mod gif_file;
 mod html;
+mod plot;
 mod scene;
 mod sheet;
 mod video;
 
 pub use audio::AudioClip;
-pub use camera::{Camera, CameraMode, ORBIT_SECONDS_PER_TURN, View, ground_grid};
-pub use draw::{BACKGROUND, FrameRenderer, GRID, RenderOptions};
+pub use camera::{
+    Camera, CameraMode, CameraPath, FOLLOW_SMOOTHING_SECONDS, FOLLOW_WHEN_LARGER, Framing,
+    ORBIT_SECONDS_PER_TURN, View, ground_grid,
+};
+pub use draw::{BACKGROUND, FramePlan, FrameRenderer, GRID, RenderOptions, Shadow, Shape};
 pub use error::{RenderError, Result};
 pub use figure::Figure;
 pub use gif_file::{GIF_MAX_FRAMES_PER_SECOND, delay_hundredths, gif_frame_rate, write_gif};
 pub use html::{html_player, write_html_player};
+pub use plot::{LinePlot, MarkerStyle, Markers, Series};
 pub use scene::{Bounds, FIGURE_COLOURS, Scene, frame_times};
 pub use sheet::{ContactSheet, write_frame_png};
 pub use tiny_skia;

@@ -103,3 +103,72 @@ fn player_draws_animates_and_plays_the_song() {
         "{report}"
     );
 }
+
+#[test]
+fn player_follows_a_travelling_dance_as_the_gif_does() {
+    let test = "player_follows_a_travelling_dance_as_the_gif_does";
+    let Some(data) = common::shared_data(test) else {
+        return;
+    };
+    let figure = common::dance_with_melody(&data, "DANCE_W_1");
+    let scene = Scene::from(&figure);
+    let options = RenderOptions {
+        width: 480,
+        height: 360,
+        ..RenderOptions::default()
+    };
+    let folder = tempfile::tempdir().unwrap();
+    let page = folder.path().join("travel.html");
+    write_html_player(scene, None, &options, &page).unwrap();
+    let Some(report) = open_in_chromium(&page, folder.path(), test) else {
+        return;
+    };
+    assert_eq!(report["errors"], serde_json::json!([]), "console errors");
+    let last = report["lastFrame"].as_u64().unwrap();
+    assert_eq!(last as usize, figure.frame_count() - 1);
+    let renderer = choreo_render::FrameRenderer::new(scene, &options).unwrap();
+    assert!(renderer.camera_path().follows());
+    // The page's two pictures: as it opens, and with the slider at 60 % of the dance (far
+    // across the floor from the start).
+    let later_frame = (last as f64 * 0.6).round();
+    for (name, seconds) in [("start", 0.0), ("later", later_frame / 25.0)] {
+        let shot = read_png(&folder.path().join(format!("{name}.png")));
+        let (width, height) = (shot.width(), shot.height());
+        let in_page = figure_box(width, shot.data()).expect("the page draws the figure");
+        let drawn = renderer.render(seconds);
+        let in_png = figure_box(width, drawn.data()).unwrap();
+        let (x0, y0, x1, y1) = in_page;
+        assert!(
+            x0 >= 1 && y0 >= 1 && x1 + 2 <= width && y1 + 2 <= height,
+            "{name}: the figure at {in_page:?} leaves the picture"
+        );
+        assert!(
+            (y1 - y0) as f32 >= 0.3 * height as f32,
+            "{name}: {in_page:?}"
+        );
+        // The same camera and the same body: the figure lands on the same pixels.
+        let apart = [
+            in_page.0.abs_diff(in_png.0),
+            in_page.1.abs_diff(in_png.1),
+            in_page.2.abs_diff(in_png.2),
+            in_page.3.abs_diff(in_png.3),
+        ];
+        assert!(
+            apart.iter().all(|&d| d <= 3),
+            "{name}: page {in_page:?}, PNG {in_png:?}"
+        );
+        if let Some(pictures) = common::picture_folder() {
+            std::fs::copy(
+                folder.path().join(format!("{name}.png")),
+                pictures.join(format!("player-{name}.png")),
+            )
+            .unwrap();
+            drawn
+                .save_png(pictures.join(format!("png-{name}.png")))
+                .unwrap();
+        }
+    }
+    if let Some(pictures) = common::picture_folder() {
+        std::fs::copy(&page, pictures.join("travel.html")).unwrap();
+    }
+}

@@ -202,3 +202,13 @@ def evaluate(
 
 def import_dance_with_melody(source: _Path, destination: _Path) -> list[dict[str, Any]]:
     """The Dance-with-Melody points as a BVH data set with a ``dataset.toml``."""
+
+
+def dance(
+    path: _Path,
+    method: str = "choreography",
+    seed: int = 0,
+    model: _Path | None = None,
+) -> Motion:
+    """A dance for a song: ``"choreography"`` (the default: real motion re-composed on the
+    song's beats) or ``"thesis"`` (the LSTM network); the same seed gives the same dance."""

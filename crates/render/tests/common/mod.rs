@@ -128,3 +128,115 @@ pub fn figure_box(width: u32, rgba: &[u8]) -> Option<(u32, u32, u32, u32)> {
 pub fn read_png(path: &std::path::Path) -> Pixmap {
     Pixmap::decode_png(&std::fs::read(path).expect("png file")).expect("valid png")
 }
+
+/// Names of the 25 points of a Dance-with-Melody figure: the data set's 23 points, then the
+/// neck (between the shoulders) and the head (between the two head points).
+const DANCE_WITH_MELODY_NAMES: [&str; 25] = [
+    "face right",
+    "face left",
+    "lower spine",
+    "right shoulder",
+    "right elbow",
+    "right wrist",
+    "right hand",
+    "right hip",
+    "right knee",
+    "right ankle",
+    "right heel",
+    "right toe",
+    "left shoulder",
+    "left elbow",
+    "left wrist",
+    "left hand",
+    "left hip",
+    "left knee",
+    "left ankle",
+    "left heel",
+    "left toe",
+    "left hand marker",
+    "right hand marker",
+    "neck",
+    "head",
+];
+
+/// The bones of a Dance-with-Melody figure (crates/dataset/src/dance_with_melody/skeleton.rs
+/// has the table of points); the two hand-direction markers hang from nothing, so they are
+/// not drawn.
+const DANCE_WITH_MELODY_PARENTS: [Option<usize>; 25] = [
+    Some(24),
+    Some(24),
+    None,
+    Some(23),
+    Some(3),
+    Some(4),
+    Some(5),
+    Some(2),
+    Some(7),
+    Some(8),
+    Some(9),
+    Some(9),
+    Some(23),
+    Some(12),
+    Some(13),
+    Some(14),
+    Some(2),
+    Some(16),
+    Some(17),
+    Some(18),
+    Some(18),
+    None,
+    None,
+    Some(2),
+    Some(23),
+];
+
+/// A Dance-with-Melody sequence of the shared data (`dance-with-melody/NAME/skeletons.json`)
+/// as a figure in world positions: the data's per-frame centred points with the per-frame
+/// `center` added back, so the dancer travels as recorded (centimetres, Y up, 25 fps).
+pub fn dance_with_melody(data: &std::path::Path, name: &str) -> Figure {
+    let path = data
+        .join("dance-with-melody")
+        .join(name)
+        .join("skeletons.json");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let xyz = |value: &serde_json::Value| -> [f64; 3] {
+        std::array::from_fn(|k| value[k].as_f64().expect("a number"))
+    };
+    let centres = json["center"].as_array().expect("center");
+    let frames = json["skeletons"].as_array().expect("skeletons");
+    assert_eq!(centres.len(), frames.len(), "{}", path.display());
+    let mut positions = Vec::with_capacity(frames.len() * 25);
+    for (centre, points) in centres.iter().zip(frames) {
+        let centre = xyz(centre);
+        let points: Vec<[f64; 3]> = points
+            .as_array()
+            .expect("points")
+            .iter()
+            .map(|p| {
+                let p = xyz(p);
+                std::array::from_fn(|k| p[k] + centre[k])
+            })
+            .collect();
+        assert_eq!(points.len(), 23, "{}", path.display());
+        let mean = |a: usize, b: usize| -> [f64; 3] {
+            std::array::from_fn(|k| (points[a][k] + points[b][k]) / 2.0)
+        };
+        let all = points.iter().copied().chain([mean(3, 12), mean(0, 1)]);
+        positions.extend(all.map(|p| p.map(|v| v as f32)));
+    }
+    Figure::new(
+        25.0,
+        DANCE_WITH_MELODY_NAMES.map(String::from).to_vec(),
+        DANCE_WITH_MELODY_PARENTS.to_vec(),
+        positions,
+    )
+    .expect("a valid figure")
+}
+
+/// Where pictures for a person to look at go: `CHOREO_RENDER_CHECK` when set.
+pub fn picture_folder() -> Option<PathBuf> {
+    let folder = PathBuf::from(std::env::var_os("CHOREO_RENDER_CHECK")?);
+    std::fs::create_dir_all(&folder).unwrap();
+    Some(folder)
+}

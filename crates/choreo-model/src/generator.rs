@@ -1,0 +1,282 @@
+//! The generator choice: the default beat-synchronous choreography (crate `choreography`) or
+//! the thesis network ([`Choreographer`]), behind one type that dances to a song.
+
+use std::path::Path;
+
+use audio_features::{DecodeOptions, load_mono, resample, stft_features};
+use bvh::Bvh;
+use choreography::{DanceOptions, GraphOptions, GraphStats, Library, Step, TrainingPair};
+use dataset::{DataSet, Split};
+
+use crate::error::{ModelError, Result};
+use crate::generate::Choreographer;
+
+/// Sample rate the choreography generator analyses songs at.
+pub const ANALYSIS_SAMPLE_RATE: u32 = 22_050;
+
+/// Which generator dances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Method {
+    /// Real motion re-composed on the song's beats (the default).
+    #[default]
+    Choreography,
+    /// The thesis's LSTM network.
+    Thesis,
+}
+
+impl Method {
+    /// Its name on the command line and in Python.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Choreography => "choreography",
+            Method::Thesis => "thesis",
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = ModelError;
+    fn from_str(name: &str) -> Result<Method> {
+        match name {
+            "choreography" => Ok(Method::Choreography),
+            "thesis" => Ok(Method::Thesis),
+            other => Err(ModelError::InvalidConfig(format!(
+                "unknown method {other:?}: expected \"choreography\" or \"thesis\""
+            ))),
+        }
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A dance and, for the choreography generator, the training units it was made of.
+#[derive(Debug, Clone)]
+pub struct GeneratedDance {
+    /// The motion.
+    pub motion: Bvh,
+    /// One step per beat (empty for the thesis network).
+    pub steps: Vec<Step>,
+    /// Beats per bar the steps were danced in (0 for the thesis network).
+    pub beats_per_bar: usize,
+}
+
+/// A model that dances: the choreography library or the thesis network.
+#[derive(Debug)]
+pub enum Generator {
+    /// The default generator.
+    Choreography(Box<Library>),
+    /// The thesis network.
+    Thesis(Box<Choreographer>),
+}
+
+impl Generator {
+    /// The built-in model of `method`.
+    pub fn builtin(method: Method) -> Result<Generator> {
+        Ok(match method {
+            Method::Choreography => Generator::Choreography(Box::new(crate::builtin::library()?)),
+            Method::Thesis => Generator::Thesis(Box::new(Choreographer::builtin()?)),
+        })
+    }
+
+    /// The model of `method` in the model directory `dir`; with `None`, the choreography
+    /// library if the directory has one, else the thesis network.
+    pub fn load(dir: impl AsRef<Path>, method: Option<Method>) -> Result<Generator> {
+        let dir = dir.as_ref();
+        let library_dir = choreography::library_dir(dir);
+        let method = method.unwrap_or(if Library::exists_in(&library_dir) {
+            Method::Choreography
+        } else {
+            Method::Thesis
+        });
+        Ok(match method {
+            Method::Choreography => {
+                if !Library::exists_in(&library_dir) {
+                    return Err(ModelError::NoModel {
+                        path: dir.to_path_buf(),
+                        reason: "no choreography library (choreography/library.json); \
+                                 train one with `choreo train DATA -o DIR`, or use --method thesis"
+                            .into(),
+                    });
+                }
+                Generator::Choreography(Box::new(Library::load(&library_dir)?))
+            }
+            Method::Thesis => Generator::Thesis(Box::new(Choreographer::load(
+                dir,
+                &crate::default_device(),
+            )?)),
+        })
+    }
+
+    /// Which generator this is.
+    pub fn method(&self) -> Method {
+        match self {
+            Generator::Choreography(_) => Method::Choreography,
+            Generator::Thesis(_) => Method::Thesis,
+        }
+    }
+
+    /// Frames per second of its dances.
+    pub fn fps(&self, options: &DanceOptions) -> f64 {
+        match self {
+            Generator::Choreography(_) => options.fps,
+            Generator::Thesis(model) => model.config().fps,
+        }
+    }
+
+    /// Dances to the song file `audio` (WAV, MP3, FLAC or OGG).
+    pub fn dance(&self, audio: impl AsRef<Path>, options: &DanceOptions) -> Result<GeneratedDance> {
+        let audio = audio.as_ref();
+        match self {
+            Generator::Choreography(_) => {
+                let (song, _) =
+                    load_mono(audio, Some(ANALYSIS_SAMPLE_RATE), &DecodeOptions::default())?;
+                self.dance_to_samples(&song.samples, song.sample_rate, options)
+                    .map_err(|e| name_song(e, audio))
+            }
+            Generator::Thesis(model) => Ok(GeneratedDance {
+                motion: model.dance(audio)?,
+                steps: Vec::new(),
+                beats_per_bar: 0,
+            }),
+        }
+    }
+
+    /// Dances to a mono signal.
+    pub fn dance_to_samples(
+        &self,
+        samples: &[f32],
+        sample_rate: u32,
+        options: &DanceOptions,
+    ) -> Result<GeneratedDance> {
+        if samples.is_empty() {
+            return Err(ModelError::NoData("the song has no samples".into()));
+        }
+        match self {
+            Generator::Choreography(library) => {
+                let song = choreography::analyse_song(samples, sample_rate, true)?;
+                let dance = choreography::dance(library, &song, options)?;
+                Ok(GeneratedDance {
+                    motion: dance.motion,
+                    steps: dance.steps,
+                    beats_per_bar: dance.beats_per_bar,
+                })
+            }
+            Generator::Thesis(model) => {
+                let config = crate::pipeline::feature_config(model.config().fps);
+                let signal = resample(samples, sample_rate, config.sample_rate)?;
+                let features = stft_features(&signal, &config)?;
+                Ok(GeneratedDance {
+                    motion: model.dance_to_features(&features.data)?,
+                    steps: Vec::new(),
+                    beats_per_bar: 0,
+                })
+            }
+        }
+    }
+}
+
+fn name_song(error: ModelError, audio: &Path) -> ModelError {
+    match error {
+        ModelError::Choreography(e) => ModelError::Motion {
+            path: audio.to_path_buf(),
+            message: e.to_string(),
+        },
+        other => other,
+    }
+}
+
+/// The pairs of a data set as the choreography generator learns from them: each motion with
+/// its root translation, the song from the moment of motion frame 0, mono at
+/// [`ANALYSIS_SAMPLE_RATE`]. Pairs of `split` only (pairs without a split count as training).
+pub fn load_choreography_pairs(
+    data_dir: impl AsRef<Path>,
+    split: Split,
+) -> Result<Vec<TrainingPair>> {
+    let data_dir = data_dir.as_ref();
+    let set = DataSet::open(data_dir)?;
+    let sources: Vec<_> = set
+        .pairs
+        .iter()
+        .filter(|p| p.split.unwrap_or(Split::Train) == split)
+        .collect();
+    let load = |source: &dataset::PairSource| -> Result<TrainingPair> {
+        let motion = Bvh::from_path(&source.motion).map_err(|e| ModelError::Motion {
+            path: source.motion.clone(),
+            message: e.to_string(),
+        })?;
+        let (song, _) = load_mono(
+            &source.audio,
+            Some(ANALYSIS_SAMPLE_RATE),
+            &DecodeOptions::default(),
+        )?;
+        let rate = f64::from(ANALYSIS_SAMPLE_RATE);
+        let start =
+            ((source.audio_offset_s * rate).round().max(0.0) as usize).min(song.samples.len());
+        let end =
+            (start + (motion.motion.duration() * rate).round() as usize).min(song.samples.len());
+        if end <= start {
+            return Err(ModelError::NoData(format!(
+                "{}: no audio under the motion (offset {} s)",
+                source.audio.display(),
+                source.audio_offset_s
+            )));
+        }
+        Ok(TrainingPair {
+            name: source.name.clone(),
+            motion,
+            samples: song.samples[start..end].to_vec(),
+            sample_rate: ANALYSIS_SAMPLE_RATE,
+        })
+    };
+    // Decoding dominates: two threads, results in data-set order.
+    let mut results: Vec<Option<Result<TrainingPair>>> = (0..sources.len()).map(|_| None).collect();
+    let threads = std::thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .min(4);
+    std::thread::scope(|scope| {
+        let chunks: Vec<_> = results
+            .chunks_mut(sources.len().div_ceil(threads).max(1))
+            .collect();
+        let mut start = 0;
+        for chunk in chunks {
+            let begin = start;
+            start += chunk.len();
+            let sources = &sources;
+            let load = &load;
+            scope.spawn(move || {
+                for (offset, slot) in chunk.iter_mut().enumerate() {
+                    *slot = Some(load(sources[begin + offset]));
+                }
+            });
+        }
+    });
+    results
+        .into_iter()
+        .map(|r| r.expect("every pair loaded"))
+        .collect()
+}
+
+/// Trains the choreography generator on the training split of the data set in `data_dir`
+/// and saves its library into `model_dir/choreography` (replacing it whole, atomically).
+/// `on_progress(done, total)` counts analysed pairs.
+pub fn train_choreography(
+    data_dir: impl AsRef<Path>,
+    model_dir: impl AsRef<Path>,
+    mut on_progress: impl FnMut(usize, usize),
+) -> Result<GraphStats> {
+    let pairs = load_choreography_pairs(data_dir.as_ref(), Split::Train)?;
+    if pairs.is_empty() {
+        return Err(ModelError::NoData(format!(
+            "{}: no pair in the training split",
+            data_dir.as_ref().display()
+        )));
+    }
+    let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let library = Library::train(&pairs, &GraphOptions::default(), threads, &mut on_progress)?;
+    library.save(&choreography::library_dir(model_dir.as_ref()))?;
+    Ok(library.stats())
+}

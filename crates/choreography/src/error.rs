@@ -1,0 +1,82 @@
+//! The one error type of the crate.
+
+use std::path::PathBuf;
+
+/// What can go wrong building, saving, loading or using a choreography library.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ChoreographyError {
+    /// A training dance cannot be used (no rotating root, too short, no beats, ...).
+    #[error("{name}: {message}")]
+    Clip {
+        /// The pair's name.
+        name: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// Nothing to learn from: no usable pair, or no unit survived.
+    #[error("no training data: {0}")]
+    NoData(String),
+    /// The song cannot be danced to (empty, too short, no usable samples).
+    #[error("the song: {0}")]
+    Song(String),
+    /// An option out of range.
+    #[error("option `{name}` = {value}: {expected}")]
+    Option {
+        /// The option's name.
+        name: &'static str,
+        /// Its value.
+        value: String,
+        /// What it must be.
+        expected: &'static str,
+    },
+    /// A file of a library directory could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file of a library directory is malformed or belongs to another library.
+    #[error("{}: {message}", path.display())]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// Building the output BVH failed.
+    #[error("building the dance: {0}")]
+    Motion(#[from] bvh::EditError),
+    /// Reading the skeleton of a library failed.
+    #[error("the library's skeleton: {0}")]
+    Skeleton(#[from] bvh::BvhError),
+}
+
+impl ChoreographyError {
+    pub(crate) fn clip(name: &str, message: impl Into<String>) -> Self {
+        ChoreographyError::Clip {
+            name: name.to_string(),
+            message: message.into(),
+        }
+    }
+
+    pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
+        ChoreographyError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+
+    pub(crate) fn format(path: &std::path::Path, message: impl Into<String>) -> Self {
+        ChoreographyError::Format {
+            path: path.to_path_buf(),
+            message: message.into(),
+        }
+    }
+}
+
+/// The crate's result type.
+pub type Result<T> = std::result::Result<T, ChoreographyError>;

@@ -1,0 +1,47 @@
+//! Beat-synchronous choreography from real motion: choreo's default generator (design §4b).
+//!
+//! The thesis network regresses to the average pose. This generator composes real motion on
+//! the new song's beats instead, after ChoreoMaster (Chen et al., SIGGRAPH 2021) and the
+//! beat-synchronous motion graphs of Kim et al. 2003 and Shiratori et al. 2006:
+//! 1. [`analyse_song`]: the beats, metre and downbeats of every song, and a music descriptor
+//!    of each beat interval (band energies, onset strength, local tempo);
+//! 2. [`cut_units`]: every training dance cut at its beats into one-beat units (rotations,
+//!    root motion in the unit's heading frame, its place in the bar, music and motion
+//!    descriptors);
+//! 3. [`build_graph`]: which unit may follow which (ends close in pose and velocity, the next
+//!    beat of the bar);
+//! 4. [`Matcher`]: the music-to-motion match, learned from the pairs;
+//! 5. [`dance`]: a beam search over the song's beats (match + smoothness + variety + staying
+//!    on the floor), every unit time-warped onto its beat interval, placed where the previous
+//!    one ended (the dancer travels and turns), jumps blended away.
+//!
+//! [`Library`] holds the result of 1-4 and saves to / loads from a folder.
+//!
+//! ```no_run
+//! use choreography::{DanceOptions, Library, analyse_song, dance};
+//! # fn samples() -> Vec<f32> { vec![0.0; 44_100 * 10] }
+//! let library = Library::load("model/choreography".as_ref())?;
+//! let song = analyse_song(&samples(), 44_100, true)?;
+//! let dance = dance(&library, &song, &DanceOptions { seed: 7, ..DanceOptions::default() })?;
+//! dance.motion.save("dance.bvh".as_ref(), &bvh::WriteOptions::default())?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![warn(missing_docs)]
+
+mod clip;
+mod error;
+mod graph;
+mod library;
+mod matching;
+mod music;
+mod synth;
+mod units;
+
+pub use clip::{Clip, Pose, heading, unwrap_angles, wrap_pi};
+pub use error::{ChoreographyError, Result};
+pub use graph::{Edge, Graph, GraphOptions, GraphStats, build_graph};
+pub use library::{Floor, Library, TrainingPair, library_dir};
+pub use matching::{MatchKind, Matcher, Standardiser};
+pub use music::{BANDS, MUSIC_DIM, SongAnalysis, analyse_song};
+pub use synth::{Dance, DanceOptions, ROTATION_ORDER, Step, dance};
+pub use units::{Boundary, ClipUnits, MOTION_DIM, Unit, boundary_distance, cut_units};

@@ -1,0 +1,550 @@
+//! The trained generator: the unit library (every training dance, its beats cut into units),
+//! the transition graph and the music-to-motion match, with saving and loading.
+//!
+//! A library folder holds `library.json` (format, skeleton, units, graph, match, floor) and
+//! the motion of every training dance as two NumPy files: `rotations.npy` (`int16`,
+//! `[frames, joints, 3]`: the `x, y, z` of each unit quaternion times 32767, `w >= 0` implied;
+//! about 0.004 degrees of error) and `root.npy` (`float32`, `[frames, 3]`, the root's world
+//! position). Both load in numpy.
+
+use std::path::{Path, PathBuf};
+
+use bvh::Bvh;
+use npyz::WriterBuilder;
+use rotations::{DQuat, DVec3, make_hemisphere_continuous};
+use serde::{Deserialize, Serialize};
+
+use crate::clip::{Clip, heading, unwrap_angles};
+use crate::error::{ChoreographyError, Result};
+use crate::graph::{Graph, GraphOptions, GraphStats, build_graph};
+use crate::matching::Matcher;
+use crate::music::{MUSIC_DIM, analyse_song};
+use crate::units::{MOTION_DIM, Unit, cut_units};
+
+/// The `format` of `library.json`.
+pub const FORMAT: &str = "choreo-choreography";
+/// The version of the folder layout.
+pub const VERSION: u32 = 1;
+const LIBRARY_FILE: &str = "library.json";
+const ROTATIONS_FILE: &str = "rotations.npy";
+const ROOT_FILE: &str = "root.npy";
+const QUANTUM: f64 = 32767.0;
+
+/// One training pair as the library learns from it.
+#[derive(Debug, Clone)]
+pub struct TrainingPair {
+    /// Its name, e.g. `DANCE_W_3`.
+    pub name: String,
+    /// The dance with its root translation (not centred).
+    pub motion: Bvh,
+    /// The song, mono, from the moment of motion frame 0.
+    pub samples: Vec<f32>,
+    /// Its sample rate.
+    pub sample_rate: u32,
+}
+
+/// The floor area the training dancers used: the bounding box of their roots' horizontal
+/// positions.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Floor {
+    /// Smallest `x` and `z`.
+    pub min: [f64; 2],
+    /// Largest `x` and `z`.
+    pub max: [f64; 2],
+}
+
+impl Floor {
+    /// How far `(x, z)` lies outside the area (0 inside).
+    pub fn outside(&self, x: f64, z: f64) -> f64 {
+        let dx = (self.min[0] - x).max(x - self.max[0]).max(0.0);
+        let dz = (self.min[1] - z).max(z - self.max[1]).max(0.0);
+        dx.hypot(dz)
+    }
+
+    /// The centre of the area.
+    pub fn centre(&self) -> [f64; 2] {
+        [
+            (self.min[0] + self.max[0]) / 2.0,
+            (self.min[1] + self.max[1]) / 2.0,
+        ]
+    }
+}
+
+/// Progress of [`Library::train`]: `(pairs analysed, pairs)`.
+pub type TrainProgress<'a> = &'a mut dyn FnMut(usize, usize);
+
+/// The trained generator.
+#[derive(Debug, Clone)]
+pub struct Library {
+    /// The skeleton every clip is on (no frames).
+    pub skeleton: Bvh,
+    /// The training dances.
+    pub clips: Vec<Clip>,
+    /// Their beats.
+    pub units: Vec<Unit>,
+    /// Which unit may follow which.
+    pub graph: Graph,
+    /// The music-to-motion match.
+    pub matcher: Matcher,
+    /// The training floor area.
+    pub floor: Floor,
+    /// The graph's options when it was built.
+    pub graph_options: GraphOptions,
+    /// Standardised music descriptor per unit (derived, not stored).
+    pub(crate) unit_music: Vec<[f32; MUSIC_DIM]>,
+    /// Standardised motion descriptor per unit (derived, not stored).
+    pub(crate) unit_motion: Vec<[f32; MOTION_DIM]>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct LibraryFile {
+    format: String,
+    version: u32,
+    skeleton: String,
+    fps: f64,
+    clips: Vec<ClipEntry>,
+    units: Vec<Unit>,
+    graph: Graph,
+    graph_options: GraphOptions,
+    matcher: Matcher,
+    floor: Floor,
+    stats: GraphStats,
+}
+
+#[derive(Serialize, Deserialize)]
+struct ClipEntry {
+    name: String,
+    frames: usize,
+}
+
+impl Library {
+    /// Learns a library from training pairs: every dance cut at its beats, the graph, the
+    /// match. Pairs are analysed on up to `threads` threads; `on_progress(done, total)`.
+    pub fn train(
+        pairs: &[TrainingPair],
+        graph_options: &GraphOptions,
+        threads: usize,
+        on_progress: TrainProgress,
+    ) -> Result<Library> {
+        let first = pairs
+            .first()
+            .ok_or_else(|| ChoreographyError::NoData("no training pairs".into()))?;
+        let skeleton = Bvh {
+            skeleton: first.motion.skeleton.clone(),
+            motion: bvh::Motion {
+                frame_time: first.motion.motion.frame_time,
+                channels: first.motion.motion.channels,
+                values: Vec::new(),
+            },
+        };
+        for pair in pairs {
+            if pair.motion.skeleton != skeleton.skeleton {
+                return Err(ChoreographyError::clip(
+                    &pair.name,
+                    format!("its skeleton differs from that of {}", first.name),
+                ));
+            }
+        }
+        let analysed = analyse_pairs(pairs, threads.max(1), on_progress)?;
+        let mut clips = Vec::new();
+        let mut units = Vec::new();
+        let mut boundaries = Vec::new();
+        for (index, (pair, (clip, song))) in pairs.iter().zip(analysed).enumerate() {
+            let cut = cut_units(index, &clip, &pair.motion, &song, units.len());
+            units.extend(cut.units);
+            boundaries.extend(cut.boundaries);
+            clips.push(clip);
+        }
+        if units.is_empty() {
+            return Err(ChoreographyError::NoData(
+                "no beat of any training dance could be used".into(),
+            ));
+        }
+        let graph = build_graph(&units, &boundaries, graph_options);
+        let matcher = Matcher::fit(&units);
+        let floor = floor_of(&clips);
+        Ok(Library::assemble(
+            skeleton,
+            clips,
+            units,
+            graph,
+            matcher,
+            floor,
+            *graph_options,
+        ))
+    }
+
+    fn assemble(
+        skeleton: Bvh,
+        clips: Vec<Clip>,
+        units: Vec<Unit>,
+        graph: Graph,
+        matcher: Matcher,
+        floor: Floor,
+        graph_options: GraphOptions,
+    ) -> Library {
+        let unit_music = units
+            .iter()
+            .map(|u| matcher.music.apply(&u.music))
+            .collect();
+        let unit_motion = units
+            .iter()
+            .map(|u| matcher.motion.apply(&u.motion))
+            .collect();
+        Library {
+            skeleton,
+            clips,
+            units,
+            graph,
+            matcher,
+            floor,
+            graph_options,
+            unit_music,
+            unit_motion,
+        }
+    }
+
+    /// Frames per second of the clips.
+    pub fn fps(&self) -> f64 {
+        self.clips.first().map_or(30.0, |c| c.fps)
+    }
+
+    /// The graph's figures.
+    pub fn stats(&self) -> GraphStats {
+        self.graph.stats(&self.units)
+    }
+
+    /// Saves the library into the folder `dir`, replacing it whole: the files are written into
+    /// a new folder beside it that is renamed into place, so a crash leaves either the old
+    /// library or the new one.
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        let files = self.to_files()?;
+        let parent = dir
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        std::fs::create_dir_all(parent).map_err(|e| ChoreographyError::io(parent, e))?;
+        let unique = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        let name = dir
+            .file_name()
+            .map_or("library".into(), |n| n.to_string_lossy().to_string());
+        let temp = parent.join(format!(".{name}.tmp-{}-{unique}", std::process::id()));
+        let written = (|| {
+            std::fs::create_dir(&temp).map_err(|e| ChoreographyError::io(&temp, e))?;
+            for (file, bytes) in &files {
+                let path = temp.join(file);
+                std::fs::write(&path, bytes).map_err(|e| ChoreographyError::io(&path, e))?;
+                let handle =
+                    std::fs::File::open(&path).map_err(|e| ChoreographyError::io(&path, e))?;
+                handle
+                    .sync_all()
+                    .map_err(|e| ChoreographyError::io(&path, e))?;
+            }
+            let old = parent.join(format!(".{name}.old-{}-{unique}", std::process::id()));
+            let had_old = dir.exists();
+            if had_old {
+                std::fs::rename(dir, &old).map_err(|e| ChoreographyError::io(dir, e))?;
+            }
+            std::fs::rename(&temp, dir).map_err(|e| ChoreographyError::io(dir, e))?;
+            if had_old {
+                let _ = std::fs::remove_dir_all(&old);
+            }
+            Ok(())
+        })();
+        if written.is_err() {
+            let _ = std::fs::remove_dir_all(&temp);
+        }
+        written
+    }
+
+    /// The files of the library folder: name and bytes.
+    pub fn to_files(&self) -> Result<Vec<(&'static str, Vec<u8>)>> {
+        let skeleton = self
+            .skeleton
+            .to_bvh_string(&bvh::WriteOptions::default())
+            .map_err(|e| ChoreographyError::format(Path::new(LIBRARY_FILE), e.to_string()))?;
+        let file = LibraryFile {
+            format: FORMAT.into(),
+            version: VERSION,
+            skeleton,
+            fps: self.fps(),
+            clips: self
+                .clips
+                .iter()
+                .map(|c| ClipEntry {
+                    name: c.name.clone(),
+                    frames: c.frames,
+                })
+                .collect(),
+            units: self.units.clone(),
+            graph: self.graph.clone(),
+            graph_options: self.graph_options,
+            matcher: self.matcher.clone(),
+            floor: self.floor,
+            stats: self.stats(),
+        };
+        let json = serde_json::to_vec(&file)
+            .map_err(|e| ChoreographyError::format(Path::new(LIBRARY_FILE), e.to_string()))?;
+        let joints = self.clips.first().map_or(0, |c| c.joints);
+        let frames: usize = self.clips.iter().map(|c| c.frames).sum();
+        let mut quantised = Vec::with_capacity(frames * joints * 3);
+        let mut root = Vec::with_capacity(frames * 3);
+        for clip in &self.clips {
+            for q in &clip.rotations {
+                let q = if q.w < 0.0 { -*q } else { *q };
+                quantised.extend([q.x, q.y, q.z].map(|v| (v * QUANTUM).round() as i16));
+            }
+            root.extend(
+                clip.root
+                    .iter()
+                    .flat_map(|p| [p.x as f32, p.y as f32, p.z as f32]),
+            );
+        }
+        Ok(vec![
+            (LIBRARY_FILE, json),
+            (
+                ROTATIONS_FILE,
+                npy(&quantised, &[frames as u64, joints as u64, 3])?,
+            ),
+            (ROOT_FILE, npy(&root, &[frames as u64, 3])?),
+        ])
+    }
+
+    /// Loads the library folder `dir`.
+    pub fn load(dir: &Path) -> Result<Library> {
+        let read = |name: &str| -> Result<Vec<u8>> {
+            let path = dir.join(name);
+            std::fs::read(&path).map_err(|e| ChoreographyError::io(&path, e))
+        };
+        Library::from_files(
+            dir,
+            &read(LIBRARY_FILE)?,
+            &read(ROTATIONS_FILE)?,
+            &read(ROOT_FILE)?,
+        )
+    }
+
+    /// Whether `dir` looks like a library folder (has its `library.json`).
+    pub fn exists_in(dir: &Path) -> bool {
+        dir.join(LIBRARY_FILE).is_file()
+    }
+
+    /// The library from the bytes of its three files (`dir` names them in errors).
+    pub fn from_files(dir: &Path, json: &[u8], rotations: &[u8], root: &[u8]) -> Result<Library> {
+        let json_path = dir.join(LIBRARY_FILE);
+        let file: LibraryFile = serde_json::from_slice(json)
+            .map_err(|e| ChoreographyError::format(&json_path, e.to_string()))?;
+        if file.format != FORMAT || file.version != VERSION {
+            return Err(ChoreographyError::format(
+                &json_path,
+                format!(
+                    "format {:?} version {}, expected {FORMAT:?} version {VERSION}",
+                    file.format, file.version
+                ),
+            ));
+        }
+        let skeleton = Bvh::parse(&file.skeleton)?;
+        let joints = skeleton.skeleton.rotating_joints().len();
+        let frames: usize = file.clips.iter().map(|c| c.frames).sum();
+        let rotations_path = dir.join(ROTATIONS_FILE);
+        let quantised: Vec<i16> = read_npy(
+            &rotations_path,
+            rotations,
+            &[frames as u64, joints as u64, 3],
+        )?;
+        let root_path = dir.join(ROOT_FILE);
+        let root: Vec<f32> = read_npy(&root_path, root, &[frames as u64, 3])?;
+        if !(file.fps.is_finite() && file.fps > 0.0) || !root.iter().all(|v| v.is_finite()) {
+            return Err(ChoreographyError::format(&json_path, "non-finite values"));
+        }
+        check_indices(&json_path, &file)?;
+        let mut clips = Vec::new();
+        let mut offset = 0;
+        for entry in &file.clips {
+            if entry.frames < 2 {
+                return Err(ChoreographyError::format(
+                    &json_path,
+                    format!("clip {} has {} frames", entry.name, entry.frames),
+                ));
+            }
+            let mut rotations = vec![DQuat::IDENTITY; entry.frames * joints];
+            for joint in 0..joints {
+                let mut track: Vec<DQuat> = (0..entry.frames)
+                    .map(|f| {
+                        let at = ((offset + f) * joints + joint) * 3;
+                        let [x, y, z] = [0, 1, 2].map(|n| f64::from(quantised[at + n]) / QUANTUM);
+                        let w = (1.0 - x * x - y * y - z * z).max(0.0).sqrt();
+                        DQuat::from_xyzw(x, y, z, w).normalize()
+                    })
+                    .collect();
+                make_hemisphere_continuous(&mut track);
+                for (f, q) in track.into_iter().enumerate() {
+                    rotations[f * joints + joint] = q;
+                }
+            }
+            let root: Vec<DVec3> = (offset..offset + entry.frames)
+                .map(|f| {
+                    DVec3::new(
+                        root[f * 3].into(),
+                        root[f * 3 + 1].into(),
+                        root[f * 3 + 2].into(),
+                    )
+                })
+                .collect();
+            let yaw = unwrap_angles((0..entry.frames).map(|f| heading(rotations[f * joints])));
+            clips.push(Clip {
+                name: entry.name.clone(),
+                fps: file.fps,
+                frames: entry.frames,
+                joints,
+                rotations,
+                root,
+                yaw,
+            });
+            offset += entry.frames;
+        }
+        Ok(Library::assemble(
+            skeleton,
+            clips,
+            file.units,
+            file.graph,
+            file.matcher,
+            file.floor,
+            file.graph_options,
+        ))
+    }
+}
+
+/// Every index in the file points at something that exists.
+fn check_indices(path: &Path, file: &LibraryFile) -> Result<()> {
+    let units = file.units.len();
+    let bad = |what: String| Err(ChoreographyError::format(path, what));
+    if file.graph.edges.len() != units {
+        return bad(format!(
+            "{} edge lists for {units} units",
+            file.graph.edges.len()
+        ));
+    }
+    for (index, unit) in file.units.iter().enumerate() {
+        let Some(clip) = file.clips.get(unit.clip) else {
+            return bad(format!("unit {index} names clip {}", unit.clip));
+        };
+        let duration = (clip.frames - 1) as f64 / file.fps;
+        let times_ok =
+            unit.start_s >= 0.0 && unit.end_s > unit.start_s && unit.end_s <= duration + 1e-6;
+        let bar_ok =
+            (2..=4).contains(&unit.beats_per_bar) && unit.bar_position < unit.beats_per_bar;
+        if !times_ok || !bar_ok || unit.next.is_some_and(|n| n >= units) {
+            return bad(format!("unit {index} is inconsistent"));
+        }
+    }
+    if file.graph.edges.iter().flatten().any(|e| e.to >= units) {
+        return bad("an edge to a unit that does not exist".into());
+    }
+    let ridge = (MUSIC_DIM + 1) * MOTION_DIM;
+    let m = &file.matcher;
+    if m.ridge.len() != ridge
+        || m.music.mean.len() != MUSIC_DIM
+        || m.music.std.len() != MUSIC_DIM
+        || m.motion.mean.len() != MOTION_DIM
+        || m.motion.std.len() != MOTION_DIM
+    {
+        return bad("the match has the wrong dimensions".into());
+    }
+    Ok(())
+}
+
+fn floor_of(clips: &[Clip]) -> Floor {
+    let mut floor = Floor {
+        min: [f64::INFINITY; 2],
+        max: [f64::NEG_INFINITY; 2],
+    };
+    for p in clips.iter().flat_map(|c| &c.root) {
+        floor.min = [floor.min[0].min(p.x), floor.min[1].min(p.z)];
+        floor.max = [floor.max[0].max(p.x), floor.max[1].max(p.z)];
+    }
+    floor
+}
+
+/// Per pair, its clip and the analysis of its song; in parallel.
+fn analyse_pairs(
+    pairs: &[TrainingPair],
+    threads: usize,
+    on_progress: TrainProgress,
+) -> Result<Vec<(Clip, crate::music::SongAnalysis)>> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    let mut results: Vec<Option<Result<(Clip, crate::music::SongAnalysis)>>> =
+        (0..pairs.len()).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..threads.min(pairs.len()) {
+            let sender = sender.clone();
+            let next = &next;
+            scope.spawn(move || {
+                loop {
+                    let index = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(pair) = pairs.get(index) else { break };
+                    let result = Clip::from_bvh(&pair.name, &pair.motion).and_then(|clip| {
+                        let song = analyse_song(&pair.samples, pair.sample_rate, false)
+                            .map_err(|e| ChoreographyError::clip(&pair.name, e.to_string()))?;
+                        Ok((clip, song))
+                    });
+                    if sender.send((index, result)).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(sender);
+        for (done, (index, result)) in receiver.iter().enumerate() {
+            results[index] = Some(result);
+            on_progress(done + 1, pairs.len());
+        }
+    });
+    results
+        .into_iter()
+        .map(|r| {
+            r.unwrap_or_else(|| Err(ChoreographyError::NoData("a pair was not analysed".into())))
+        })
+        .collect()
+}
+
+fn npy<T: npyz::Serialize + npyz::AutoSerialize + Copy>(
+    values: &[T],
+    shape: &[u64],
+) -> Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    let mut writer = npyz::WriteOptions::<T>::new()
+        .default_dtype()
+        .shape(shape)
+        .writer(&mut bytes)
+        .begin_nd()
+        .map_err(|e| ChoreographyError::io(Path::new("<npy>"), e))?;
+    writer
+        .extend(values.iter().copied())
+        .map_err(|e| ChoreographyError::io(Path::new("<npy>"), e))?;
+    writer
+        .finish()
+        .map_err(|e| ChoreographyError::io(Path::new("<npy>"), e))?;
+    Ok(bytes)
+}
+
+fn read_npy<T: npyz::Deserialize>(path: &Path, bytes: &[u8], shape: &[u64]) -> Result<Vec<T>> {
+    let file =
+        npyz::NpyFile::new(bytes).map_err(|e| ChoreographyError::format(path, e.to_string()))?;
+    if file.shape() != shape {
+        return Err(ChoreographyError::format(
+            path,
+            format!("shape {:?}, expected {shape:?}", file.shape()),
+        ));
+    }
+    file.into_vec()
+        .map_err(|e| ChoreographyError::format(path, e.to_string()))
+}
+
+/// Where a model directory keeps its choreography library.
+pub fn library_dir(model_dir: &Path) -> PathBuf {
+    model_dir.join("choreography")
+}

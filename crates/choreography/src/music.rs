@@ -1,0 +1,270 @@
+//! What the generator hears: the beats, metre and downbeats of a song, and one music
+//! descriptor per beat interval.
+
+use audio_features::{
+    Aggregate, Beats, ONSET_HOP, beat_track, estimate_metre, onset_strength, stft,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ChoreographyError, Result};
+
+/// Values of a music descriptor: [`BANDS`] log band energies, onset strength mean and peak,
+/// and the local tempo.
+pub const MUSIC_DIM: usize = BANDS + 3;
+
+/// Log-spaced frequency bands of the descriptor, from [`LOWEST_HZ`] to [`HIGHEST_HZ`].
+pub const BANDS: usize = 8;
+const LOWEST_HZ: f64 = 40.0;
+const HIGHEST_HZ: f64 = 8000.0;
+const BAND_N_FFT: usize = 2048;
+
+/// Beat intervals shorter or longer than this (seconds) are not a beat a dancer steps to.
+pub const BEAT_PERIOD_RANGE: (f64, f64) = (0.25, 1.5);
+
+/// The beats of a song and what each beat interval sounds like.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SongAnalysis {
+    /// Length of the song, seconds.
+    pub duration_s: f64,
+    /// The beat tracker's global tempo.
+    pub tempo_bpm: f64,
+    /// Beat times in seconds, increasing; beat `i` to `i + 1` is interval `i`.
+    pub beats: Vec<f64>,
+    /// Beats per bar (2, 3 or 4), estimated from the music.
+    pub beats_per_bar: usize,
+    /// Index in `beats` of the first downbeat (`< beats_per_bar`).
+    pub downbeat_phase: usize,
+    /// One raw (not standardised) descriptor per beat interval, `beats.len() - 1` of them.
+    pub descriptors: Vec<[f32; MUSIC_DIM]>,
+}
+
+impl SongAnalysis {
+    /// The position of beat `index` within its bar, `0` on the downbeat.
+    pub fn bar_position(&self, index: usize) -> usize {
+        (index + self.beats_per_bar - self.downbeat_phase % self.beats_per_bar) % self.beats_per_bar
+    }
+
+    /// Number of beat intervals.
+    pub fn intervals(&self) -> usize {
+        self.beats.len().saturating_sub(1)
+    }
+}
+
+/// Analyses a mono song: beats (`audio-features`' tracker), metre and downbeats, and the
+/// descriptor of every beat interval.
+///
+/// With `cover_whole_song` the beat grid is extended before the first and after the last
+/// tracked beat by the median beat period, so that its intervals cover `0..duration` (what a
+/// generated dance needs); the extended intervals are described by the sound they cover, like the others. Without it only tracked beats count (what training units need).
+pub fn analyse_song(
+    samples: &[f32],
+    sample_rate: u32,
+    cover_whole_song: bool,
+) -> Result<SongAnalysis> {
+    if sample_rate == 0 {
+        return Err(ChoreographyError::Song("a sample rate of 0 Hz".into()));
+    }
+    if samples.iter().any(|s| !s.is_finite()) {
+        return Err(ChoreographyError::Song("non-finite samples".into()));
+    }
+    let duration_s = samples.len() as f64 / f64::from(sample_rate);
+    let onset = onset_strength(samples, sample_rate, Aggregate::Mean);
+    let tracked = dance_tempo(beat_track(samples, sample_rate), &onset);
+    let metre = estimate_metre(samples, sample_rate, &tracked);
+    let mut beats: Vec<f64> = tracked.times.clone();
+    let mut phase = metre.downbeat_phase;
+    let beats_per_bar = metre.beats_per_bar.clamp(2, 4);
+    if cover_whole_song {
+        let period = median_period(&beats).unwrap_or_else(|| {
+            if tracked.tempo_bpm > 0.0 {
+                60.0 / tracked.tempo_bpm
+            } else {
+                0.5
+            }
+        });
+        if beats.is_empty() {
+            beats.push(0.0);
+        }
+        let mut before = Vec::new();
+        let mut t = beats[0];
+        while t > 0.0 {
+            t -= period;
+            before.push(t);
+        }
+        before.reverse();
+        phase = (phase + before.len()) % beats_per_bar;
+        before.extend(beats);
+        beats = before;
+        while *beats.last().expect("not empty") < duration_s {
+            let next = beats.last().expect("not empty") + period;
+            beats.push(next);
+        }
+    }
+    let descriptors = describe_intervals(samples, sample_rate, &onset, &beats);
+    Ok(SongAnalysis {
+        duration_s,
+        tempo_bpm: tracked.tempo_bpm,
+        beats,
+        beats_per_bar,
+        downbeat_phase: phase % beats_per_bar,
+        descriptors,
+    })
+}
+
+/// Beat periods below this (seconds; above 150 bpm) are taken for half beats.
+pub const SHORTEST_DANCE_BEAT_S: f64 = 0.4;
+
+/// The beats at the rate people dance to: a tracker that locked onto half beats (a waltz at
+/// 172 instead of 86 bpm, as happens on a quarter of the shared waltzes) keeps every other
+/// beat, the set whose onsets are stronger. Bars of the wrong length would otherwise be cut
+/// into the units and the metre.
+fn dance_tempo(tracked: Beats, onset: &[f32]) -> Beats {
+    let Some(period) = median_period(&tracked.times) else {
+        return tracked;
+    };
+    if period >= SHORTEST_DANCE_BEAT_S || tracked.frames.len() < 4 {
+        return tracked;
+    }
+    let strength = |parity: usize| -> f32 {
+        tracked
+            .frames
+            .iter()
+            .skip(parity)
+            .step_by(2)
+            .map(|&f| onset.get(f).copied().unwrap_or(0.0))
+            .sum()
+    };
+    let parity = usize::from(strength(1) > strength(0));
+    Beats {
+        tempo_bpm: tracked.tempo_bpm / 2.0,
+        frames: tracked
+            .frames
+            .iter()
+            .copied()
+            .skip(parity)
+            .step_by(2)
+            .collect(),
+        times: tracked
+            .times
+            .iter()
+            .copied()
+            .skip(parity)
+            .step_by(2)
+            .collect(),
+    }
+}
+
+fn median_period(beats: &[f64]) -> Option<f64> {
+    let mut periods: Vec<f64> = beats
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .filter(|p| (BEAT_PERIOD_RANGE.0..=BEAT_PERIOD_RANGE.1).contains(p))
+        .collect();
+    if periods.is_empty() {
+        return None;
+    }
+    periods.sort_by(f64::total_cmp);
+    Some(periods[periods.len() / 2])
+}
+
+/// Descriptor of every interval of `beats`: mean log energy of [`BANDS`] bands, mean and peak
+/// onset strength, `log2(local tempo / 120 bpm)`.
+fn describe_intervals(
+    samples: &[f32],
+    sample_rate: u32,
+    onset: &[f32],
+    beats: &[f64],
+) -> Vec<[f32; MUSIC_DIM]> {
+    let frame_rate = f64::from(sample_rate) / ONSET_HOP as f64;
+    let bands = band_energies(samples, sample_rate);
+    let frames = onset.len().min(bands.len()).max(1);
+    beats
+        .windows(2)
+        .map(|w| {
+            let lo = ((w[0].max(0.0) * frame_rate).round() as usize).min(frames - 1);
+            let hi = ((w[1].max(0.0) * frame_rate).round() as usize).clamp(lo + 1, frames);
+            let mut descriptor = [0.0f32; MUSIC_DIM];
+            let count = (hi - lo) as f32;
+            if !bands.is_empty() && !onset.is_empty() {
+                for frame in lo..hi {
+                    for (band, value) in bands[frame.min(bands.len() - 1)].iter().enumerate() {
+                        descriptor[band] += value / count;
+                    }
+                    let strength = onset[frame.min(onset.len() - 1)];
+                    descriptor[BANDS] += strength / count;
+                    descriptor[BANDS + 1] = descriptor[BANDS + 1].max(strength);
+                }
+            }
+            let period = (w[1] - w[0]).max(1e-3);
+            descriptor[BANDS + 2] = (60.0 / period / 120.0).log2() as f32;
+            descriptor
+        })
+        .collect()
+}
+
+/// Per onset frame (hop [`ONSET_HOP`]), the log power of each band.
+fn band_energies(samples: &[f32], sample_rate: u32) -> Vec<[f32; BANDS]> {
+    if samples.is_empty() {
+        return Vec::new();
+    }
+    let spectrogram = stft(samples, BAND_N_FFT, ONSET_HOP);
+    let hz_per_bin = f64::from(sample_rate) / BAND_N_FFT as f64;
+    let ratio = (HIGHEST_HZ / LOWEST_HZ).powf(1.0 / BANDS as f64);
+    let edges: Vec<usize> = (0..=BANDS)
+        .map(|b| ((LOWEST_HZ * ratio.powi(b as i32)) / hz_per_bin).round() as usize)
+        .map(|bin| bin.clamp(1, spectrogram.bins))
+        .collect();
+    (0..spectrogram.frames)
+        .map(|t| {
+            let frame = spectrogram.frame(t);
+            std::array::from_fn(|band| {
+                let (lo, hi) = (edges[band], edges[band + 1].max(edges[band] + 1));
+                let power: f32 = frame[lo.min(frame.len())..hi.min(frame.len())]
+                    .iter()
+                    .map(|c| c.norm_sqr())
+                    .sum();
+                (power + 1e-8).ln()
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn clicks(bpm: f64, seconds: f64, sr: u32) -> Vec<f32> {
+        let mut signal = vec![0.0f32; (seconds * f64::from(sr)) as usize];
+        let period = 60.0 / bpm;
+        let mut t = 0.25;
+        while t < seconds {
+            let start = (t * f64::from(sr)) as usize;
+            for (n, sample) in signal.iter_mut().skip(start).take(400).enumerate() {
+                *sample = (n as f32 * 0.3).sin() * (-(n as f32) / 80.0).exp();
+            }
+            t += period;
+        }
+        signal
+    }
+
+    #[test]
+    fn a_click_track_gives_its_beats_and_covers_the_song() {
+        let sr = 22_050;
+        let song = analyse_song(&clicks(100.0, 20.0, sr), sr, true).unwrap();
+        assert!((song.tempo_bpm - 100.0).abs() < 3.0, "{}", song.tempo_bpm);
+        assert!(song.beats[0] <= 0.0 && *song.beats.last().unwrap() >= 20.0);
+        assert_eq!(song.descriptors.len(), song.intervals());
+        let periods: Vec<f64> = song.beats.windows(2).map(|w| w[1] - w[0]).collect();
+        assert!(
+            periods.iter().all(|p| (p - 0.6).abs() < 0.05),
+            "{periods:?}"
+        );
+    }
+
+    #[test]
+    fn silence_is_a_defined_song() {
+        let song = analyse_song(&vec![0.0; 22_050 * 3], 22_050, true).unwrap();
+        assert!(song.intervals() >= 1);
+        assert!(song.descriptors.iter().flatten().all(|v| v.is_finite()));
+    }
+}

@@ -1,0 +1,565 @@
+//! Synthesis: a path through the graph over the song's beats, chosen by beam search, then
+//! every unit time-warped onto its beat interval, placed on the floor where the previous one
+//! ended, and blended into its predecessor.
+
+use bvh::{Bvh, Channel};
+use rotations::{DQuat, DVec3, EulerOrder, slerp};
+use serde::Serialize;
+
+use crate::clip::{Pose, yaw_rotation};
+use crate::error::{ChoreographyError, Result};
+use crate::library::Library;
+use crate::matching::MatchKind;
+use crate::music::SongAnalysis;
+
+/// The Euler order of generated BVH files (the thesis's and the data set's).
+pub const ROTATION_ORDER: EulerOrder = EulerOrder::ZXY;
+
+/// How a dance is made.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DanceOptions {
+    /// The same seed and song give the same dance.
+    pub seed: u64,
+    /// Frames per second of the output.
+    pub fps: f64,
+    /// The music-to-motion match.
+    pub matching: MatchKind,
+    /// Paths kept by the beam search.
+    pub beam_width: usize,
+    /// Seconds over which a jump between units is blended away.
+    pub blend_s: f64,
+    /// Longest stretch, in bars, copied unchanged from one training dance.
+    pub max_copy_bars: usize,
+    /// A unit is not used again within this many bars.
+    pub no_repeat_bars: usize,
+    /// Weight of the music match.
+    pub match_weight: f64,
+    /// Weight of the transition distance (per graph threshold).
+    pub transition_weight: f64,
+    /// Weight of leaving the training floor area (per 50 cm, squared).
+    pub floor_weight: f64,
+    /// Weight of the seeded random variation.
+    pub variation_weight: f64,
+    /// Weight of a unit's beat period differing from the song's (per 10 %, squared): a unit
+    /// warped far from its own tempo moves unnaturally fast or slow. Not used by
+    /// [`MatchKind::Random`], which ignores the music.
+    pub tempo_weight: f64,
+}
+
+impl Default for DanceOptions {
+    fn default() -> Self {
+        DanceOptions {
+            seed: 0,
+            fps: 26.0,
+            matching: MatchKind::default(),
+            beam_width: 32,
+            blend_s: 0.3,
+            max_copy_bars: 4,
+            no_repeat_bars: 4,
+            match_weight: 1.0,
+            transition_weight: 1.0,
+            floor_weight: 1.0,
+            variation_weight: 0.3,
+            tempo_weight: 1.0,
+        }
+    }
+}
+
+impl DanceOptions {
+    fn validate(&self) -> Result<()> {
+        let bad = |name: &'static str, value: String, expected: &'static str| {
+            Err(ChoreographyError::Option {
+                name,
+                value,
+                expected,
+            })
+        };
+        if !(self.fps.is_finite() && (1.0..=240.0).contains(&self.fps)) {
+            return bad("fps", self.fps.to_string(), "between 1 and 240");
+        }
+        if !(1..=4096).contains(&self.beam_width) {
+            return bad(
+                "beam_width",
+                self.beam_width.to_string(),
+                "between 1 and 4096",
+            );
+        }
+        if !(self.blend_s.is_finite() && (0.0..=2.0).contains(&self.blend_s)) {
+            return bad(
+                "blend_s",
+                self.blend_s.to_string(),
+                "between 0 and 2 seconds",
+            );
+        }
+        if self.max_copy_bars == 0 {
+            return bad("max_copy_bars", "0".into(), "at least 1");
+        }
+        let weights = [
+            self.match_weight,
+            self.transition_weight,
+            self.floor_weight,
+            self.variation_weight,
+            self.tempo_weight,
+        ];
+        if weights.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
+            return bad("weights", format!("{weights:?}"), "finite and not negative");
+        }
+        Ok(())
+    }
+}
+
+/// One beat of a generated dance: which unit danced it, and when.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Step {
+    /// The unit's index in the library.
+    pub unit: usize,
+    /// The training dance it comes from.
+    pub clip: String,
+    /// Its time span in that dance, seconds.
+    pub source_s: [f64; 2],
+    /// The beat interval of the song it was warped onto, seconds.
+    pub song_s: [f64; 2],
+    /// Whether it continues the previous step's dance unchanged.
+    pub continues: bool,
+}
+
+/// A generated dance and how it was made.
+#[derive(Debug, Clone)]
+pub struct Dance {
+    /// The motion, with root translation, in ZXY order.
+    pub motion: Bvh,
+    /// The units, one per beat interval of the song.
+    pub steps: Vec<Step>,
+    /// Beats per bar it danced in.
+    pub beats_per_bar: usize,
+}
+
+#[derive(Clone)]
+struct State {
+    unit: usize,
+    /// World position and heading at the end of `unit`.
+    x: f64,
+    z: f64,
+    heading: f64,
+    /// Natural-successor steps in a row so far.
+    run: usize,
+    score: f64,
+    parent: usize,
+    recent: Vec<usize>,
+}
+
+/// Dances `library`'s units to `song` (analysed with its beats covering the whole song).
+pub fn dance(library: &Library, song: &SongAnalysis, options: &DanceOptions) -> Result<Dance> {
+    options.validate()?;
+    if song.intervals() == 0 || song.duration_s <= 0.0 {
+        return Err(ChoreographyError::Song("no beat interval to dance".into()));
+    }
+    let metre = chosen_metre(library, song.beats_per_bar);
+    let path = search(library, song, metre, options);
+    let (rotations, roots) = render(library, song, &path, options);
+    let motion = to_bvh(library, &rotations, &roots, options.fps)?;
+    let steps = path
+        .iter()
+        .enumerate()
+        .map(|(k, &unit)| {
+            let u = &library.units[unit];
+            Step {
+                unit,
+                clip: library.clips[u.clip].name.clone(),
+                source_s: [u.start_s, u.end_s],
+                song_s: [song.beats[k], song.beats[k + 1]],
+                continues: k > 0 && library.units[path[k - 1]].next == Some(unit),
+            }
+        })
+        .collect();
+    Ok(Dance {
+        motion,
+        steps,
+        beats_per_bar: metre,
+    })
+}
+
+/// The song's metre if the library has units in it, else the library's most common one.
+fn chosen_metre(library: &Library, wanted: usize) -> usize {
+    let count = |m: usize| {
+        library
+            .units
+            .iter()
+            .filter(|u| u.beats_per_bar == m)
+            .count()
+    };
+    if count(wanted) > 0 {
+        wanted
+    } else {
+        (2..=4).max_by_key(|&m| count(m)).unwrap_or(4)
+    }
+}
+
+/// The bar position of beat interval `k` of `song` in a metre of `metre` beats.
+fn bar_position(song: &SongAnalysis, metre: usize, k: usize) -> usize {
+    (k + metre - song.downbeat_phase % metre) % metre
+}
+
+/// The beam search: one unit per beat interval.
+fn search(
+    library: &Library,
+    song: &SongAnalysis,
+    metre: usize,
+    options: &DanceOptions,
+) -> Vec<usize> {
+    let intervals = song.intervals();
+    let max_run = options.max_copy_bars * metre;
+    let recent_len = options.no_repeat_bars * metre;
+    let threshold = library.graph_options.max_distance.max(1e-6);
+    let tempo_weight = if options.matching == MatchKind::Random {
+        0.0
+    } else {
+        options.tempo_weight
+    };
+    let tempo_cost = |k: usize, unit: usize| -> f64 {
+        let u = &library.units[unit];
+        let ratio = (u.end_s - u.start_s) / (song.beats[k + 1] - song.beats[k]).max(1e-3);
+        tempo_weight * (ratio.ln() / 0.1).powi(2)
+    };
+    let match_score = |k: usize, unit: usize| -> f64 {
+        let scorer = library
+            .matcher
+            .scorer(options.matching, &song.descriptors[k]);
+        options.match_weight
+            * f64::from(scorer.score(&library.unit_music[unit], &library.unit_motion[unit]))
+            - tempo_cost(k, unit)
+    };
+    let variation = |k: usize, unit: usize| -> f64 {
+        uniform(options.seed, k as u64, unit as u64) * options.variation_weight
+    };
+    let floor_cost = |x: f64, z: f64| -> f64 {
+        options.floor_weight * (library.floor.outside(x, z) / 50.0).powi(2)
+    };
+    let starts = |k: usize| -> Vec<usize> {
+        let position = bar_position(song, metre, k);
+        (0..library.units.len())
+            .filter(|&u| {
+                let unit = &library.units[u];
+                unit.beats_per_bar == metre
+                    && unit.bar_position == position
+                    && !library.graph.edges[u].is_empty()
+            })
+            .collect()
+    };
+    let place = |unit: usize, x: f64, z: f64, heading: f64| -> (f64, f64, f64) {
+        let u = &library.units[unit];
+        let step = yaw_rotation(heading) * DVec3::new(u.displacement[0], 0.0, u.displacement[1]);
+        (x + step.x, z + step.z, heading + u.turn)
+    };
+
+    let mut steps: Vec<Vec<State>> = Vec::with_capacity(intervals);
+    let first: Vec<State> = starts(0)
+        .into_iter()
+        .map(|unit| {
+            let u = &library.units[unit];
+            let clip = &library.clips[u.clip];
+            let start = clip.sample(u.start_s);
+            let (x, z, heading) = place(unit, start.root.x, start.root.z, start.yaw);
+            State {
+                unit,
+                x,
+                z,
+                heading,
+                run: 0,
+                score: match_score(0, unit) + variation(0, unit),
+                parent: 0,
+                recent: vec![unit],
+            }
+        })
+        .collect();
+    steps.push(best(first, options.beam_width));
+
+    for k in 1..intervals {
+        let scorer = library
+            .matcher
+            .scorer(options.matching, &song.descriptors[k]);
+        let position = bar_position(song, metre, k);
+        let previous = &steps[k - 1];
+        let mut candidates = Vec::new();
+        for (parent, state) in previous.iter().enumerate() {
+            for edge in &library.graph.edges[state.unit] {
+                let unit = edge.to;
+                let natural = library.units[state.unit].next == Some(unit);
+                if (natural && state.run + 1 > max_run)
+                    || state.recent.contains(&unit)
+                    || library.units[unit].bar_position != position
+                {
+                    continue;
+                }
+                let (x, z, heading) = place(unit, state.x, state.z, state.heading);
+                let score = state.score
+                    + options.match_weight
+                        * f64::from(
+                            scorer.score(&library.unit_music[unit], &library.unit_motion[unit]),
+                        )
+                    - tempo_cost(k, unit)
+                    - options.transition_weight * f64::from(edge.distance) / threshold
+                    - floor_cost(x, z)
+                    + variation(k, unit);
+                let mut recent = state.recent.clone();
+                recent.push(unit);
+                if recent.len() > recent_len.max(1) {
+                    recent.remove(0);
+                }
+                candidates.push(State {
+                    unit,
+                    x,
+                    z,
+                    heading,
+                    run: if natural { state.run + 1 } else { 0 },
+                    score,
+                    parent,
+                    recent,
+                });
+            }
+        }
+        if candidates.is_empty() {
+            // Every path reached a dead end: jump from the best one to any unit on this beat
+            // of the bar, at the cost of the largest transition.
+            let state = &previous[0];
+            candidates = starts(k)
+                .into_iter()
+                .map(|unit| {
+                    let (x, z, heading) = place(unit, state.x, state.z, state.heading);
+                    State {
+                        unit,
+                        x,
+                        z,
+                        heading,
+                        run: 0,
+                        score: state.score - options.transition_weight * 2.0
+                            + match_score(k, unit)
+                            + variation(k, unit),
+                        parent: 0,
+                        recent: vec![unit],
+                    }
+                })
+                .collect();
+        }
+        if candidates.is_empty() {
+            // No unit at all sits on this beat of the bar (a library without this metre):
+            // keep dancing the best path's next beat.
+            let state = previous[0].clone();
+            candidates.push(State { parent: 0, ..state });
+        }
+        steps.push(best(candidates, options.beam_width));
+    }
+
+    let mut path = vec![0; intervals];
+    let mut index = 0;
+    for k in (0..intervals).rev() {
+        let state = &steps[k][index];
+        path[k] = state.unit;
+        index = state.parent;
+    }
+    path
+}
+
+/// The `width` best states, at most one per unit (the best), best first.
+fn best(mut states: Vec<State>, width: usize) -> Vec<State> {
+    states.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.unit.cmp(&b.unit)));
+    let mut seen = std::collections::HashSet::new();
+    states.retain(|s| seen.insert(s.unit));
+    states.truncate(width);
+    states
+}
+
+/// A uniform number in `[0, 1)` from a seed and two indices (SplitMix64 of their mix).
+fn uniform(seed: u64, a: u64, b: u64) -> f64 {
+    let mut x =
+        seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+    x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    x ^= x >> 31;
+    (x >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Where a unit is placed on the floor: its rotation about +Y and its start.
+#[derive(Clone, Copy)]
+struct Placement {
+    align: DQuat,
+    source_start: DVec3,
+    world_start: DVec3,
+}
+
+impl Placement {
+    fn apply(&self, pose: &Pose) -> (Vec<DQuat>, DVec3) {
+        let mut rotations = pose.rotations.clone();
+        rotations[0] = self.align * rotations[0];
+        let offset = self.align
+            * DVec3::new(
+                pose.root.x - self.source_start.x,
+                0.0,
+                pose.root.z - self.source_start.z,
+            );
+        let root = DVec3::new(
+            self.world_start.x + offset.x,
+            pose.root.y,
+            self.world_start.z + offset.z,
+        );
+        (rotations, root)
+    }
+}
+
+/// Every output frame's rotations and root position: each unit time-warped onto its beat
+/// interval and placed where the previous one ended; at a jump, the difference between the
+/// previous unit's last pose and the new unit's first is added to the new unit and faded out
+/// over `blend_s` (so the motion is continuous and then exactly the new unit's).
+fn render(
+    library: &Library,
+    song: &SongAnalysis,
+    path: &[usize],
+    options: &DanceOptions,
+) -> (Vec<Vec<DQuat>>, Vec<DVec3>) {
+    let frames = ((song.duration_s * options.fps).ceil() as usize).max(1);
+    let joints = library.clips[0].joints;
+    let mut rotations = Vec::with_capacity(frames);
+    let mut roots = Vec::with_capacity(frames);
+
+    // The placement of every step.
+    let mut placements = Vec::with_capacity(path.len());
+    let mut world = None::<(DVec3, f64)>;
+    for &unit in path {
+        let u = &library.units[unit];
+        let clip = &library.clips[u.clip];
+        let start = clip.sample(u.start_s);
+        let (world_start, heading) = world.unwrap_or((start.root, start.yaw));
+        let placement = Placement {
+            align: yaw_rotation(heading - start.yaw),
+            source_start: start.root,
+            world_start,
+        };
+        let end = clip.sample(u.end_s);
+        let (_, end_root) = placement.apply(&end);
+        world = Some((end_root, heading + (end.yaw - start.yaw)));
+        placements.push(placement);
+    }
+
+    let mut offsets = vec![DQuat::IDENTITY; joints];
+    let mut height_offset = 0.0;
+    let mut blend_start = f64::NEG_INFINITY;
+    let mut k = 0;
+    let mut previous_k = usize::MAX;
+    for frame in 0..frames {
+        let t = frame as f64 / options.fps;
+        while k + 1 < path.len() && t >= song.beats[k + 1] {
+            k += 1;
+        }
+        let unit = &library.units[path[k]];
+        let clip = &library.clips[unit.clip];
+        if k != previous_k && previous_k != usize::MAX {
+            let continues = library.units[path[previous_k]].next == Some(path[k]);
+            if !continues {
+                // The previous unit's pose at its end, as it was shown (with its own fading
+                // offset), against the new unit's first pose.
+                let before = &library.units[path[previous_k]];
+                let end = library.clips[before.clip].sample(before.end_s);
+                let (end_rotations, end_root) = placements[previous_k].apply(&end);
+                let fade = fade_weight(song.beats[k] - blend_start, options.blend_s);
+                let shown: Vec<DQuat> = end_rotations
+                    .iter()
+                    .zip(&offsets)
+                    .map(|(q, o)| slerp(DQuat::IDENTITY, *o, fade) * *q)
+                    .collect();
+                let shown_height = end_root.y + height_offset * fade;
+                let start = clip.sample(unit.start_s);
+                let (start_rotations, start_root) = placements[k].apply(&start);
+                offsets = shown
+                    .iter()
+                    .zip(&start_rotations)
+                    .map(|(a, b)| (*a * b.inverse()).normalize())
+                    .collect();
+                height_offset = shown_height - start_root.y;
+                blend_start = song.beats[k];
+            }
+        }
+        previous_k = k;
+        let (beat_start, beat_end) = (song.beats[k], song.beats[k + 1]);
+        let phase = ((t - beat_start) / (beat_end - beat_start)).clamp(0.0, 1.0);
+        let source_time = unit.start_s + phase * (unit.end_s - unit.start_s);
+        let (mut pose, mut root) = placements[k].apply(&clip.sample(source_time));
+        let fade = fade_weight(t - blend_start, options.blend_s);
+        if fade > 0.0 {
+            for (q, o) in pose.iter_mut().zip(&offsets) {
+                *q = slerp(DQuat::IDENTITY, *o, fade) * *q;
+            }
+            root.y += height_offset * fade;
+        }
+        rotations.push(pose);
+        roots.push(root);
+    }
+    (rotations, roots)
+}
+
+/// How much of a join's offset remains `elapsed` seconds after it: 1 at the join, 0 after
+/// `duration`, smooth (zero slope) at both ends.
+fn fade_weight(elapsed: f64, duration: f64) -> f64 {
+    if duration <= 0.0 || elapsed >= duration || !elapsed.is_finite() {
+        return 0.0;
+    }
+    let x = (elapsed / duration).clamp(0.0, 1.0);
+    1.0 - x * x * (3.0 - 2.0 * x)
+}
+
+/// The BVH of the frames: the library's skeleton, rotations in [`ROTATION_ORDER`], the root's
+/// position channels carrying its world position.
+fn to_bvh(library: &Library, rotations: &[Vec<DQuat>], roots: &[DVec3], fps: f64) -> Result<Bvh> {
+    let values: Vec<f32> = rotations
+        .iter()
+        .flatten()
+        .flat_map(|q| [q.x as f32, q.y as f32, q.z as f32, q.w as f32])
+        .collect();
+    let mut motion =
+        Bvh::from_quaternions(&library.skeleton.skeleton, &values, fps, ROTATION_ORDER)?;
+    let root = &motion.skeleton.joints[0];
+    let offset = root.offset;
+    let slots: Vec<(usize, usize)> = root
+        .channels
+        .iter()
+        .enumerate()
+        .filter_map(|(n, c)| match c {
+            Channel::Position(axis) => Some((n, axis.index())),
+            Channel::Rotation(_) => None,
+        })
+        .collect();
+    let channels = motion.motion.channels;
+    for (frame, root) in roots.iter().enumerate() {
+        let values = &mut motion.motion.values[frame * channels..(frame + 1) * channels];
+        let local = *root - offset;
+        for &(slot, axis) in &slots {
+            values[slot] = local.to_array()[axis];
+        }
+    }
+    Ok(motion)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fade_is_one_at_the_join_and_zero_after() {
+        assert_eq!(fade_weight(0.0, 0.3), 1.0);
+        assert_eq!(fade_weight(0.3, 0.3), 0.0);
+        assert!((fade_weight(0.15, 0.3) - 0.5).abs() < 1e-12);
+        assert_eq!(fade_weight(f64::NEG_INFINITY, 0.3), 0.0);
+    }
+
+    #[test]
+    fn uniform_is_deterministic_and_spread() {
+        let values: Vec<f64> = (0..1000).map(|i| uniform(7, i, 3)).collect();
+        assert_eq!(
+            values,
+            (0..1000).map(|i| uniform(7, i, 3)).collect::<Vec<_>>()
+        );
+        let mean = values.iter().sum::<f64>() / 1000.0;
+        assert!((mean - 0.5).abs() < 0.05 && values.iter().all(|v| (0.0..1.0).contains(v)));
+        assert_ne!(uniform(7, 1, 3), uniform(8, 1, 3));
+    }
+}

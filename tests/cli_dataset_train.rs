@@ -1,0 +1,195 @@
+//! `choreo dataset subset` and `choreo train` end to end on a tiny data set of two generated
+//! pairs: the subset loads the same pairs as its source, and a one-step training run numbers
+//! its epoch from 1.
+
+use dataset::{DataSet, LoadOptions, Split};
+use std::path::Path;
+use std::process::Command;
+
+const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
+const FPS: f64 = 26.0;
+
+/// A tone (with clicks) of `seconds` at 16 kHz.
+fn write_song(path: &Path, seconds: f32, pitch_hz: f32) {
+    let spec = hound::WavSpec {
+        channels: 1,
+        sample_rate: 16_000,
+        bits_per_sample: 16,
+        sample_format: hound::SampleFormat::Int,
+    };
+    let mut writer = hound::WavWriter::create(path, spec).unwrap();
+    for n in 0..(seconds * 16_000.0) as usize {
+        let t = n as f32 / 16_000.0;
+        let click = if n % 8000 < 200 { 0.5 } else { 0.0 };
+        let value = 0.3 * (2.0 * std::f32::consts::PI * pitch_hz * t).sin() + click;
+        writer.write_sample((value * 20_000.0) as i16).unwrap();
+    }
+    writer.finalize().unwrap();
+}
+
+/// A two-joint BVH of `frames` frames at 26 fps that swings its spine.
+fn write_motion(path: &Path, frames: usize) {
+    let mut text = String::from(
+        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition \
+         Zrotation Xrotation Yrotation\n  JOINT Spine\n  {\n    OFFSET 0 10 0\n    CHANNELS 3 \
+         Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 10 0\n    }\n  }\n}\n",
+    );
+    text.push_str(&format!(
+        "MOTION\nFrames: {frames}\nFrame Time: {}\n",
+        1.0 / FPS
+    ));
+    for f in 0..frames {
+        let a = (f as f64 * 0.3).sin() * 20.0;
+        text.push_str(&format!(
+            "0 90 0 {:.3} 0 0 {:.3} {:.3} 0\n",
+            a * 0.2,
+            a,
+            a * 0.5
+        ));
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+/// `all/` with a manifest of two pairs (`a` in train, `b` in val, `b` heard from 0.5 s).
+fn write_data_set(root: &Path) -> std::path::PathBuf {
+    let all = root.join("all");
+    std::fs::create_dir_all(all.join("songs")).unwrap();
+    write_motion(&all.join("a.bvh"), 52);
+    write_motion(&all.join("b.bvh"), 40);
+    write_song(&all.join("songs/a.wav"), 2.0, 330.0);
+    write_song(&all.join("songs/b.wav"), 2.2, 440.0);
+    std::fs::write(
+        all.join("dataset.toml"),
+        "[[pair]]\nmotion = \"a.bvh\"\naudio = \"songs/a.wav\"\nsplit = \"train\"\n\n\
+         [[pair]]\nmotion = \"b.bvh\"\naudio = \"songs/b.wav\"\naudio_offset_s = 0.5\nsplit = \"val\"\n",
+    )
+    .unwrap();
+    all
+}
+
+fn run(args: &[&std::ffi::OsStr], cwd: &Path) -> String {
+    let output = Command::new(CHOREO)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    assert!(
+        output.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    stdout
+}
+
+#[test]
+fn a_subset_loads_the_same_pairs_as_its_source() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = write_data_set(dir.path());
+    // Relative paths on the command line, from another working directory than the output's.
+    let stdout = run(
+        &[
+            "dataset".as_ref(),
+            "subset".as_ref(),
+            "all".as_ref(),
+            "--pairs".as_ref(),
+            "b".as_ref(),
+            "-o".as_ref(),
+            "elsewhere/only-b".as_ref(),
+        ],
+        dir.path(),
+    );
+    assert!(stdout.contains("1 of the pairs"), "{stdout}");
+    let subset_dir = dir.path().join("elsewhere/only-b");
+    let subset = DataSet::open(&subset_dir).unwrap();
+    let source = DataSet::open(&all).unwrap();
+    assert_eq!(subset.pairs.len(), 1);
+    let (found, expected) = (&subset.pairs[0], &source.pairs[1]);
+    assert_eq!(found.name, "b");
+    assert_eq!(
+        found.motion.canonicalize().unwrap(),
+        expected.motion.canonicalize().unwrap()
+    );
+    assert_eq!(
+        found.audio.canonicalize().unwrap(),
+        expected.audio.canonicalize().unwrap()
+    );
+    assert_eq!(found.audio_offset_s, 0.5);
+    assert_eq!(found.split, Some(Split::Val));
+
+    // Loaded, the subset's pair is the source's, frame for frame.
+    let options = |cache: &str| LoadOptions {
+        cache_dir: Some(dir.path().join(cache)),
+        threads: 1,
+        ..LoadOptions::default()
+    };
+    let loaded = subset.load(&options("cache-subset")).unwrap();
+    let original = source.load(&options("cache-source")).unwrap();
+    assert_eq!(loaded.len(), 1);
+    assert_eq!(loaded[0], original[1]);
+
+    // A moved working directory does not matter, and an unknown pair is an error naming it.
+    let again = DataSet::open(&subset_dir.canonicalize().unwrap()).unwrap();
+    assert_eq!(again.pairs, subset.pairs);
+    let output = Command::new(CHOREO)
+        .args(["dataset", "subset", "all", "--pairs", "a,zz", "-o", "x"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("zz") && stderr.contains("a, b"), "{stderr}");
+    assert!(!dir.path().join("x").exists());
+}
+
+#[test]
+fn one_training_step_is_epoch_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = write_data_set(dir.path());
+    let subset = dir.path().join("only-a");
+    run(
+        &[
+            "dataset".as_ref(),
+            "subset".as_ref(),
+            all.as_os_str(),
+            "--pairs".as_ref(),
+            "a".as_ref(),
+            "--split".as_ref(),
+            "train".as_ref(),
+            "-o".as_ref(),
+            subset.as_os_str(),
+        ],
+        dir.path(),
+    );
+    // A small network, the whole sequence per step: one batch per epoch.
+    let config = dir.path().join("config.toml");
+    std::fs::write(
+        &config,
+        "fps = 26.0\n[model]\ninput_dim = 755\njoints = 2\nhidden = 8\nlstm_layers = 1\n\
+         dropout = 0.0\n[training]\nlearning_rate = 0.01\nadam_epsilon = 0.0000001\nepochs = 5\n\
+         early_stopping_patience = 0\nearly_stopping_min_delta = 0.0\ngradient_clip_norm = 1.0\n\
+         checkpoint_every_steps = 0\nseed = 1\n[training.windows]\nlength = 0\nstride = 16\n\
+         batch_size = 1\n",
+    )
+    .unwrap();
+    let model = dir.path().join("model");
+    let stdout = run(
+        &[
+            "train".as_ref(),
+            subset.as_os_str(),
+            "-o".as_ref(),
+            model.as_os_str(),
+            "--config".as_ref(),
+            config.as_os_str(),
+            "--max-steps".as_ref(),
+            "1".as_ref(),
+        ],
+        dir.path(),
+    );
+    let epoch_lines: Vec<&str> = stdout.lines().filter(|l| l.starts_with("epoch")).collect();
+    assert_eq!(epoch_lines.len(), 1, "{stdout}");
+    assert!(epoch_lines[0].starts_with("epoch   1:"), "{stdout}");
+    assert!(!stdout.contains("epoch   2"), "{stdout}");
+    assert!(stdout.contains("trained 1 step, 1 epoch in "), "{stdout}");
+    assert!(model.join("loss_curve.png").is_file());
+}
