@@ -280,7 +280,7 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     let choreography = match &args.model {
         Some(dir)
             if choreo_model::choreography::Library::exists_in(
-                &choreo_model::choreography::library_dir(dir),
+                choreo_model::choreography::library_dir(dir),
             ) =>
         {
             Some(load_generator(Some(dir), Some(Method::Choreography))?)
@@ -303,10 +303,25 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         seed: args.seed,
         report: args.report.as_deref(),
     };
-    let evaluation = evaluate_dances(&args.data, &options, |what| {
-        spinner.set_message(format!("evaluating: {what}"));
-    })
-    .with_context(|| format!("evaluating on {}", args.data.display()))?;
+    // The dance metrics need songs that no generator saw; a data set without a validation
+    // split (e.g. the thesis reproduction's one song) can still be scored with --mse.
+    let has_validation = choreo_model::dataset::DataSet::open(&args.data)
+        .map(|set| {
+            set.pairs
+                .iter()
+                .any(|p| p.split == Some(choreo_model::dataset::Split::Val))
+        })
+        .unwrap_or(true);
+    let evaluation = if has_validation || !args.mse {
+        Some(
+            evaluate_dances(&args.data, &options, |what| {
+                spinner.set_message(format!("evaluating: {what}"));
+            })
+            .with_context(|| format!("evaluating on {}", args.data.display()))?,
+        )
+    } else {
+        None
+    };
     let mse = if args.mse {
         spinner.set_message("evaluating: MSE of the thesis network");
         let choreographer =
@@ -323,7 +338,13 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         let json = serde_json::json!({ "dance": evaluation, "mse": mse });
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
-        print!("{}", evaluation_text(&evaluation));
+        match &evaluation {
+            Some(evaluation) => print!("{}", evaluation_text(evaluation)),
+            None => println!(
+                "no validation pairs in {}: the dance metrics need songs the generators never saw",
+                args.data.display()
+            ),
+        }
         if let Some(report) = &mse {
             println!();
             print!("{}", eval_table(report));

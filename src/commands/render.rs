@@ -3,7 +3,7 @@
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use render::{AudioClip, CameraMode, ContactSheet, Figure, RenderOptions, Scene};
+use render::{AudioClip, CameraMode, ContactSheet, Figure, Framing, RenderOptions, Scene};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -31,6 +31,11 @@ pub struct RenderArgs {
     /// Where the camera looks from: front, side or orbit (circles the dancer).
     #[arg(long, default_value = "front")]
     camera: CameraMode,
+    /// How the camera frames the dance: whole (one fixed camera that keeps every frame in
+    /// view), follow (slides along with the dancer) or auto (follows a dancer who travels so
+    /// far that one camera would show the figure small).
+    #[arg(long, default_value = "auto")]
+    framing: Framing,
     /// Seconds into the motion to start at.
     #[arg(long, default_value_t = 0.0)]
     start: f64,
@@ -86,6 +91,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         height: args.size.1,
         camera: args.camera,
         frames_per_second: args.fps,
+        framing: args.framing,
     };
     // The song time that plays with the first frame drawn.
     let song_start = args.audio_offset + first_frame_time;

@@ -180,6 +180,9 @@ fn style_of(name: &str) -> String {
     .to_string()
 }
 
+/// The steps of one dance and the beats per bar they were danced in.
+type DanceSteps = (Vec<Step>, usize);
+
 /// A generator's dances of every song (and of its stretched versions).
 fn generator_row(
     name: &str,
@@ -187,7 +190,7 @@ fn generator_row(
     songs: &[TrainingPair],
     options: &DanceOptions,
     stretch_test: bool,
-) -> Result<(EvalRow, Vec<(Vec<Step>, usize)>)> {
+) -> Result<(EvalRow, Vec<DanceSteps>)> {
     let mut row = EvalRow {
         name: name.to_string(),
         ..EvalRow::default()
@@ -224,7 +227,7 @@ fn mean_pose_row(training: &[TrainingPair], songs: &[TrainingPair]) -> Result<Ev
             for (joint, sum) in sums.iter_mut().enumerate() {
                 let [x, y, z, w] = quaternions.get(frame, joint).map(f64::from);
                 let q = DQuat::from_xyzw(x, y, z, w);
-                *sum = *sum + if sum.dot(q) < 0.0 { -q } else { q };
+                *sum += if sum.dot(q) < 0.0 { -q } else { q };
             }
         }
     }

@@ -277,6 +277,6 @@ pub fn train_choreography(
     }
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
     let library = Library::train(&pairs, &GraphOptions::default(), threads, &mut on_progress)?;
-    library.save(&choreography::library_dir(model_dir.as_ref()))?;
+    library.save(choreography::library_dir(model_dir.as_ref()))?;
     Ok(library.stats())
 }

@@ -3,15 +3,15 @@
 
 use std::path::PathBuf;
 
-use choreo_model::{DanceOptions, Generator, Method};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::audio::as_path;
-use crate::errors::detached;
+use crate::model::{Model, dance_to_song, parse_method};
 use crate::motion::Motion;
 
-/// A dance for the song at ``path``.
+/// A dance for the song at ``path``: ``Model.default(method)`` (or ``Model.load(model,
+/// method)``) and its ``generate(path, seed=seed)`` in one call.
 ///
 /// Parameters
 /// ----------
@@ -47,24 +47,15 @@ pub fn dance(
     seed: u64,
     model: Option<PathBuf>,
 ) -> PyResult<Motion> {
-    let method: Method = method
-        .parse()
-        .map_err(|e: choreo_model::ModelError| PyValueError::new_err(e.to_string()))?;
+    let method = parse_method(py, method)?;
     let Some(song) = as_path(path)? else {
         return Err(PyValueError::new_err(
             "path: expected a str or os.PathLike song file",
         ));
     };
-    let options = DanceOptions {
-        seed,
-        ..DanceOptions::default()
+    let model = match model {
+        Some(dir) => Model::from_dir(py, dir, Some(method))?,
+        None => Model::builtin(py, method)?,
     };
-    detached(py, move || {
-        let generator = match &model {
-            Some(dir) => Generator::load(dir, Some(method))?,
-            None => Generator::builtin(method)?,
-        };
-        generator.dance(&song, &options).map(|d| d.motion)
-    })
-    .map(Motion::new)
+    dance_to_song(py, model.generator(), &song, seed)
 }

@@ -3,17 +3,21 @@
 
 use std::path::PathBuf;
 
-use choreo_model::evaluate_on_dataset;
+use choreo_model::{Method, evaluate_on_dataset};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use serde_json::Value;
 
 use crate::audio::as_path;
-use crate::errors::{detached, model_error};
+use crate::errors::{detached, model_error, model_input_error};
 use crate::json::to_python;
 use crate::model::Model;
 
-/// Evaluate a model on a data set against its ground-truth motion.
+/// Evaluate the thesis network on a data set against its ground-truth motion.
+///
+/// The choreography generator (the default ``Model``) is scored by ``choreo eval DATA`` on
+/// the command line instead: its dances re-compose real motion, so a frame-by-frame error
+/// against the ground truth says little about them.
 ///
 /// Each pair's song goes through the model; its raw output (quaternion components before
 /// normalisation, what training minimises) is compared with the pair's motion. Two baselines
@@ -28,7 +32,8 @@ use crate::model::Model;
 ///     skeleton; pairs without a split count as training, ``test`` pairs are left out. It
 ///     needs at least one training pair (the baselines are fitted on the training split).
 /// model : Model, str, os.PathLike or None
-///     The model, or its directory; ``None`` for the built-in model.
+///     A thesis ``Model`` (``method='thesis'``), or a model directory (its thesis network);
+///     ``None`` for the built-in thesis network.
 /// split : {'train', 'val'} or None
 ///     Report only the pairs and the total of this split; ``None`` for both.
 ///
@@ -48,7 +53,8 @@ use crate::model::Model;
 /// ModelFileNotFoundError
 ///     For a missing data set or model directory, or a file they name.
 /// ModelInputError
-///     If the data set's skeleton or features do not fit the model.
+///     If the data set's skeleton or features do not fit the model, or if ``model`` is the
+///     choreography generator.
 /// ModelError
 ///     If the data set has no training pair, or the model cannot be loaded.
 #[pyfunction]
@@ -68,7 +74,18 @@ pub fn evaluate<'py>(
         )));
     }
     let model = resolve_model(py, model)?;
-    let choreographer = &model.get().choreographer;
+    let Some(choreographer) = model.get().thesis() else {
+        return Err(model_input_error(
+            py,
+            "model: choreo.evaluate scores the thesis network (its quaternion errors against \
+             the ground truth); this is the choreography generator, which copies no pose \
+             frame by frame. Pass choreo.Model.default(method=\"thesis\") or \
+             choreo.Model.load(dir, method=\"thesis\"), or score the choreography generator's \
+             dances (liveliness, beats, tempo, travel, FID) with `choreo eval DATA` on the \
+             command line"
+                .to_string(),
+        ));
+    };
     check_has_training_pairs(py, &data_dir)?;
     let report = detached(py, || evaluate_on_dataset(choreographer, &data_dir))?;
     let mut report = serde_json::to_value(&report)
@@ -79,16 +96,16 @@ pub fn evaluate<'py>(
     to_python(py, &report)
 }
 
-/// A `Model` as given, loaded from its directory, or the built-in one.
+/// A `Model` as given, the thesis network of a model directory, or the built-in one.
 fn resolve_model(py: Python<'_>, model: Option<&Bound<'_, PyAny>>) -> PyResult<Py<Model>> {
     match model {
-        None => Py::new(py, Model::builtin(py)?),
+        None => Py::new(py, Model::builtin(py, Method::Thesis)?),
         Some(model) => {
             if let Ok(model) = model.cast::<Model>() {
                 return Ok(model.clone().unbind());
             }
             match as_path(model)? {
-                Some(path) => Py::new(py, Model::from_dir(py, path)?),
+                Some(path) => Py::new(py, Model::from_dir(py, path, Some(Method::Thesis))?),
                 None => Err(pyo3::exceptions::PyTypeError::new_err(format!(
                     "model: expected a choreo.Model, a model directory or None, got {}",
                     model.get_type().name()?

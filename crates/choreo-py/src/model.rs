@@ -1,54 +1,103 @@
-//! `choreo.Model`: a trained music-to-motion model (the built-in one or a model directory) and
-//! the dance it generates for a song or for its audio features.
+//! `choreo.Model`: a model that dances, either generator: the default beat-synchronous
+//! choreography (real motion re-composed on the song's beats) or the thesis network; the
+//! built-in one or a model directory's.
 
 use std::path::PathBuf;
 
-use choreo_model::{Choreographer, default_device};
+use choreo_model::{Choreographer, DanceOptions, Generator, Method};
 use numpy::PyUntypedArrayMethods;
 use pyo3::prelude::*;
 
 use crate::arrays::{Axis, float32_array};
 use crate::audio::as_path;
-use crate::errors::{detached, model_input_error};
+use crate::errors::{IntoPyException, detached, model_input_error};
 use crate::motion::Motion;
 
-/// A trained music-to-motion model: the thesis LSTM with its feature normaliser and skeleton.
+/// A model that dances: the choreography generator or the thesis network, with its skeleton.
 #[pyclass(module = "choreo", frozen)]
 pub struct Model {
-    pub(crate) choreographer: Choreographer,
+    generator: Generator,
     /// The model directory, `None` for the built-in model.
     path: Option<PathBuf>,
 }
 
+/// `name` as a generator method; an unknown name is a `ValueError`.
+pub(crate) fn parse_method(py: Python<'_>, name: &str) -> PyResult<Method> {
+    name.parse::<Method>()
+        .map_err(|error| error.into_exception(py))
+}
+
 impl Model {
-    /// The built-in model.
-    pub(crate) fn builtin(py: Python<'_>) -> PyResult<Model> {
-        let choreographer = detached(py, Choreographer::builtin)?;
+    /// The built-in model of `method`.
+    pub(crate) fn builtin(py: Python<'_>, method: Method) -> PyResult<Model> {
+        let generator = detached(py, || Generator::builtin(method))?;
         Ok(Model {
-            choreographer,
+            generator,
             path: None,
         })
     }
 
-    /// The model of the model directory `path`.
-    pub(crate) fn from_dir(py: Python<'_>, path: PathBuf) -> PyResult<Model> {
-        let choreographer = detached(py, || Choreographer::load(&path, &default_device()))?;
+    /// The model of `method` in the model directory `path`; with `None`, its choreography
+    /// library if it has one, else its thesis network.
+    pub(crate) fn from_dir(
+        py: Python<'_>,
+        path: PathBuf,
+        method: Option<Method>,
+    ) -> PyResult<Model> {
+        let generator = detached(py, || Generator::load(&path, method))?;
         Ok(Model {
-            choreographer,
+            generator,
             path: Some(path),
         })
     }
+
+    /// The generator.
+    pub(crate) fn generator(&self) -> &Generator {
+        &self.generator
+    }
+
+    /// The thesis network, `None` for the choreography generator.
+    pub(crate) fn thesis(&self) -> Option<&Choreographer> {
+        match &self.generator {
+            Generator::Thesis(choreographer) => Some(choreographer),
+            Generator::Choreography(_) => None,
+        }
+    }
+}
+
+/// Dances to the song at `path` with `generator` and `seed`, without the GIL.
+pub(crate) fn dance_to_song(
+    py: Python<'_>,
+    generator: &Generator,
+    path: &std::path::Path,
+    seed: u64,
+) -> PyResult<Motion> {
+    let options = DanceOptions {
+        seed,
+        ..DanceOptions::default()
+    };
+    detached(py, || {
+        generator.dance(path, &options).map(|dance| dance.motion)
+    })
+    .map(Motion::new)
 }
 
 #[pymethods]
 impl Model {
     /// Load the model of a model directory (written by :func:`choreo.train` or
-    /// ``choreo train``): the snapshot its ``MODEL`` file names, the best so far.
+    /// ``choreo train``).
+    ///
+    /// A model directory may hold either generator or both: the choreography library (its
+    /// ``choreography/`` folder, from ``choreo train``) and the thesis network (the snapshot
+    /// its ``MODEL`` file names, the best so far).
     ///
     /// Parameters
     /// ----------
     /// path : str or os.PathLike
     ///     The model directory.
+    /// method : {'choreography', 'thesis'} or None
+    ///     Which generator to load; ``None``: the choreography library if the directory has
+    ///     one, else its thesis network.
     ///
     /// Returns
     /// -------
@@ -57,53 +106,96 @@ impl Model {
     /// Raises
     /// ------
     /// ModelFileNotFoundError
-    ///     If the directory, or a file of its snapshot, does not exist.
+    ///     If the directory, or a file of its snapshot, does not exist, or if
+    ///     ``method='choreography'`` and it has no choreography library.
     /// ModelError
     ///     If its files are malformed or do not belong together.
+    /// ValueError
+    ///     For an unknown method.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Model> {
-        Model::from_dir(py, path)
+    #[pyo3(signature = (path, method = None))]
+    fn load(py: Python<'_>, path: PathBuf, method: Option<&str>) -> PyResult<Model> {
+        let method = method.map(|name| parse_method(py, name)).transpose()?;
+        Model::from_dir(py, path, method)
     }
 
-    /// The built-in model: trained on the Dance-with-Melody training split, 17 joints, 26 fps,
-    /// ``stft755`` features (see ``models/builtin/TRAINING.md``). Needs no files.
+    /// The built-in model. Needs no files.
+    ///
+    /// ``'choreography'`` (the default) re-composes real motion of the Dance-with-Melody
+    /// training split on the song's beats: the dancer travels and turns. ``'thesis'`` is the
+    /// thesis's LSTM network trained on the same split, 17 joints, 26 fps, ``stft755``
+    /// features (see ``models/builtin/TRAINING.md``).
+    ///
+    /// Parameters
+    /// ----------
+    /// method : {'choreography', 'thesis'}
+    ///     Which generator.
     ///
     /// Returns
     /// -------
     /// model : Model
+    ///
+    /// Raises
+    /// ------
+    /// ValueError
+    ///     For an unknown method.
     #[staticmethod]
-    fn default(py: Python<'_>) -> PyResult<Model> {
-        Model::builtin(py)
+    #[pyo3(signature = (method = "choreography"))]
+    fn default(py: Python<'_>, method: &str) -> PyResult<Model> {
+        let method = parse_method(py, method)?;
+        Model::builtin(py, method)
     }
 
-    /// Frames per second of the features the model reads and of the motion it generates.
+    /// Which generator dances: ``'choreography'`` or ``'thesis'``.
+    #[getter]
+    fn method(&self) -> &'static str {
+        self.generator.method().name()
+    }
+
+    /// Frames per second of the motion the model generates (and, for the thesis network, of
+    /// the features it reads).
     #[getter]
     fn fps(&self) -> f64 {
-        self.choreographer.config().fps
+        self.generator.fps(&DanceOptions::default())
     }
 
-    /// Columns of the audio features the model reads (755 for ``stft755``).
+    /// Columns of the audio features the thesis network reads (755 for ``stft755``);
+    /// ``None`` for the choreography generator, which reads no features.
     #[getter]
-    fn feature_dim(&self) -> usize {
-        self.choreographer.config().model.input_dim
+    fn feature_dim(&self) -> Option<usize> {
+        self.thesis()
+            .map(|choreographer| choreographer.config().model.input_dim)
     }
 
     /// Names of the joints of the model's skeleton, in file order; one quaternion each.
     #[getter]
     fn joint_names(&self) -> Vec<String> {
-        let skeleton = self.choreographer.skeleton();
-        skeleton
-            .joint_names()
-            .into_iter()
-            .map(String::from)
-            .collect()
+        match &self.generator {
+            Generator::Thesis(choreographer) => choreographer
+                .skeleton()
+                .joint_names()
+                .into_iter()
+                .map(String::from)
+                .collect(),
+            Generator::Choreography(library) => {
+                let skeleton = &library.skeleton.skeleton;
+                skeleton
+                    .rotating_joints()
+                    .into_iter()
+                    .map(|joint| skeleton.joints[joint].name.clone())
+                    .collect()
+            }
+        }
     }
 
-    /// The configuration the model was trained with, as ``choreo.train`` takes it: keys
-    /// ``fps``, ``model`` (sizes) and ``training`` (optimiser, epochs, windows).
+    /// The configuration the thesis network was trained with, as ``choreo.train`` takes it:
+    /// keys ``fps``, ``model`` (sizes) and ``training`` (optimiser, epochs, windows);
+    /// ``None`` for the choreography generator.
     #[getter]
-    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        crate::json::to_python(py, self.choreographer.config())
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.thesis()
+            .map(|choreographer| crate::json::to_python(py, choreographer.config()))
+            .transpose()
     }
 
     /// The model directory, or ``None`` for the built-in model.
@@ -112,19 +204,26 @@ impl Model {
         self.path.clone()
     }
 
-    /// Generate a dance for a song, or for its audio features.
+    /// Generate a dance for a song, or (thesis network only) for its audio features.
     ///
-    /// The LSTM runs over the whole song (in chunks that carry its state, so memory stays
-    /// bounded); each joint's output is normalised to a unit quaternion and made
-    /// sign-continuous over time, and the motion gets the model's skeleton, Euler order ZXY,
-    /// no root translation.
+    /// The choreography generator finds the song's beats and bars, chooses a path of real
+    /// motion units through its transition graph that matches the music, time-warps every
+    /// unit onto the song's beat intervals and integrates the root's trajectory: the motion
+    /// has root translation, and the ``seed`` picks among equally good dances.
+    ///
+    /// The thesis network runs its LSTM over the whole song (in chunks that carry its state,
+    /// so memory stays bounded); each joint's output is normalised to a unit quaternion and
+    /// made sign-continuous over time, and the motion gets the model's skeleton, Euler order
+    /// ZXY, no root translation. It ignores ``seed``.
     ///
     /// Parameters
     /// ----------
     /// path_or_features : str, os.PathLike or np.ndarray [shape=(frames, feature_dim)]
-    ///     A song (WAV, MP3, FLAC or OGG; its features are computed as
-    ///     ``audio_features(path, fps=model.fps)``), or such features (any real dtype,
-    ///     converted to float32).
+    ///     A song (WAV, MP3, FLAC or OGG), or, for the thesis network, its features as
+    ///     ``audio_features(path, fps=model.fps)`` computes them (any real dtype, converted
+    ///     to float32).
+    /// seed : int
+    ///     The same seed and song give the same dance (choreography generator).
     ///
     /// Returns
     /// -------
@@ -136,20 +235,37 @@ impl Model {
     /// Raises
     /// ------
     /// ModelInputError
-    ///     If the features have another dimension than ``model.feature_dim``.
+    ///     If the features have another dimension than ``model.feature_dim``, or if features
+    ///     are given to the choreography generator (it dances to a song file).
     /// ValueError
     ///     If the features are not a 2-D real array.
     /// AudioFileNotFoundError, AudioError
     ///     For a missing or undecodable song.
-    fn generate(&self, py: Python<'_>, path_or_features: &Bound<'_, PyAny>) -> PyResult<Motion> {
-        let choreographer = &self.choreographer;
+    #[pyo3(signature = (path_or_features, seed = 0))]
+    fn generate(
+        &self,
+        py: Python<'_>,
+        path_or_features: &Bound<'_, PyAny>,
+        seed: u64,
+    ) -> PyResult<Motion> {
         if let Some(path) = as_path(path_or_features)? {
-            return detached(py, || choreographer.dance(&path)).map(Motion::new);
+            return dance_to_song(py, &self.generator, &path, seed);
         }
+        let Some(choreographer) = self.thesis() else {
+            return Err(model_input_error(
+                py,
+                format!(
+                    "path_or_features: the choreography generator dances to a song, not to \
+                     audio features: pass the path of a song file (WAV, MP3, FLAC or OGG), or \
+                     use choreo.Model.default(method=\"thesis\") for features (got {})",
+                    path_or_features.get_type().name()?
+                ),
+            ));
+        };
         let shape = [Axis::any("frames"), Axis::any("feature_dim")];
         let features = float32_array(path_or_features, "features", &shape)?;
         let columns = features.shape()[1];
-        let dim = self.feature_dim();
+        let dim = choreographer.config().model.input_dim;
         if columns != dim {
             return Err(model_input_error(
                 py,
@@ -165,14 +281,24 @@ impl Model {
     }
 
     fn __repr__(&self) -> String {
-        let config = self.choreographer.config();
         let source = match &self.path {
             Some(path) => path.display().to_string(),
             None => "built-in".to_string(),
         };
-        format!(
-            "<choreo.Model {source}: {} features -> {} joints at {} fps>",
-            config.model.input_dim, config.model.joints, config.fps
-        )
+        match &self.generator {
+            Generator::Thesis(choreographer) => {
+                let config = choreographer.config();
+                format!(
+                    "<choreo.Model {source} thesis: {} features -> {} joints at {} fps>",
+                    config.model.input_dim, config.model.joints, config.fps
+                )
+            }
+            Generator::Choreography(library) => format!(
+                "<choreo.Model {source} choreography: {} motion units -> {} joints at {} fps>",
+                library.units.len(),
+                self.joint_names().len(),
+                self.fps()
+            ),
+        }
     }
 }

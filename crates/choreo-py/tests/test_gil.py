@@ -61,7 +61,7 @@ def test_time_stretch_lets_other_threads_run() -> None:
 
 
 def test_generate_lets_other_threads_run() -> None:
-    model = choreo.Model.default()
+    model = choreo.Model.default(method="thesis")
     # Two minutes of random features at 26 fps: the LSTM over 3120 frames.
     features = np.random.default_rng(0).standard_normal((26 * 120, 755)).astype(np.float32)
     ticks, seconds = ticks_during(lambda: model.generate(features))

@@ -1,9 +1,11 @@
-"""The model as a user meets it: the built-in model dances to a song or to its features, and
-bad input raises the model's exceptions."""
+"""The model as a user meets it: the built-in models (the default choreography generator and
+the thesis network) dance to a song, the thesis network to its features too, and bad input
+raises the model's exceptions."""
 
 from __future__ import annotations
 
 import math
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +20,13 @@ BUILTIN = Path(__file__).resolve().parents[3] / "models" / "builtin"
 
 @pytest.fixture(scope="module")
 def model() -> choreo.Model:
+    """The thesis network."""
+    return choreo.Model.default(method="thesis")
+
+
+@pytest.fixture(scope="module")
+def choreography() -> choreo.Model:
+    """The default generator."""
     return choreo.Model.default()
 
 
@@ -130,8 +139,12 @@ def test_dance_with_the_default_generator_travels_and_follows_the_seed(
     assert np.linalg.norm(root[:, [0, 2]] - root[:1, [0, 2]], axis=1).max() > 1.0
     same = choreo.dance(path, seed=0)
     np.testing.assert_array_equal(same.quaternions, motion.quaternions)
-    other = choreo.dance(path, seed=12345)
-    assert not np.array_equal(other.quaternions, motion.quaternions)
+    # The seed weighs in as a small variation term: not every seed changes the chosen path
+    # on a 2 s song, but some do.
+    assert any(
+        not np.array_equal(choreo.dance(path, seed=seed).quaternions, motion.quaternions)
+        for seed in range(1, 9)
+    )
 
 
 def test_dance_with_the_thesis_method_is_the_models_dance(
@@ -142,3 +155,129 @@ def test_dance_with_the_thesis_method_is_the_models_dance(
     np.testing.assert_allclose(thesis.quaternions, model.generate(path).quaternions, atol=1e-6)
     with pytest.raises(ValueError, match="unknown method"):
         choreo.dance(path, method="bogus")
+
+
+def root_travel(motion: choreo.Motion) -> float:
+    """The farthest the root gets from where it starts, over the floor (x, z)."""
+    root = motion.positions()[:, 0]
+    return float(np.linalg.norm(root[:, [0, 2]] - root[:1, [0, 2]], axis=1).max())
+
+
+def test_the_default_model_is_the_choreography_generator(choreography: choreo.Model) -> None:
+    assert choreography.method == "choreography"
+    assert choreo.Model.default(method="thesis").method == "thesis"
+    assert choreography.fps == 26.0
+    assert choreography.joint_names == builtin_skeleton().joint_names
+    assert choreography.feature_dim is None
+    assert choreography.config is None
+    assert choreography.path is None
+    assert "built-in" in repr(choreography)
+    assert "choreography" in repr(choreography)
+    assert "thesis" in repr(choreo.Model.default(method="thesis"))
+
+
+def test_the_choreography_generator_travels_and_follows_the_seed(
+    choreography: choreo.Model, song: tuple[Path, int]
+) -> None:
+    path, samples = song
+    motion = choreography.generate(path)
+    frames = math.ceil(samples * 26 / SAMPLE_RATE)
+    assert motion.frame_count == frames
+    assert motion.fps == pytest.approx(26.0)
+    assert motion.joint_names == choreography.joint_names
+    quaternions = motion.quaternions
+    assert quaternions.shape == (frames, 17, 4)
+    np.testing.assert_allclose(np.linalg.norm(quaternions, axis=2), 1.0, atol=1e-4)
+    # Real motion with its root translation: the dancer moves over the floor.
+    assert root_travel(motion) > 1.0
+    # The same seed, the same dance; another seed, another dance (the seed weighs in as a
+    # small variation term, so not every seed changes the path on a 2 s song).
+    np.testing.assert_array_equal(choreography.generate(path, seed=0).quaternions, quaternions)
+    np.testing.assert_array_equal(choreography.generate(str(path)).quaternions, quaternions)
+    others = {seed: choreography.generate(path, seed=seed) for seed in range(1, 9)}
+    changed = [s for s, m in others.items() if not np.array_equal(m.quaternions, quaternions)]
+    assert changed, "no seed in 1..8 changes the dance"
+    seed = changed[0]
+    np.testing.assert_array_equal(
+        choreography.generate(path, seed=seed).quaternions, others[seed].quaternions
+    )
+    # choreo.dance is the default model's generate.
+    assert choreo.dance(path, seed=seed).to_bvh_string() == others[seed].to_bvh_string()
+
+
+def test_the_thesis_network_ignores_the_seed(model: choreo.Model, song: tuple[Path, int]) -> None:
+    path, _ = song
+    np.testing.assert_array_equal(
+        model.generate(path, seed=7).quaternions, model.generate(path).quaternions
+    )
+
+
+def test_the_choreography_generator_refuses_features(
+    choreography: choreo.Model, song: tuple[Path, int]
+) -> None:
+    features = choreo.audio_features(song[0], fps=26)
+    with pytest.raises(choreo.ModelInputError, match="dances to a song") as raised:
+        choreography.generate(features)
+    assert isinstance(raised.value, ValueError)
+    assert 'method="thesis"' in str(raised.value)
+
+
+def test_an_unknown_method_is_a_value_error(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="unknown method"):
+        choreo.Model.default(method="bogus")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="unknown method"):
+        choreo.Model.load(tmp_path, method="bogus")  # type: ignore[arg-type]
+
+
+def test_load_a_model_directory_with_a_choreography_library(
+    choreography: choreo.Model, song: tuple[Path, int], tmp_path: Path
+) -> None:
+    path, _ = song
+    shutil.copytree(BUILTIN / "choreography", tmp_path / "choreography")
+    loaded = choreo.Model.load(tmp_path)
+    assert loaded.method == "choreography"
+    assert loaded.path == tmp_path
+    assert str(tmp_path) in repr(loaded)
+    assert loaded.joint_names == choreography.joint_names
+    assert choreo.Model.load(tmp_path, method="choreography").method == "choreography"
+    # The built-in library's files: the built-in model's dance.
+    dance = loaded.generate(path, seed=3)
+    assert dance.to_bvh_string() == choreography.generate(path, seed=3).to_bvh_string()
+    assert choreo.dance(path, seed=3, model=tmp_path).to_bvh_string() == dance.to_bvh_string()
+    # It has no thesis network.
+    with pytest.raises(choreo.ModelFileNotFoundError):
+        choreo.Model.load(tmp_path, method="thesis")
+
+
+def test_a_directory_with_both_generators(
+    model: choreo.Model, song: tuple[Path, int], tmp_path: Path
+) -> None:
+    path, _ = song
+    both = tmp_path / "both"
+    shutil.copytree(BUILTIN, both)
+    assert choreo.Model.load(both).method == "choreography"
+    thesis = choreo.Model.load(both, method="thesis")
+    assert thesis.method == "thesis"
+    assert thesis.feature_dim == 755
+    assert thesis.config == model.config
+    np.testing.assert_allclose(
+        thesis.generate(path).quaternions, model.generate(path).quaternions, atol=1e-6
+    )
+
+
+def test_a_directory_without_a_library_has_no_choreography_model(
+    model: choreo.Model, tmp_path: Path
+) -> None:
+    with pytest.raises(choreo.ModelFileNotFoundError, match="no choreography library") as raised:
+        choreo.Model.load(tmp_path, method="choreography")
+    assert isinstance(raised.value, FileNotFoundError)
+    assert raised.value.filename == str(tmp_path)
+    with pytest.raises(choreo.ModelFileNotFoundError):
+        choreo.dance(tmp_path / "song.wav", model=tmp_path)
+
+
+def test_evaluate_points_the_choreography_generator_to_choreo_eval(
+    choreography: choreo.Model, tmp_path: Path
+) -> None:
+    with pytest.raises(choreo.ModelInputError, match="choreo eval"):
+        choreo.evaluate(tmp_path, model=choreography)

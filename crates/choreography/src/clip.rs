@@ -69,7 +69,23 @@ impl Clip {
                 rotations[frame * joints + joint] = q;
             }
         }
-        let root: Vec<DVec3> = (0..frames).map(|f| world.position(f, 0)).collect();
+        let floor = floor_heights(
+            &(0..frames)
+                .map(|f| {
+                    world
+                        .frame(f)
+                        .iter()
+                        .map(|p| p.y)
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .collect::<Vec<_>>(),
+            motion.motion.fps(),
+        );
+        // Every clip stands on y = 0: captures differ in floor height (and one floor drifts
+        // by 40 cm over a minute), and units of different clips must meet on the same floor.
+        let root: Vec<DVec3> = (0..frames)
+            .map(|f| world.position(f, 0) - DVec3::new(0.0, floor[f], 0.0))
+            .collect();
         let yaw = unwrap_angles((0..frames).map(|f| heading(world.rotation(f, 0))));
         if root.iter().any(|p| !p.is_finite()) || rotations.iter().any(|q| !q.is_finite()) {
             return Err(ChoreographyError::clip(name, "non-finite motion values"));
@@ -114,6 +130,32 @@ impl Clip {
             yaw: self.yaw[lower] + (self.yaw[upper] - self.yaw[lower]) * t,
         }
     }
+}
+
+/// Seconds either side of a frame over which its floor is the lowest point.
+const FLOOR_WINDOW_S: f64 = 2.0;
+
+/// The floor under each frame, from the lowest point of each frame: the minimum within
+/// [`FLOOR_WINDOW_S`] either side (a foot touches the floor every few steps), then a moving
+/// average over the same span so that the floor moves smoothly where it drifts.
+pub fn floor_heights(lowest: &[f64], fps: f64) -> Vec<f64> {
+    let reach = (FLOOR_WINDOW_S * fps).round().max(0.0) as usize;
+    let n = lowest.len();
+    let window = |f: usize| f.saturating_sub(reach)..(f + reach + 1).min(n);
+    let minima: Vec<f64> = (0..n)
+        .map(|f| {
+            lowest[window(f)]
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    (0..n)
+        .map(|f| {
+            let span = &minima[window(f)];
+            span.iter().sum::<f64>() / span.len().max(1) as f64
+        })
+        .collect()
 }
 
 /// The heading of a root rotation: the angle about +Y of its forward (+Z) axis projected on
@@ -168,6 +210,24 @@ mod tests {
             let tilted = yaw_rotation(angle) * DQuat::from_rotation_x(0.3);
             assert!((wrap_pi(heading(tilted) - angle)).abs() < 1e-9, "{degrees}");
         }
+    }
+
+    #[test]
+    fn the_floor_is_the_lowest_point_nearby_and_follows_a_drift() {
+        // Feet touch the floor (drifting up 1 cm a second) every second, in between they lift.
+        let fps = 10.0;
+        let lowest: Vec<f64> = (0..200)
+            .map(|f| f as f64 / fps + if f % 10 == 0 { 0.0 } else { 5.0 })
+            .collect();
+        let floor = floor_heights(&lowest, fps);
+        for (f, height) in floor.iter().enumerate().take(160).skip(40) {
+            let expected = f as f64 / fps - 2.0;
+            assert!(
+                (height - expected).abs() < 1.1,
+                "frame {f}: {height} vs {expected}"
+            );
+        }
+        assert!(floor.windows(2).all(|w| (w[1] - w[0]).abs() < 0.5));
     }
 
     #[test]

@@ -89,7 +89,10 @@ pub fn build_graph(
                 })
                 .map(|(b, _)| Edge {
                     to: b,
-                    distance: boundary_distance(&boundaries[a].1, &boundaries[b].0) as f32,
+                    distance: crate::units::round_to(
+                        boundary_distance(&boundaries[a].1, &boundaries[b].0),
+                        2,
+                    ) as f32,
                 })
                 .filter(|e| f64::from(e.distance) <= options.max_distance)
                 .collect();

@@ -20,10 +20,10 @@
 //! ```no_run
 //! use choreography::{DanceOptions, Library, analyse_song, dance};
 //! # fn samples() -> Vec<f32> { vec![0.0; 44_100 * 10] }
-//! let library = Library::load("model/choreography".as_ref())?;
+//! let library = Library::load("model/choreography")?;
 //! let song = analyse_song(&samples(), 44_100, true)?;
 //! let dance = dance(&library, &song, &DanceOptions { seed: 7, ..DanceOptions::default() })?;
-//! dance.motion.save("dance.bvh".as_ref(), &bvh::WriteOptions::default())?;
+//! dance.motion.save("dance.bvh", &bvh::WriteOptions::default())?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![warn(missing_docs)]

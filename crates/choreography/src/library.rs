@@ -217,7 +217,8 @@ impl Library {
     /// Saves the library into the folder `dir`, replacing it whole: the files are written into
     /// a new folder beside it that is renamed into place, so a crash leaves either the old
     /// library or the new one.
-    pub fn save(&self, dir: &Path) -> Result<()> {
+    pub fn save(&self, dir: impl AsRef<Path>) -> Result<()> {
+        let dir = dir.as_ref();
         let files = self.to_files()?;
         let parent = dir
             .parent()
@@ -313,7 +314,8 @@ impl Library {
     }
 
     /// Loads the library folder `dir`.
-    pub fn load(dir: &Path) -> Result<Library> {
+    pub fn load(dir: impl AsRef<Path>) -> Result<Library> {
+        let dir = dir.as_ref();
         let read = |name: &str| -> Result<Vec<u8>> {
             let path = dir.join(name);
             std::fs::read(&path).map_err(|e| ChoreographyError::io(&path, e))
@@ -327,8 +329,8 @@ impl Library {
     }
 
     /// Whether `dir` looks like a library folder (has its `library.json`).
-    pub fn exists_in(dir: &Path) -> bool {
-        dir.join(LIBRARY_FILE).is_file()
+    pub fn exists_in(dir: impl AsRef<Path>) -> bool {
+        dir.as_ref().join(LIBRARY_FILE).is_file()
     }
 
     /// The library from the bytes of its three files (`dir` names them in errors).
@@ -356,7 +358,7 @@ impl Library {
         )?;
         let root_path = dir.join(ROOT_FILE);
         let root: Vec<f32> = read_npy(&root_path, root, &[frames as u64, 3])?;
-        if !(file.fps.is_finite() && file.fps > 0.0) || !root.iter().all(|v| v.is_finite()) {
+        if !(file.fps.is_finite() && file.fps > 0.0 && root.iter().all(|v| v.is_finite())) {
             return Err(ChoreographyError::format(&json_path, "non-finite values"));
         }
         check_indices(&json_path, &file)?;

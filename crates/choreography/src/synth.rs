@@ -59,7 +59,7 @@ impl Default for DanceOptions {
             match_weight: 1.0,
             transition_weight: 1.0,
             floor_weight: 1.0,
-            variation_weight: 0.3,
+            variation_weight: 0.5,
             tempo_weight: 1.0,
         }
     }
@@ -272,7 +272,15 @@ fn search(
             }
         })
         .collect();
-    steps.push(best(first, options.beam_width));
+    // The seed picks where the dance starts, among the best-matching units of the first
+    // beat: without it a song without much variation in its music (a click track) would get
+    // the same dance from nearly every seed.
+    let mut first = best(first, options.beam_width);
+    if !first.is_empty() {
+        let pick = (uniform(options.seed, u64::MAX, 0) * first.len() as f64) as usize;
+        first = vec![first.swap_remove(pick.min(first.len() - 1))];
+    }
+    steps.push(first);
 
     for k in 1..intervals {
         let scorer = library

@@ -139,21 +139,29 @@ pub fn cut_units(
         let descriptor = motion_descriptor(clip, first, last, &upper, &pose_only);
         let start_root = clip.root[first];
         let step = yaw_rotation(-clip.yaw[first]) * (clip.root[last] - start_root);
+        // Rounded to what matters (10 µs, 0.1 mm, 1e-5 rad, 4 decimals of a descriptor): the
+        // library's JSON is part of the built-in model's size.
         out.units.push(Unit {
             clip: clip_index,
-            start_s,
-            end_s,
+            start_s: round_to(start_s, 5),
+            end_s: round_to(end_s, 5),
             beats_per_bar: song.beats_per_bar,
             bar_position: song.bar_position(interval),
             next: None,
-            music: song.descriptors[interval],
-            motion: descriptor,
-            displacement: [step.x, step.z],
-            turn: clip.yaw[last] - clip.yaw[first],
+            music: song.descriptors[interval].map(|v| round_to(v.into(), 4) as f32),
+            motion: descriptor.map(|v| round_to(v.into(), 4) as f32),
+            displacement: [round_to(step.x, 3), round_to(step.z, 3)],
+            turn: round_to(clip.yaw[last] - clip.yaw[first], 5),
         });
         out.boundaries.push((boundary(first), boundary(last)));
     }
     out
+}
+
+/// `value` rounded to `decimals` decimal places.
+pub(crate) fn round_to(value: f64, decimals: i32) -> f64 {
+    let scale = 10f64.powi(decimals);
+    (value * scale).round() / scale
 }
 
 fn motion_descriptor(

@@ -77,16 +77,21 @@ pub fn pfc(motion: &PointMotion, warnings: &mut Vec<String>) -> Result<Option<f6
 }
 
 /// Foot points count as touching the floor below this height above their own 20th
-/// percentile height, cm.
+/// percentile height (within [`CONTACT_WINDOW_S`]), cm.
 pub const CONTACT_MARGIN_CM: f64 = 2.0;
+/// Seconds either side of a frame over which a foot point's 20th-percentile height is taken:
+/// a local floor, because captures drift (one of the shared recordings rises 40 cm in a
+/// minute), and a floor fixed over the whole motion would count only part of it as contact.
+pub const CONTACT_WINDOW_S: f64 = 2.0;
 /// A touching foot point that moves more than this horizontally in one frame skates, cm.
 pub const SKATE_STEP_CM: f64 = 2.5;
 
 /// Share of frame steps with foot skating, in `[0, 1]`: the steps `f -> f+1` in which some
 /// foot point ([`foot_points`], both sides) is at or below its contact height in both frames
-/// and moves more than 2.5 cm horizontally. A point's contact height is its 20th-percentile
-/// height over the motion plus 2 cm (a per-point floor that does not need the floor's height,
-/// nor the lowest frame of a noisy capture).
+/// and moves more than 2.5 cm horizontally. A point's contact height at frame `f` is its
+/// 20th-percentile height over the frames within 2 s of `f`, plus 2 cm (a per-point local
+/// floor that needs neither the floor's height, nor the lowest frame of a noisy capture, nor a
+/// level floor).
 ///
 /// The threshold is per frame at the motion's rate (2.5 cm per frame is 65 cm/s at 26 fps);
 /// compare motions at one rate. An error when a side has no foot point; `None` and a warning
@@ -100,22 +105,30 @@ pub fn foot_skating(
     if !motion.check_frames("foot skating", 2, warnings) {
         return Ok(None);
     }
-    let contact: Vec<f64> = feet
+    let reach = (CONTACT_WINDOW_S * motion.fps).round().max(0.0) as usize;
+    let contact: Vec<Vec<f64>> = feet
         .iter()
         .map(|&p| {
-            let mut heights: Vec<f64> = (0..motion.frames)
+            let heights: Vec<f64> = (0..motion.frames)
                 .map(|f| motion.position(f, p).y)
                 .collect();
-            heights.sort_by(f64::total_cmp);
-            percentile(&heights, 0.2) + CONTACT_MARGIN_CM
+            (0..motion.frames)
+                .map(|f| {
+                    let mut window = heights
+                        [f.saturating_sub(reach)..(f + reach + 1).min(motion.frames)]
+                        .to_vec();
+                    window.sort_by(f64::total_cmp);
+                    percentile(&window, 0.2) + CONTACT_MARGIN_CM
+                })
+                .collect()
         })
         .collect();
     let skating = (0..motion.frames - 1)
         .filter(|&f| {
-            feet.iter().zip(&contact).any(|(&p, &h)| {
+            feet.iter().zip(&contact).any(|(&p, h)| {
                 let a = motion.position(f, p);
                 let b = motion.position(f + 1, p);
-                a.y <= h && b.y <= h && (b.x - a.x).hypot(b.z - a.z) > SKATE_STEP_CM
+                a.y <= h[f] && b.y <= h[f + 1] && (b.x - a.x).hypot(b.z - a.z) > SKATE_STEP_CM
             })
         })
         .count();

@@ -97,6 +97,26 @@ fn skating_and_pfc() {
     assert!(warnings.is_empty(), "{warnings:?}");
 }
 
+/// On a floor that drifts up by 0.7 cm a second (as one shared capture does: 40 cm in 57 s),
+/// a foot that is on the floor all the time and slides 3 cm a frame skates in every frame; a
+/// floor fixed at the motion's 20th-percentile height would count only about half of them.
+#[test]
+fn skating_is_measured_against_a_local_floor() {
+    let fps = 25.0;
+    let frames = 250;
+    let mut warnings = Vec::new();
+    let drifting = figure(fps, frames, |name, t| {
+        let rise = 0.7 * t;
+        if name.contains("Foot") {
+            DVec3::new(3.0 * t * fps, rise, 0.0)
+        } else {
+            DVec3::new(0.0, rise, 0.0)
+        }
+    });
+    let share = foot_skating(&drifting, &mut warnings).unwrap().unwrap();
+    assert!(share > 0.95, "{share}");
+}
+
 /// Liveliness and mean joint distance on motions with known answers: every point moving 2 cm
 /// per frame along Y at 25 fps has speed 50 cm/s; two poses 4 cm apart are 4 cm apart;
 /// horizontal travel of the whole figure counts for neither.

@@ -24,7 +24,7 @@ pub const BACKGROUND: [u8; 3] = [250, 250, 246];
 /// Colour of the floor grid (sRGB).
 pub const GRID: [u8; 3] = [200, 200, 200];
 
-/// How to draw: picture size, camera, and the frame rate of moving pictures.
+/// How to draw: picture size, camera, its framing, and the frame rate of moving pictures.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RenderOptions {
     /// Picture width in pixels (16 to 8192).
@@ -36,16 +36,20 @@ pub struct RenderOptions {
     /// Frames per second of a GIF or video; `None`: the first figure's own rate (a GIF caps it,
     /// see [`crate::write_gif`]).
     pub frames_per_second: Option<f64>,
+    /// How the camera frames the dance over time: a fixed camera for the whole dance, one
+    /// that follows the dancer, or the choice between them by how far the dance travels.
+    pub framing: Framing,
 }
 
 impl Default for RenderOptions {
-    /// 640 x 480, front camera, the motion's own frame rate.
+    /// 640 x 480, front camera, the motion's own frame rate, [`Framing::Auto`].
     fn default() -> Self {
         RenderOptions {
             width: 640,
             height: 480,
             camera: CameraMode::Front,
             frames_per_second: None,
+            framing: Framing::Auto,
         }
     }
 }
@@ -205,13 +209,14 @@ pub struct FrameRenderer<'a> {
 }
 
 impl<'a> FrameRenderer<'a> {
-    /// A renderer for `scene` at the size and camera of `options`, framed by
-    /// [`Framing::Auto`]: the camera follows a dancer who travels far.
+    /// A renderer for `scene` at the size, camera and framing of `options` (by default
+    /// [`Framing::Auto`]: the camera follows a dancer who travels far).
     pub fn new(scene: Scene<'a>, options: &RenderOptions) -> Result<FrameRenderer<'a>> {
-        FrameRenderer::with_framing(scene, options, Framing::Auto)
+        FrameRenderer::with_framing(scene, options, options.framing)
     }
 
-    /// A renderer for `scene` at the size and camera of `options`, framed as `framing` says.
+    /// A renderer for `scene` at the size and camera of `options`, framed as `framing` says
+    /// (in place of `options.framing`).
     pub fn with_framing(
         scene: Scene<'a>,
         options: &RenderOptions,

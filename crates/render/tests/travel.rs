@@ -267,3 +267,46 @@ fn each_gif_frame(path: &Path, mut check: impl FnMut(usize, u32, u32, &[u8])) ->
     }
     count
 }
+
+#[test]
+fn the_options_framing_decides_the_camera_of_every_output() {
+    // The test dancer walks a circle 2 units across: Auto keeps one camera (see above), but
+    // asked to follow, every output's camera follows.
+    let figure = common::dancer(30.0, 4.0);
+    let scene = Scene::from(&figure);
+    let options = |framing| RenderOptions {
+        width: 160,
+        height: 120,
+        frames_per_second: Some(10.0),
+        framing,
+        ..RenderOptions::default()
+    };
+    assert_eq!(RenderOptions::default().framing, Framing::Auto);
+    for (framing, follows) in [
+        (Framing::Auto, false),
+        (Framing::Whole, false),
+        (Framing::Follow, true),
+    ] {
+        let renderer = FrameRenderer::new(scene, &options(framing)).unwrap();
+        assert_eq!(renderer.camera_path().follows(), follows, "{framing:?}");
+        // An explicit framing still wins over the options'.
+        let explicit = FrameRenderer::with_framing(scene, &options(framing), Framing::Follow);
+        assert!(explicit.unwrap().camera_path().follows());
+    }
+    let folder = tempfile::tempdir().unwrap();
+    let gif = |framing, name: &str| {
+        let path = folder.path().join(name);
+        write_gif(scene, &options(framing), &path).unwrap();
+        std::fs::read(path).unwrap()
+    };
+    assert_eq!(
+        gif(Framing::Auto, "auto.gif"),
+        gif(Framing::Whole, "whole.gif")
+    );
+    assert_ne!(
+        gif(Framing::Whole, "whole.gif"),
+        gif(Framing::Follow, "follow.gif")
+    );
+    let page = |framing| choreo_render::html_player(scene, None, &options(framing)).unwrap();
+    assert_ne!(page(Framing::Whole), page(Framing::Follow));
+}

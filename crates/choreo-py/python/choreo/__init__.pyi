@@ -34,6 +34,7 @@ __all__ = [
     "__version__",
     "audio_features",
     "beat_track",
+    "dance",
     "evaluate",
     "import_dance_with_melody",
     "load_audio",
@@ -152,33 +153,42 @@ def beat_track(
 
 @final
 class Model:
-    """A trained music-to-motion model: the thesis LSTM with its normaliser and skeleton."""
+    """A model that dances: the beat-synchronous choreography generator (the default) or the
+    thesis LSTM network, with its skeleton."""
 
     @staticmethod
-    def load(path: _Path) -> Model:
-        """The model of a model directory (its ``MODEL`` snapshot); raises
-        :class:`ModelFileNotFoundError` when it is missing."""
+    def load(path: _Path, method: Literal["choreography", "thesis"] | None = None) -> Model:
+        """The model of a model directory: its choreography library or its thesis network
+        (``None``: the library if it has one); raises :class:`ModelFileNotFoundError` when
+        it is missing."""
     @staticmethod
-    def default() -> Model:
-        """The built-in model (Dance-with-Melody, 17 joints, 26 fps, ``stft755``)."""
+    def default(method: Literal["choreography", "thesis"] = "choreography") -> Model:
+        """The built-in model: the choreography generator, or the thesis network
+        (Dance-with-Melody, 17 joints, 26 fps, ``stft755``)."""
+    @property
+    def method(self) -> Literal["choreography", "thesis"]:
+        """Which generator dances."""
     @property
     def fps(self) -> float:
-        """Frames per second of the features read and the motion generated."""
+        """Frames per second of the motion generated (and of the thesis's features)."""
     @property
-    def feature_dim(self) -> int:
-        """Columns of the audio features the model reads (755)."""
+    def feature_dim(self) -> int | None:
+        """Columns of the audio features the thesis network reads (755); ``None`` for the
+        choreography generator."""
     @property
     def joint_names(self) -> list[str]:
         """Joints of the model's skeleton, one quaternion each."""
     @property
-    def config(self) -> dict[str, Any]:
-        """The training configuration (``fps``, ``model``, ``training``)."""
+    def config(self) -> dict[str, Any] | None:
+        """The thesis network's training configuration (``fps``, ``model``, ``training``);
+        ``None`` for the choreography generator."""
     @property
     def path(self) -> pathlib.Path | None:
         """The model directory, ``None`` for the built-in model."""
-    def generate(self, path_or_features: _Path | npt.ArrayLike) -> Motion:
-        """A dance for a song, or for its features of shape ``(frames, feature_dim)``:
-        ``frames`` frames at ``fps``, quaternions ``(frames, len(joint_names), 4)``."""
+    def generate(self, path_or_features: _Path | npt.ArrayLike, seed: int = 0) -> Motion:
+        """A dance for a song, or (thesis network only) for its features of shape
+        ``(frames, feature_dim)``: ``frames`` frames at ``fps``, quaternions
+        ``(frames, len(joint_names), 4)``; the same seed gives the same dance."""
 
 def train(
     data_dir: _Path,
@@ -197,8 +207,9 @@ def evaluate(
     model: Model | _Path | None = None,
     split: Literal["train", "val"] | None = None,
 ) -> dict[str, Any]:
-    """MSE, SSE and mean angle (degrees) per sequence and per split, for the model and the
-    mean-pose and nearest-neighbour baselines."""
+    """MSE, SSE and mean angle (degrees) per sequence and per split, for the thesis network
+    and the mean-pose and nearest-neighbour baselines (``choreo eval`` scores the
+    choreography generator)."""
 
 def import_dance_with_melody(source: _Path, destination: _Path) -> list[dict[str, Any]]:
     """The Dance-with-Melody points as a BVH data set with a ``dataset.toml``."""
@@ -206,7 +217,7 @@ def import_dance_with_melody(source: _Path, destination: _Path) -> list[dict[str
 
 def dance(
     path: _Path,
-    method: str = "choreography",
+    method: Literal["choreography", "thesis"] = "choreography",
     seed: int = 0,
     model: _Path | None = None,
 ) -> Motion:
