@@ -48,6 +48,61 @@ impl SongAnalysis {
     pub fn intervals(&self) -> usize {
         self.beats.len().saturating_sub(1)
     }
+
+    /// The median beat period, seconds (`None` without an interval).
+    pub fn median_period(&self) -> Option<f64> {
+        let mut periods: Vec<f64> = self.beats.windows(2).map(|w| w[1] - w[0]).collect();
+        periods.sort_by(f64::total_cmp);
+        periods.get(periods.len() / 2).copied()
+    }
+
+    /// The same song counted at twice the beat period: every other beat, keeping the
+    /// downbeats (the beats at an even distance from the first downbeat). Each new interval's
+    /// descriptor is the mean of its two halves', its tempo an octave lower.
+    pub fn at_half_tempo(&self) -> SongAnalysis {
+        let parity = self.downbeat_phase % 2;
+        let kept: Vec<usize> = (parity..self.beats.len()).step_by(2).collect();
+        let descriptors = kept
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (self.descriptors[w[0]], self.descriptors[w[0] + 1]);
+                let mut merged: [f32; MUSIC_DIM] = std::array::from_fn(|d| (a[d] + b[d]) / 2.0);
+                merged[BANDS + 1] = a[BANDS + 1].max(b[BANDS + 1]);
+                merged[BANDS + 2] -= 1.0;
+                merged
+            })
+            .collect();
+        SongAnalysis {
+            duration_s: self.duration_s,
+            tempo_bpm: self.tempo_bpm / 2.0,
+            beats: kept.iter().map(|&i| self.beats[i]).collect(),
+            beats_per_bar: self.beats_per_bar,
+            downbeat_phase: (self.downbeat_phase / 2) % self.beats_per_bar,
+            descriptors,
+        }
+    }
+
+    /// The same song counted at half the beat period: a beat inserted in the middle of every
+    /// interval, both halves described like the whole, an octave higher.
+    pub fn at_double_tempo(&self) -> SongAnalysis {
+        let mut beats = Vec::with_capacity(self.beats.len() * 2);
+        let mut descriptors = Vec::with_capacity(self.descriptors.len() * 2);
+        for (w, descriptor) in self.beats.windows(2).zip(&self.descriptors) {
+            beats.extend([w[0], (w[0] + w[1]) / 2.0]);
+            let mut half = *descriptor;
+            half[BANDS + 2] += 1.0;
+            descriptors.extend([half, half]);
+        }
+        beats.extend(self.beats.last().copied());
+        SongAnalysis {
+            duration_s: self.duration_s,
+            tempo_bpm: self.tempo_bpm * 2.0,
+            beats,
+            beats_per_bar: self.beats_per_bar,
+            downbeat_phase: (self.downbeat_phase * 2) % self.beats_per_bar,
+            descriptors,
+        }
+    }
 }
 
 /// Analyses a mono song: beats (`audio-features`' tracker), metre and downbeats, and the
@@ -258,6 +313,39 @@ mod tests {
         assert!(
             periods.iter().all(|p| (p - 0.6).abs() < 0.05),
             "{periods:?}"
+        );
+    }
+
+    #[test]
+    fn counting_at_half_and_double_tempo_keeps_the_bars() {
+        let sr = 22_050;
+        let mut song = analyse_song(&clicks(150.0, 20.0, sr), sr, true).unwrap();
+        song.beats_per_bar = 3;
+        song.downbeat_phase = 1;
+        let downbeats = |s: &SongAnalysis| -> Vec<f64> {
+            (0..s.beats.len())
+                .filter(|&i| s.bar_position(i) == 0)
+                .map(|i| s.beats[i])
+                .collect()
+        };
+        let half = song.at_half_tempo();
+        // Tracked beats jitter by an onset frame (23 ms); their pairs by two.
+        assert!((half.median_period().unwrap() - 2.0 * song.median_period().unwrap()).abs() < 0.05);
+        assert_eq!(half.descriptors.len(), half.intervals());
+        // Every downbeat of the slower count was a beat of the original (downbeat 1 is kept).
+        assert!(half.beats.iter().all(|b| song.beats.contains(b)));
+        assert_eq!(
+            half.beats[half.downbeat_phase],
+            song.beats[song.downbeat_phase]
+        );
+        let double = song.at_double_tempo();
+        assert_eq!(double.intervals(), 2 * song.intervals());
+        assert!(
+            (double.median_period().unwrap() - song.median_period().unwrap() / 2.0).abs() < 1e-9
+        );
+        assert!(downbeats(&song).iter().all(|d| double.beats.contains(d)));
+        assert!(
+            (double.descriptors[0][BANDS + 2] - song.descriptors[0][BANDS + 2] - 1.0).abs() < 1e-6
         );
     }
 

@@ -155,6 +155,8 @@ pub fn dance(library: &Library, song: &SongAnalysis, options: &DanceOptions) -> 
         return Err(ChoreographyError::Song("no beat interval to dance".into()));
     }
     let metre = chosen_metre(library, song.beats_per_bar);
+    let counted = at_dance_tempo(library, song, metre);
+    let song = &counted;
     let path = search(library, song, metre, options);
     let (rotations, roots) = render(library, song, &path, options);
     let motion = to_bvh(library, &rotations, &roots, options.fps)?;
@@ -177,6 +179,38 @@ pub fn dance(library: &Library, song: &SongAnalysis, options: &DanceOptions) -> 
         steps,
         beats_per_bar: metre,
     })
+}
+
+/// A tracked beat more than this factor away from the library's typical beat (of the metre)
+/// is taken for a half or double beat.
+pub const OCTAVE_TOLERANCE: f64 = std::f64::consts::SQRT_2;
+
+/// The song counted at the beat level the library dances at: beat trackers pick between
+/// half, whole and double beats by a prior around 120 bpm, so the same song a little slower
+/// or faster can be tracked an octave apart (a waltz at 86 bpm stretched to 69 bpm is tracked
+/// at 136). A median beat period more than [`OCTAVE_TOLERANCE`] from the median period of the
+/// library's units in `metre` is halved or doubled, whichever comes nearer.
+fn at_dance_tempo(library: &Library, song: &SongAnalysis, metre: usize) -> SongAnalysis {
+    let mut periods: Vec<f64> = library
+        .units
+        .iter()
+        .filter(|u| u.beats_per_bar == metre)
+        .map(|u| u.end_s - u.start_s)
+        .collect();
+    periods.sort_by(f64::total_cmp);
+    let (Some(&typical), Some(period)) = (periods.get(periods.len() / 2), song.median_period())
+    else {
+        return song.clone();
+    };
+    let ratio = period / typical;
+    // Beyond the tolerance the other octave is always nearer (|ln 2r| < |ln r| for r < 1/√2).
+    if ratio < 1.0 / OCTAVE_TOLERANCE && song.intervals() >= 4 {
+        song.at_half_tempo()
+    } else if ratio > OCTAVE_TOLERANCE {
+        song.at_double_tempo()
+    } else {
+        song.clone()
+    }
 }
 
 /// The song's metre if the library has units in it, else the library's most common one.
