@@ -13,7 +13,8 @@
 //! 4. [`Matcher`]: the music-to-motion match, learned from the pairs;
 //! 5. [`dance`]: a beam search over the song's beats (match + smoothness + variety + staying
 //!    on the floor), every unit time-warped onto its beat interval, placed where the previous
-//!    one ended (the dancer travels and turns), jumps blended away.
+//!    one ended (the dancer travels and turns), jumps blended away, feet on the floor pinned
+//!    by two-bone IK ([`lock_feet`]).
 //!
 //! [`Library`] holds the result of 1-4 and saves to / loads from a folder.
 //!
@@ -30,6 +31,7 @@
 
 mod clip;
 mod error;
+mod feet;
 mod graph;
 mod library;
 mod matching;
@@ -39,6 +41,7 @@ mod units;
 
 pub use clip::{Clip, Pose, heading, unwrap_angles, wrap_pi};
 pub use error::{ChoreographyError, Result};
+pub use feet::{Leg, find_legs, lock_feet, two_bone};
 pub use graph::{Edge, Graph, GraphOptions, GraphStats, build_graph};
 pub use library::{Floor, Library, TrainingPair, library_dir};
 pub use matching::{MatchKind, Matcher, Standardiser};

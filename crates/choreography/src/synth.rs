@@ -40,6 +40,9 @@ pub struct DanceOptions {
     pub floor_weight: f64,
     /// Weight of the seeded random variation.
     pub variation_weight: f64,
+    /// Pin feet that are on the floor (two-bone IK on the legs), so that blends and time
+    /// warps do not make them slide.
+    pub lock_feet: bool,
     /// Weight of a unit's beat period differing from the song's (per 10 %, squared): a unit
     /// warped far from its own tempo moves unnaturally fast or slow. Not used by
     /// [`MatchKind::Random`], which ignores the music.
@@ -61,6 +64,7 @@ impl Default for DanceOptions {
             floor_weight: 1.0,
             variation_weight: 0.5,
             tempo_weight: 1.0,
+            lock_feet: true,
         }
     }
 }
@@ -158,7 +162,10 @@ pub fn dance(library: &Library, song: &SongAnalysis, options: &DanceOptions) -> 
     let counted = at_dance_tempo(library, song, metre);
     let song = &counted;
     let path = search(library, song, metre, options);
-    let (rotations, roots) = render(library, song, &path, options);
+    let (mut rotations, roots) = render(library, song, &path, options);
+    if options.lock_feet {
+        lock_feet_of(library, &mut rotations, &roots, options.fps);
+    }
     let motion = to_bvh(library, &rotations, &roots, options.fps)?;
     let steps = path
         .iter()
@@ -537,6 +544,25 @@ fn render(
         roots.push(root);
     }
     (rotations, roots)
+}
+
+/// [`crate::feet::lock_feet`] on the rendered frames (local rotations of the rotating joints).
+fn lock_feet_of(library: &Library, rotations: &mut [Vec<DQuat>], roots: &[DVec3], fps: f64) {
+    let skeleton = &library.skeleton.skeleton;
+    let rotating = skeleton.rotating_joints();
+    let joints = skeleton.joints.len();
+    let mut all = vec![DQuat::IDENTITY; rotations.len() * joints];
+    for (f, frame) in rotations.iter().enumerate() {
+        for (column, &joint) in rotating.iter().enumerate() {
+            all[f * joints + joint] = frame[column];
+        }
+    }
+    crate::feet::lock_feet(skeleton, &mut all, roots, fps);
+    for (f, frame) in rotations.iter_mut().enumerate() {
+        for (column, &joint) in rotating.iter().enumerate() {
+            frame[column] = all[f * joints + joint];
+        }
+    }
 }
 
 /// How much of a join's offset remains `elapsed` seconds after it: 1 at the join, 0 after

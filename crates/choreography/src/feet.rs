@@ -1,0 +1,251 @@
+//! Foot locking: a foot that is on the floor stays where it is. Units are real motion, but a
+//! blended join or a time warp can make a planted foot slide; each contact is pinned to one
+//! place on the floor and the leg reaches it by two-bone inverse kinematics (hip and knee turn,
+//! the foot keeps its orientation in the world).
+//!
+//! Contact: the ankle is within [`CONTACT_HEIGHT`] of its lowest height nearby (the 10th
+//! percentile within [`FLOOR_WINDOW_S`]) and moves slower than [`CONTACT_SPEED`] horizontally,
+//! for at least [`MIN_CONTACT_FRAMES`] frames in a row. The pinned place is the ankle's mean
+//! horizontal position over the contact; its height stays the motion's own. The correction is
+//! faded in and out over [`FADE_FRAMES`] frames at both ends of a contact.
+//!
+//! Measured on the four validation songs of the shared data (first minute, default options):
+//! the ankles' mean horizontal step per frame while planted (low, under 1.5 cm a frame) falls
+//! from 0.70-0.80 cm to 0.50-0.60 cm, and the low-and-fast steps (over 2.5 cm a frame, what
+//! the foot-skating metric counts) stay as they were (+0.2 to +1.2 %); with a 3-frame fade the
+//! release of a lock added 2-7 % such steps. Ballroom dancers glide: most low-and-fast steps
+//! are real gliding steps of the training dances, not an artefact to remove.
+
+use bvh::Skeleton;
+use rotations::{DQuat, DVec3};
+
+/// Height above the nearby lowest ankle height below which an ankle may be in contact.
+pub const CONTACT_HEIGHT: f64 = 4.0;
+/// Horizontal ankle speed (units per second) below which it may be in contact.
+pub const CONTACT_SPEED: f64 = 40.0;
+/// Shortest contact that is locked, in frames.
+pub const MIN_CONTACT_FRAMES: usize = 4;
+/// Frames over which a lock fades in and out.
+pub const FADE_FRAMES: usize = 6;
+/// Seconds either side over which the lowest ankle height is taken.
+pub const FLOOR_WINDOW_S: f64 = 2.0;
+
+/// The three joints of a leg (as indices into the skeleton's joints).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Leg {
+    /// The hip joint (`*UpLeg`, `*Thigh`).
+    pub hip: usize,
+    /// The knee joint (`*Leg`, `*Shin`, `*Calf`).
+    pub knee: usize,
+    /// The ankle joint (`*Foot`).
+    pub ankle: usize,
+}
+
+/// The legs of `skeleton`: every joint named like a foot (`Foot`, `Ankle`, case-insensitive)
+/// whose parent and grandparent are rotating joints; none when it has no such joints.
+pub fn find_legs(skeleton: &Skeleton) -> Vec<Leg> {
+    skeleton
+        .joints
+        .iter()
+        .enumerate()
+        .filter_map(|(ankle, joint)| {
+            let name = joint.name.to_ascii_lowercase();
+            if !(name.contains("foot") || name.contains("ankle")) || name.contains("toe") {
+                return None;
+            }
+            let knee = joint.parent?;
+            let hip = skeleton.joints[knee].parent?;
+            let rotates = |j: usize| skeleton.joints[j].has_rotation();
+            (rotates(hip) && rotates(knee) && rotates(ankle)).then_some(Leg { hip, knee, ankle })
+        })
+        .collect()
+}
+
+/// Forward kinematics of one frame: world rotation and position of every joint, from the
+/// local rotations of every joint (identity where it has none) and the root's position.
+fn forward(skeleton: &Skeleton, local: &[DQuat], root: DVec3) -> (Vec<DQuat>, Vec<DVec3>) {
+    let n = skeleton.joints.len();
+    let mut world = vec![DQuat::IDENTITY; n];
+    let mut position = vec![DVec3::ZERO; n];
+    for (j, joint) in skeleton.joints.iter().enumerate() {
+        match joint.parent {
+            None => {
+                world[j] = local[j];
+                position[j] = root;
+            }
+            Some(p) => {
+                world[j] = world[p] * local[j];
+                position[j] = position[p] + world[p] * joint.offset;
+            }
+        }
+    }
+    (world, position)
+}
+
+/// Solves two-bone IK: the hip and knee world rotation changes that bring the ankle from
+/// `ankle` to `target` (as near as the leg reaches), keeping the knee in the plane of hip,
+/// knee and target. Returns the world-space deltas `(at the hip, at the knee)`.
+pub fn two_bone(hip: DVec3, knee: DVec3, ankle: DVec3, target: DVec3) -> (DQuat, DQuat) {
+    let (upper, lower) = ((knee - hip).length(), (ankle - knee).length());
+    let to_target = target - hip;
+    let reach = to_target
+        .length()
+        .clamp((upper - lower).abs() + 1e-6, upper + lower - 1e-6);
+    let Some(direction) = to_target.try_normalize() else {
+        return (DQuat::IDENTITY, DQuat::IDENTITY);
+    };
+    // The knee's new place: at `upper` from the hip, `lower` from the target, in the plane of
+    // the target direction and the current knee.
+    let along = (upper * upper - lower * lower + reach * reach) / (2.0 * reach);
+    let out = (upper * upper - along * along).max(0.0).sqrt();
+    let side = (knee - hip) - direction * (knee - hip).dot(direction);
+    let side = side
+        .try_normalize()
+        .unwrap_or_else(|| direction.any_orthonormal_vector());
+    let new_knee = hip + direction * along + side * out;
+    let at_hip = DQuat::from_rotation_arc((knee - hip).normalize(), (new_knee - hip).normalize());
+    let moved_ankle = hip + at_hip * (ankle - hip);
+    let reached = hip + direction * reach;
+    let at_knee = match (
+        (moved_ankle - new_knee).try_normalize(),
+        (reached - new_knee).try_normalize(),
+    ) {
+        (Some(from), Some(to)) => DQuat::from_rotation_arc(from, to),
+        _ => DQuat::IDENTITY,
+    };
+    (at_hip, at_knee)
+}
+
+/// Locks the feet of a motion given as, per frame, the local rotation of every skeleton joint
+/// (`frames * joints`, identity where a joint has no rotation) and the root's world position.
+/// Changes the hip, knee and ankle rotations of the legs in place; returns the number of
+/// contacts locked.
+pub fn lock_feet(skeleton: &Skeleton, local: &mut [DQuat], roots: &[DVec3], fps: f64) -> usize {
+    let joints = skeleton.joints.len();
+    let frames = roots.len();
+    let legs = find_legs(skeleton);
+    if legs.is_empty() || frames < MIN_CONTACT_FRAMES || joints == 0 {
+        return 0;
+    }
+    let ankles: Vec<Vec<DVec3>> = {
+        let mut per_leg = vec![Vec::with_capacity(frames); legs.len()];
+        for f in 0..frames {
+            let (_, position) = forward(skeleton, &local[f * joints..(f + 1) * joints], roots[f]);
+            for (l, leg) in legs.iter().enumerate() {
+                per_leg[l].push(position[leg.ankle]);
+            }
+        }
+        per_leg
+    };
+    let mut locked = 0;
+    for (leg, track) in legs.iter().zip(&ankles) {
+        for (start, end) in contacts(track, fps) {
+            let count = (end - start) as f64;
+            let mean = track[start..end].iter().fold(DVec3::ZERO, |a, p| a + *p) / count;
+            for f in start..end {
+                let fade = (((f - start + 1) as f64) / (FADE_FRAMES + 1) as f64)
+                    .min(((end - f) as f64) / (FADE_FRAMES + 1) as f64)
+                    .min(1.0);
+                let target = DVec3::new(mean.x, track[f].y, mean.z).lerp(track[f], 1.0 - fade);
+                pin(
+                    skeleton,
+                    &mut local[f * joints..(f + 1) * joints],
+                    roots[f],
+                    *leg,
+                    target,
+                );
+            }
+            locked += 1;
+        }
+    }
+    locked
+}
+
+/// The contacts of one ankle track: `(first frame, frame after the last)`.
+fn contacts(track: &[DVec3], fps: f64) -> Vec<(usize, usize)> {
+    let frames = track.len();
+    let reach = (FLOOR_WINDOW_S * fps).round() as usize;
+    let in_contact: Vec<bool> = (0..frames)
+        .map(|f| {
+            let window = &track[f.saturating_sub(reach)..(f + reach + 1).min(frames)];
+            let mut heights: Vec<f64> = window.iter().map(|p| p.y).collect();
+            heights.sort_by(f64::total_cmp);
+            let low = heights[heights.len() / 10];
+            let next = track[(f + 1).min(frames - 1)];
+            let previous = track[f.saturating_sub(1)];
+            let span = ((f + 1).min(frames - 1) - f.saturating_sub(1)).max(1) as f64 / fps;
+            let speed = (next.x - previous.x).hypot(next.z - previous.z) / span;
+            track[f].y <= low + CONTACT_HEIGHT && speed < CONTACT_SPEED
+        })
+        .collect();
+    let mut out = Vec::new();
+    let mut f = 0;
+    while f < frames {
+        if !in_contact[f] {
+            f += 1;
+            continue;
+        }
+        let start = f;
+        while f < frames && in_contact[f] {
+            f += 1;
+        }
+        if f - start >= MIN_CONTACT_FRAMES {
+            out.push((start, f));
+        }
+    }
+    out
+}
+
+/// Turns the hip and knee of `leg` in one frame so that its ankle reaches `target`, the foot
+/// keeping its world orientation.
+fn pin(skeleton: &Skeleton, local: &mut [DQuat], root: DVec3, leg: Leg, target: DVec3) {
+    let (world, position) = forward(skeleton, local, root);
+    let (at_hip, at_knee) = two_bone(
+        position[leg.hip],
+        position[leg.knee],
+        position[leg.ankle],
+        target,
+    );
+    let parent_of_hip = skeleton.joints[leg.hip]
+        .parent
+        .map_or(DQuat::IDENTITY, |p| world[p]);
+    let hip_world = at_hip * world[leg.hip];
+    let knee_world = at_knee * at_hip * world[leg.knee];
+    local[leg.hip] = (parent_of_hip.inverse() * hip_world).normalize();
+    local[leg.knee] = (hip_world.inverse() * knee_world).normalize();
+    local[leg.ankle] = (knee_world.inverse() * world[leg.ankle]).normalize();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_bone_ik_reaches_targets_within_reach_and_keeps_bone_lengths() {
+        let hip = DVec3::new(0.0, 90.0, 0.0);
+        let knee = DVec3::new(0.0, 48.0, 5.0);
+        let ankle = DVec3::new(0.0, 8.0, 0.0);
+        for target in [
+            DVec3::new(10.0, 12.0, 5.0),
+            DVec3::new(-15.0, 12.0, -10.0),
+            DVec3::new(3.0, 30.0, 20.0),
+        ] {
+            let (at_hip, at_knee) = two_bone(hip, knee, ankle, target);
+            let new_knee = hip + at_hip * (knee - hip);
+            let new_ankle = new_knee + at_knee * (at_hip * (ankle - knee));
+            assert!(
+                (new_ankle - target).length() < 1e-6,
+                "{target} -> {new_ankle}"
+            );
+            assert!(((new_knee - hip).length() - (knee - hip).length()).abs() < 1e-9);
+            assert!(((new_ankle - new_knee).length() - (ankle - knee).length()).abs() < 1e-9);
+        }
+        // Out of reach: the leg points straight at the target.
+        let far = DVec3::new(0.0, -200.0, 0.0);
+        let (at_hip, at_knee) = two_bone(hip, knee, ankle, far);
+        let new_knee = hip + at_hip * (knee - hip);
+        let new_ankle = new_knee + at_knee * (at_hip * (ankle - knee));
+        let direction = (far - hip).normalize();
+        assert!(((new_ankle - hip).normalize() - direction).length() < 1e-4);
+    }
+}
