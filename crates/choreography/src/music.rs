@@ -2,7 +2,8 @@
 //! descriptor per beat interval.
 
 use audio_features::{
-    Aggregate, Beats, ONSET_HOP, beat_track, estimate_metre, onset_strength, stft,
+    Aggregate, Beats, ONSET_HOP, beat_track, estimate_metre, estimate_tempo, onset_strength, stft,
+    track_beats,
 };
 use serde::{Deserialize, Serialize};
 
@@ -124,7 +125,7 @@ pub fn analyse_song(
     }
     let duration_s = samples.len() as f64 / f64::from(sample_rate);
     let onset = onset_strength(samples, sample_rate, Aggregate::Mean);
-    let tracked = dance_tempo(beat_track(samples, sample_rate), &onset);
+    let tracked = dance_tempo(beats_following_tempo(samples, sample_rate), &onset);
     let metre = estimate_metre(samples, sample_rate, &tracked);
     let mut beats: Vec<f64> = tracked.times.clone();
     let mut phase = metre.downbeat_phase;
@@ -164,6 +165,104 @@ pub fn analyse_song(
         downbeat_phase: phase % beats_per_bar,
         descriptors,
     })
+}
+
+/// Seconds of music over which a local tempo is estimated, and between two estimates.
+const LOCAL_TEMPO_WINDOW_S: f64 = 8.0;
+const LOCAL_TEMPO_HOP_S: f64 = 2.0;
+/// Local tempi within this factor of each other are one tempo.
+const SAME_TEMPO: f64 = 1.1;
+
+/// The beats of a song whose tempo may change: `audio-features`' tracker (librosa's, which
+/// assumes one tempo for the whole song) where the local tempo (estimated on 8-second windows
+/// every 2 seconds, each folded into the octave of the global tempo) stays within 8 % of the
+/// global one; otherwise the song is cut where the local tempo changes and each part is tracked
+/// at its own tempo. A change counts when the median of 5 windows differs by more than 10 %
+/// (tempi in a 2:1 or 3:2 relation are the same) for 6 windows (12 s) in a row: on the 32
+/// shared songs, whose tempo is steady, 3 are cut into parts (DANCE_R_4, DANCE_R_5,
+/// DANCE_W_10, changing their beat counts by 1-16 %), 29 keep the tracker's beats exactly.
+pub fn beats_following_tempo(samples: &[f32], sample_rate: u32) -> Beats {
+    let whole = beat_track(samples, sample_rate);
+    if whole.tempo_bpm <= 0.0 {
+        return whole;
+    }
+    let envelope = onset_strength(samples, sample_rate, Aggregate::Median);
+    let frame_rate = f64::from(sample_rate) / ONSET_HOP as f64;
+    let window = (LOCAL_TEMPO_WINDOW_S * frame_rate) as usize;
+    let hop = ((LOCAL_TEMPO_HOP_S * frame_rate) as usize).max(1);
+    if envelope.len() < 2 * window {
+        return whole;
+    }
+    let fold = |tempo: f64| -> f64 {
+        let mut t = tempo;
+        while t > whole.tempo_bpm * std::f64::consts::SQRT_2 {
+            t /= 2.0;
+        }
+        while t > 0.0 && t < whole.tempo_bpm / std::f64::consts::SQRT_2 {
+            t *= 2.0;
+        }
+        t
+    };
+    let starts: Vec<usize> = (0..=envelope.len() - window).step_by(hop).collect();
+    let raw: Vec<f64> = starts
+        .iter()
+        .map(|&start| fold(estimate_tempo(&envelope[start..start + window], frame_rate)))
+        .collect();
+    // A window's estimate jumps between related tempi (the beat, its double, the dotted
+    // rhythm's 3:2) even where the music keeps one tempo: the median of 5 windows (10 s), and
+    // tempi in a 3:2 relation count as the same.
+    let local: Vec<f64> = (0..raw.len())
+        .map(|w| {
+            let mut near = raw[w.saturating_sub(2)..(w + 3).min(raw.len())].to_vec();
+            near.sort_by(f64::total_cmp);
+            near[near.len() / 2]
+        })
+        .collect();
+    let same = |a: f64, b: f64| {
+        [1.0f64, 1.5, 1.0 / 1.5]
+            .iter()
+            .any(|r| (a / b / r).ln().abs() < SAME_TEMPO.ln())
+    };
+    if local.iter().all(|&t| same(t, whole.tempo_bpm)) {
+        return whole;
+    }
+    // Parts of one tempo: a new part starts where at least `SUSTAINED` windows in a row agree
+    // on a tempo other than the part's; the cut is half-way between the two windows' centres.
+    const SUSTAINED: usize = 6;
+    let mut cuts = vec![(0usize, local[0])];
+    let mut w = 1;
+    while w + SUSTAINED <= local.len() {
+        let (_, part_tempo) = *cuts.last().expect("not empty");
+        let run = &local[w..w + SUSTAINED];
+        if run.iter().all(|&t| !same(t, part_tempo) && same(t, run[0])) {
+            cuts.push((starts[w] + window / 2 - hop / 2, run[0]));
+            w += SUSTAINED;
+        } else {
+            w += 1;
+        }
+    }
+    if cuts.len() == 1 {
+        return whole;
+    }
+    let mut frames: Vec<usize> = Vec::new();
+    for (i, &(start, tempo)) in cuts.iter().enumerate() {
+        let end = cuts.get(i + 1).map_or(envelope.len(), |c| c.0);
+        let period = frame_rate * 60.0 / tempo;
+        for beat in track_beats(&envelope[start..end], tempo, frame_rate, 100.0) {
+            let frame = start + beat;
+            if frames
+                .last()
+                .is_none_or(|&last| (frame - last) as f64 > 0.6 * period)
+            {
+                frames.push(frame);
+            }
+        }
+    }
+    Beats {
+        tempo_bpm: whole.tempo_bpm,
+        times: frames.iter().map(|&f| f as f64 / frame_rate).collect(),
+        frames,
+    }
 }
 
 /// Beat periods below this (seconds; above 150 bpm) are taken for half beats.

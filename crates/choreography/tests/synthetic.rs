@@ -219,3 +219,140 @@ fn bad_options_and_songs_are_refused() {
     assert!(analyse_song(&[f32::NAN; 100], SR, true).is_err());
     assert!(analyse_song(&[0.0; 100], 0, true).is_err());
 }
+
+/// Clicks at `first` seconds a beat until `change_s`, then at `second`.
+fn two_tempo_clicks(first: f64, second: f64, change_s: f64, seconds: f64) -> Vec<f32> {
+    let mut signal = vec![0.0f32; (seconds * f64::from(SR)) as usize];
+    let mut t = first;
+    while t < seconds {
+        let start = (t * f64::from(SR)) as usize;
+        for (n, sample) in signal.iter_mut().skip(start).take(600).enumerate() {
+            *sample = 0.8 * (n as f32 * 0.35).sin() * (-(n as f32) / 120.0).exp();
+        }
+        t += if t < change_s { first } else { second };
+    }
+    signal
+}
+
+/// Times at which the nodding head is upright (its lean has a local minimum near 0).
+fn upright_times(motion: &Bvh) -> Vec<f64> {
+    let world = motion.world_positions();
+    let head_end = world.point_count() - 1;
+    let lean: Vec<f64> = (0..world.frame_count)
+        .map(|f| {
+            let d = world.position(f, head_end) - world.position(f, 1);
+            d.z.hypot(d.x).atan2(d.y)
+        })
+        .collect();
+    (1..lean.len() - 1)
+        .filter(|&f| lean[f] < lean[f - 1] && lean[f] <= lean[f + 1] && lean[f] < 0.1)
+        .map(|f| f as f64 / motion.motion.fps())
+        .collect()
+}
+
+#[test]
+fn a_song_that_changes_tempo_is_followed_within_two_bars() {
+    let library = library();
+    let (first, second, change) = (0.6, 0.48, 20.0);
+    let samples = two_tempo_clicks(first, second, change, 40.0);
+    let song = analyse_song(&samples, SR, true).unwrap();
+    let made = dance(&library, &song, &DanceOptions::default()).unwrap();
+    let upright = upright_times(&made.motion);
+    let median_step = |from: f64, to: f64| -> f64 {
+        let mut steps: Vec<f64> = upright
+            .windows(2)
+            .filter(|w| w[0] >= from && w[1] <= to)
+            .map(|w| w[1] - w[0])
+            .collect();
+        steps.sort_by(f64::total_cmp);
+        steps[steps.len() / 2]
+    };
+    let bar = song.beats_per_bar as f64;
+    let before = median_step(2.0, change);
+    let after = median_step(change + 2.0 * bar * second, 39.0);
+    assert!(
+        (before - first).abs() / first < 0.05,
+        "before the change: a nod every {before} s"
+    );
+    assert!(
+        (after - second).abs() / second < 0.05,
+        "two bars after it: a nod every {after} s"
+    );
+}
+
+/// A drum loop at 140 bpm (kick on 1 and 3, snare on 2 and 4, hi-hat on the eighths): not a
+/// style of the training data, danced with the built-in library.
+#[test]
+fn a_drum_loop_outside_the_training_styles_is_danced_on_its_beat() {
+    let builtin = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/builtin/choreography"
+    );
+    let library = Library::load(builtin).unwrap();
+    let beat = 60.0 / 140.0;
+    let seconds = 30.0;
+    let mut signal = vec![0.0f32; (seconds * f64::from(SR)) as usize];
+    let mut hit = |at: f64, hz: f32, decay: f32, noise: bool, gain: f32| {
+        let start = (at * f64::from(SR)) as usize;
+        let mut state = 12345u32;
+        for (n, sample) in signal
+            .iter_mut()
+            .skip(start)
+            .take(SR as usize / 4)
+            .enumerate()
+        {
+            let t = n as f32 / SR as f32;
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            let source = if noise {
+                (state >> 16) as f32 / 32_768.0 - 1.0
+            } else {
+                (2.0 * std::f32::consts::PI * hz * t).sin()
+            };
+            *sample += gain * source * (-t / decay).exp();
+        }
+    };
+    let mut k = 0;
+    while (k as f64) * beat / 2.0 < seconds - 0.3 {
+        let at = k as f64 * beat / 2.0;
+        hit(at, 0.0, 0.02, true, 0.15); // hi-hat
+        if k % 4 == 0 {
+            hit(at, 55.0, 0.12, false, 0.9); // kick
+        } else if k % 4 == 2 {
+            hit(at, 0.0, 0.08, true, 0.5); // snare
+        }
+        k += 1;
+    }
+    let song = analyse_song(&signal, SR, true).unwrap();
+    let made = dance(&library, &song, &DanceOptions::default()).unwrap();
+    let points = PointMotion::from_bvh(&made.motion);
+    let mut warnings = Vec::new();
+    let beats: Vec<f64> = made
+        .steps
+        .iter()
+        .map(|s| s.song_s[1] - s.song_s[0])
+        .collect();
+    let mut sorted = beats.clone();
+    sorted.sort_by(f64::total_cmp);
+    let danced_beat = sorted[sorted.len() / 2];
+    // The tracker hears the kick's half notes (70 bpm); the dance counts the loop's quarter
+    // notes, at the pace of the library's 4/4 dances.
+    assert!(
+        (danced_beat - beat).abs() / beat < 0.05,
+        "danced beat {danced_beat} s, tracked {} bpm",
+        song.tempo_bpm
+    );
+    let tempo = metrics::tempo::tempo_following(&points, Some(danced_beat), &mut warnings).unwrap();
+    assert!(
+        tempo.distance_to_whole < 0.05 * tempo.ratio.round().max(1.0),
+        "the dance cycles every {} beats of {danced_beat} s ({warnings:?})",
+        tempo.ratio
+    );
+    let world = made.motion.world_positions();
+    let walked: f64 = (1..world.frame_count)
+        .map(|f| {
+            let d = world.position(f, 0) - world.position(f - 1, 0);
+            d.x.hypot(d.z)
+        })
+        .sum();
+    assert!(walked > 300.0, "the dancer travels: {walked} cm in 30 s");
+}
