@@ -10,8 +10,13 @@
 //!   pairs say which motion went with which music; nearest neighbour in descriptor space).
 //! - [`MatchKind::Learned`]: a ridge regression fitted on the pairs predicts the motion
 //!   descriptor from the music descriptor; a unit scores by how close its motion is to the
-//!   prediction, plus the music-neighbour term (the regression alone cannot tell styles apart
-//!   that move alike).
+//!   prediction.
+//!
+//! The default is the one that wins the ablation of `choreo eval` on the shared data's
+//! validation songs: tempo and energy (FID_k 22.8 against the real dances' 22.7, jerk 1.48x the
+//! real dancers', against 50.6 and 2.45x for the learned match and 279 and 3.57x for the music
+//! neighbour, which strings one training dance's units together: its music is nearest to
+//! everything). The learned match and the neighbour stay selectable for the ablation.
 
 use serde::{Deserialize, Serialize};
 
@@ -25,11 +30,11 @@ pub enum MatchKind {
     /// No music: a random walk on the graph.
     Random,
     /// Tempo and energy only.
+    #[default]
     TempoEnergy,
     /// The unit whose own music is nearest.
     MusicNeighbour,
-    /// Ridge regression from music to motion plus the music neighbour term.
-    #[default]
+    /// Ridge regression from music to motion.
     Learned,
 }
 
@@ -191,7 +196,7 @@ impl BeatScorer {
                     / 2.0
             }
             MatchKind::MusicNeighbour => -neighbour(),
-            MatchKind::Learned => -(mean_square(&self.predicted, motion) + neighbour()) / 2.0,
+            MatchKind::Learned => -mean_square(&self.predicted, motion),
         }
     }
 }

@@ -40,6 +40,8 @@ pub struct DanceOptions {
     pub floor_weight: f64,
     /// Weight of the seeded random variation.
     pub variation_weight: f64,
+    /// Cost of jumping into a training dance already used within the last `no_repeat_bars`.
+    pub revisit_weight: f64,
     /// Pin feet that are on the floor (two-bone IK on the legs), so that blends and time
     /// warps do not make them slide.
     pub lock_feet: bool,
@@ -65,6 +67,7 @@ impl Default for DanceOptions {
             variation_weight: 0.5,
             tempo_weight: 1.0,
             lock_feet: true,
+            revisit_weight: 1.0,
         }
     }
 }
@@ -104,6 +107,7 @@ impl DanceOptions {
             self.floor_weight,
             self.variation_weight,
             self.tempo_weight,
+            self.revisit_weight,
         ];
         if weights.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
             return bad("weights", format!("{weights:?}"), "finite and not negative");
@@ -341,7 +345,17 @@ fn search(
                     continue;
                 }
                 let (x, z, heading) = place(unit, state.x, state.z, state.heading);
+                // A jump into a dance used in the last few bars costs: variety comes from
+                // drawing on many training dances, not from re-cutting one.
+                let clip = library.units[unit].clip;
+                let revisits =
+                    !natural && state.recent.iter().any(|&u| library.units[u].clip == clip);
                 let score = state.score
+                    - if revisits {
+                        options.revisit_weight
+                    } else {
+                        0.0
+                    }
                     + options.match_weight
                         * f64::from(
                             scorer.score(&library.unit_music[unit], &library.unit_motion[unit]),
