@@ -10,7 +10,8 @@
 //!    descriptors);
 //! 3. [`build_graph`]: which unit may follow which (ends close in pose and velocity, the next
 //!    beat of the bar);
-//! 4. [`Matcher`]: the music-to-motion match, learned from the pairs;
+//! 4. [`Matcher`]: the music-to-motion match fitted on the pairs (tempo and energy by default,
+//!    a ridge regression or a music nearest-neighbour by choice: [`MatchKind`]);
 //! 5. [`dance`]: a beam search over the song's beats (match + smoothness + variety + staying
 //!    on the floor), every unit time-warped onto its beat interval, placed where the previous
 //!    one ended (the dancer travels and turns), jumps blended away, feet on the floor pinned

@@ -13,7 +13,7 @@ use crate::error::{ChoreographyError, Result};
 /// and the local tempo.
 pub const MUSIC_DIM: usize = BANDS + 3;
 
-/// Log-spaced frequency bands of the descriptor, from [`LOWEST_HZ`] to [`HIGHEST_HZ`].
+/// Log-spaced frequency bands of the descriptor, from 40 Hz to 8 kHz.
 pub const BANDS: usize = 8;
 const LOWEST_HZ: f64 = 40.0;
 const HIGHEST_HZ: f64 = 8000.0;

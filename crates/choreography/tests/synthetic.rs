@@ -12,16 +12,7 @@ const FPS: f64 = 25.0;
 
 /// Clicks (short decaying bursts) at `period`, `period * 2`, ... for `seconds`.
 fn clicks(period: f64, seconds: f64) -> Vec<f32> {
-    let mut signal = vec![0.0f32; (seconds * f64::from(SR)) as usize];
-    let mut t = period;
-    while t < seconds {
-        let start = (t * f64::from(SR)) as usize;
-        for (n, sample) in signal.iter_mut().skip(start).take(600).enumerate() {
-            *sample = 0.8 * (n as f32 * 0.35).sin() * (-(n as f32) / 120.0).exp();
-        }
-        t += period;
-    }
-    signal
+    two_tempo_clicks(period, period, seconds, seconds)
 }
 
 /// A root that walks along +Z at 30 cm/s and a head that nods forward and back once per
