@@ -33,7 +33,8 @@ enum Command {
     Train(commands::model::TrainArgs),
     /// Dance to a song: write a BVH file (with the built-in model unless --model is given).
     Dance(commands::model::DanceArgs),
-    /// Evaluate a model on a data set against the mean-pose and nearest-neighbour baselines.
+    /// Score both generators and the controls on a data set with the field's dance metrics
+    /// (liveliness, beat alignment, FID, jerk, foot skating, tempo following, travel).
     Eval(commands::model::EvalArgs),
 }
 

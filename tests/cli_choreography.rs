@@ -2,7 +2,8 @@
 //! song's beats (the dancer travels, and moves with the clicks of a click track), seeds decide
 //! the dance, `--method thesis` keeps the thesis network's dance in place; `choreo train`
 //! builds a choreography library that `choreo dance --model` uses; `choreo eval` scores every
-//! generator and control on the validation split; three.js (and Blender, where installed) read
+//! generator and control on the validation split (and, with `--split all`, one table per
+//! split); three.js (and Blender, where installed) read
 //! the new default's output with its root translation; `choreo render --framing` decides how
 //! the camera frames a travelling dance.
 //!
@@ -525,6 +526,77 @@ fn eval_scores_every_row_and_the_thesis_regresses_to_the_mean() {
         // The report shows it.
         let name = picture.file_name().unwrap().to_string_lossy();
         assert!(markdown.contains(&*name), "report.md does not show {name}");
+    }
+}
+
+#[test]
+fn eval_split_all_gives_one_table_per_split_and_random_motion_is_another_dance() {
+    let test = "eval_split_all_gives_one_table_per_split_and_random_motion_is_another_dance";
+    let dir = tempfile::tempdir().unwrap();
+    let Some(data) = import_data(test, dir.path()) else {
+        return;
+    };
+    let report = dir.path().join("report");
+    let stdout = ok([
+        "eval".as_ref(),
+        data.as_os_str(),
+        "--split".as_ref(),
+        "all".as_ref(),
+        "--no-stretch".as_ref(),
+        "--json".as_ref(),
+        "--report".as_ref(),
+        report.as_os_str(),
+    ]);
+    assert!(!stdout.contains("NaN"), "{stdout}");
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let dance = json["dance"].as_object().expect("a table per split");
+    assert_eq!(
+        dance.keys().map(String::as_str).collect::<Vec<_>>(),
+        ["train", "val"]
+    );
+    let manifest = std::fs::read_to_string(data.join("dataset.toml")).unwrap();
+    let val_pairs = manifest.matches("split = \"val\"").count();
+    let pairs = manifest.matches("[[pair]]").count();
+    for (split, songs) in [("train", pairs - val_pairs), ("val", val_pairs)] {
+        let evaluation = &dance[split];
+        assert_eq!(evaluation["split"], split);
+        let table = &evaluation["table"];
+        assert_eq!(table["songs"].as_array().unwrap().len(), songs, "{split}");
+        let rows = table["rows"].as_array().expect("rows");
+        let row = |name: &str| {
+            rows.iter()
+                .find(|r| r["name"] == name)
+                .unwrap_or_else(|| panic!("{split}: no row {name:?}"))
+        };
+        let truth = row("ground truth");
+        assert!((truth["mean"]["speed_ratio"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+        for name in ["choreography", "thesis", "mean pose", "random real motion"] {
+            assert_eq!(
+                row(name)["songs_available"].as_u64().unwrap() as usize,
+                songs
+            );
+        }
+        // The random real motion of a song is never that song's own dance: its speed and
+        // spread differ from the real dance's.
+        let random = row("random real motion")["per_song"].as_array().unwrap();
+        let real = truth["per_song"].as_array().unwrap();
+        for (random, real) in random.iter().zip(real) {
+            assert_eq!(random["song"], real["song"]);
+            let differs = |key: &str| {
+                let (a, b) = (random[key].as_f64().unwrap(), real[key].as_f64().unwrap());
+                (a - b).abs() > 1e-6 * b.abs()
+            };
+            assert!(
+                differs("mean_joint_speed") && differs("mean_pose_distance"),
+                "{split}: the random motion of {} looks like its own dance",
+                real["song"]
+            );
+        }
+        let markdown = std::fs::read_to_string(report.join(split).join("report.md")).unwrap();
+        assert!(
+            markdown.contains(&format!("split {split}")),
+            "report.md of {split} does not say its split"
+        );
     }
 }
 

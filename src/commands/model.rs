@@ -1,7 +1,10 @@
 //! `choreo train`, `choreo dance` and `choreo eval`: the model pipeline of `choreo-model`.
 
 use anyhow::{Context, Result};
-use choreo_model::evaluation::{EvalOptions, evaluate_dances, evaluation_text};
+use choreo_model::dataset::Split;
+use choreo_model::evaluation::{
+    DanceEvaluation, EvalOptions, evaluate_dances_with, evaluation_text, split_name,
+};
 use choreo_model::pipeline::{EvalReport, Scores};
 use choreo_model::{
     ChoreoConfig, Choreographer, ModelConfig, TrainEvent, TrainOptions, TrainProgress,
@@ -64,12 +67,37 @@ pub struct DanceArgs {
     seed: u64,
 }
 
+/// Which songs `choreo eval` dances and scores.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum EvalSplit {
+    /// The validation songs: new to every generator trained on this data set.
+    Val,
+    /// The training songs: the ones the generators learned from.
+    Train,
+    /// One table per split, train first.
+    All,
+}
+
 /// Arguments of `choreo eval`.
 #[derive(Args)]
+#[command(
+    after_long_help = "JSON (--json): {\"dance\": D, \"mse\": M} with one split, \
+{\"dance\": {\"train\": D, \"val\": D}, \"mse\": M} with --split all. Each D has \
+\"split\" (\"train\" or \"val\"), \"table\" (the rows, each with its mean, per style and per \
+song scores) and \"novelty\"; M is the --mse report or null. A metric without a defined \
+value is null."
+)]
 pub struct EvalArgs {
-    /// The data set folder (its validation split is danced to, its training split is what
+    /// The data set folder (the songs of --split are danced to; its training split is what
     /// the generators and controls learned from).
     data: PathBuf,
+    /// Which songs to dance and score: `val` (songs no generator trained on this data set
+    /// saw), `train` (the songs they learned from; the random-motion control then takes
+    /// another training dance than the song's own) or `all` (one table per split, train
+    /// first; JSON `{"dance": {"train": ..., "val": ...}}`, --report writes DIR/train and
+    /// DIR/val). The FID reference is all real dances either way.
+    #[arg(long, value_enum, default_value_t = EvalSplit::Val)]
+    split: EvalSplit,
     /// A model directory: its choreography library and/or thesis network replace the
     /// built-in ones in the table.
     #[arg(long)]
@@ -78,7 +106,8 @@ pub struct EvalArgs {
     /// one more row: any generator's dances, ours or another's.
     #[arg(long)]
     generated: Option<PathBuf>,
-    /// Write `report.md` with the tables and plots into this folder.
+    /// Write `report.md` with the tables and plots into this folder (with --split all, one
+    /// report per split in DIR/train and DIR/val).
     #[arg(long)]
     report: Option<PathBuf>,
     /// Seed of the generators and of the random-motion control.
@@ -91,7 +120,7 @@ pub struct EvalArgs {
     /// mean-pose and nearest-neighbour baselines (they reward standing still).
     #[arg(long)]
     mse: bool,
-    /// Print the report as JSON instead of a table.
+    /// Print the report as JSON instead of a table (its shape is below, in `--help`).
     #[arg(long)]
     json: bool,
 }
@@ -293,37 +322,57 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         }
         _ => None,
     };
-    let spinner = ProgressBar::new_spinner();
-    spinner.enable_steady_tick(std::time::Duration::from_millis(120));
-    let options = EvalOptions {
-        choreography: choreography.as_ref(),
-        thesis: thesis.as_ref(),
-        generated: args.generated.as_deref(),
-        stretch_test: !args.no_stretch,
-        seed: args.seed,
-        report: args.report.as_deref(),
+    let splits: &[Split] = match args.split {
+        EvalSplit::Val => &[Split::Val],
+        EvalSplit::Train => &[Split::Train],
+        EvalSplit::All => &[Split::Train, Split::Val],
     };
-    // The dance metrics need songs that no generator saw; a data set without a validation
-    // split (e.g. the thesis reproduction's one song) can still be scored with --mse.
-    let has_validation = choreo_model::dataset::DataSet::open(&args.data)
-        .map(|set| {
-            set.pairs
-                .iter()
-                .any(|p| p.split == Some(choreo_model::dataset::Split::Val))
-        })
-        .unwrap_or(true);
-    let evaluation = if has_validation || !args.mse {
-        Some(
-            evaluate_dances(&args.data, &options, |what| {
-                spinner.set_message(format!("evaluating: {what}"));
+    // The dance metrics need songs of the split; a data set without a validation split
+    // (e.g. the thesis reproduction's one song) can still be scored with --mse.
+    let has_split = |split: Split| {
+        choreo_model::dataset::DataSet::open(&args.data)
+            .map(|set| {
+                set.pairs
+                    .iter()
+                    .any(|p| p.split.unwrap_or(Split::Train) == split)
             })
-            .with_context(|| format!("evaluating on {}", args.data.display()))?,
-        )
-    } else {
-        None
+            .unwrap_or(true)
     };
+    let bar = ProgressBar::new(0).with_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} evaluating {msg} [{elapsed_precise}]")
+            .expect("a valid template"),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    let mut evaluations: Vec<(Split, Option<DanceEvaluation>)> = Vec::new();
+    for &split in splits {
+        if !has_split(split) && args.mse {
+            evaluations.push((split, None));
+            continue;
+        }
+        let report = match (&args.report, args.split) {
+            (Some(dir), EvalSplit::All) => Some(dir.join(split_name(split))),
+            (dir, _) => dir.clone(),
+        };
+        let options = EvalOptions {
+            split,
+            choreography: choreography.as_ref(),
+            thesis: thesis.as_ref(),
+            generated: args.generated.as_deref(),
+            stretch_test: !args.no_stretch,
+            seed: args.seed,
+            report: report.as_deref(),
+        };
+        let evaluation = evaluate_dances_with(&args.data, &options, |progress| {
+            bar.set_length(progress.total as u64);
+            bar.set_position(progress.done as u64);
+            bar.set_message(format!("({}): {}", split_name(split), progress.what));
+            std::ops::ControlFlow::Continue(())
+        })
+        .with_context(|| format!("evaluating on {}", args.data.display()))?;
+        evaluations.push((split, evaluation));
+    }
     let mse = if args.mse {
-        spinner.set_message("evaluating: MSE of the thesis network");
+        bar.set_message("MSE of the thesis network");
         let choreographer =
             load_model(args.model.as_deref().filter(|d| d.join("MODEL").is_file()))?;
         Some(
@@ -333,24 +382,53 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     } else {
         None
     };
-    spinner.finish_and_clear();
+    bar.finish_and_clear();
     if args.json {
-        let json = serde_json::json!({ "dance": evaluation, "mse": mse });
+        let dance = match (args.split, evaluations.as_slice()) {
+            (EvalSplit::All, evaluations) => serde_json::Value::Object(
+                evaluations
+                    .iter()
+                    .map(|(split, evaluation)| {
+                        Ok((
+                            split_name(*split).to_string(),
+                            serde_json::to_value(evaluation)?,
+                        ))
+                    })
+                    .collect::<Result<_>>()?,
+            ),
+            (_, [(_, evaluation)]) => serde_json::to_value(evaluation)?,
+            _ => serde_json::Value::Null,
+        };
+        let json = serde_json::json!({ "dance": dance, "mse": mse });
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
-        match &evaluation {
-            Some(evaluation) => print!("{}", evaluation_text(evaluation)),
-            None => println!(
-                "no validation pairs in {}: the dance metrics need songs the generators never saw",
-                args.data.display()
-            ),
+        for (i, (split, evaluation)) in evaluations.iter().enumerate() {
+            if i > 0 {
+                println!();
+            }
+            match evaluation {
+                Some(evaluation) => print!("{}", evaluation_text(evaluation)),
+                None => println!(
+                    "no {} pairs in {}: the dance metrics need songs of that split",
+                    split_name(*split),
+                    args.data.display()
+                ),
+            }
         }
         if let Some(report) = &mse {
             println!();
             print!("{}", eval_table(report));
         }
         if let Some(dir) = &args.report {
-            println!("report: {}", dir.join("report.md").display());
+            for (split, evaluation) in &evaluations {
+                if evaluation.is_some() {
+                    let dir = match args.split {
+                        EvalSplit::All => dir.join(split_name(*split)),
+                        _ => dir.clone(),
+                    };
+                    println!("report: {}", dir.join("report.md").display());
+                }
+            }
         }
     }
     Ok(())

@@ -1,5 +1,10 @@
-//! `choreo eval`: every generator and control dances the validation songs, and the `metrics`
-//! crate scores them against the real dances (design §6).
+//! `choreo eval`: every generator and control dances the songs of one split (the validation
+//! songs by default), and the `metrics` crate scores them against the real dances (design §6).
+//!
+//! On the validation split the songs are new to every generator; on the training split they
+//! are the songs a model trained on this data set learned from (the table says which). The
+//! FID reference is all real dances of both splits either way, and the random-real-motion
+//! control never takes a song's own dance.
 //!
 //! Rows: the choreography generator with each music match (the ablation: random walk,
 //! tempo/energy, music neighbour, learned), the thesis network, the mean pose, random real
@@ -8,6 +13,7 @@
 //! ground truth against a swapped song. Every metric is computed on world positions from the
 //! forward kinematics of the BVH each row writes.
 
+use std::ops::ControlFlow;
 use std::path::Path;
 
 use ::metrics::PointMotion;
@@ -24,6 +30,9 @@ use crate::generator::{Generator, Method, load_choreography_pairs};
 
 /// What `choreo eval` scores.
 pub struct EvalOptions<'a> {
+    /// The songs danced and scored: `Val` (songs no generator trained on this data set saw),
+    /// `Train` (the songs they learned from) or `Test`.
+    pub split: Split,
     /// The choreography generator to score (the built-in one when `None`).
     pub choreography: Option<&'a Generator>,
     /// The thesis network to score (the built-in one when `None`).
@@ -41,10 +50,49 @@ pub struct EvalOptions<'a> {
 /// The table and what the choreography generator's dances were made of.
 #[derive(Debug, Serialize)]
 pub struct DanceEvaluation {
-    /// Every row scored on every validation song.
+    /// The split whose songs were danced (`"train"`, `"val"` or `"test"` in JSON).
+    pub split: Split,
+    /// Every row scored on every song of the split.
     pub table: EvalTable,
-    /// Per validation song, how the default generator's dance draws on the training dances.
+    /// Per song, how the default generator's dance draws on the training dances.
     pub novelty: Vec<Novelty>,
+}
+
+/// A progress report of [`evaluate_dances_with`].
+#[derive(Debug, Clone, Copy)]
+pub struct EvalProgress<'a> {
+    /// Pieces of work done (one piece: one generator dancing one song with its stretched
+    /// versions, the controls, the scoring, the report).
+    pub done: usize,
+    /// Pieces planned; 0 while the data set loads.
+    pub total: usize,
+    /// What starts now, e.g. `"choreography: DANCE_W_3"`.
+    pub what: &'a str,
+}
+
+/// Counts the work and hands each report to the caller's callback, remembering a stop.
+struct Progress<'f> {
+    done: usize,
+    total: usize,
+    callback: &'f mut dyn FnMut(&EvalProgress) -> ControlFlow<()>,
+}
+
+impl Progress<'_> {
+    /// Reports that `what` starts; `false` when the callback asked to stop.
+    fn start(&mut self, what: &str) -> bool {
+        let report = EvalProgress {
+            done: self.done,
+            total: self.total,
+            what,
+        };
+        (self.callback)(&report).is_continue()
+    }
+
+    /// Reports that `what` starts after the previous piece finished.
+    fn next(&mut self, what: &str) -> bool {
+        self.done += 1;
+        self.start(what)
+    }
 }
 
 /// How much a generated dance copies: the units it strings together.
@@ -60,20 +108,51 @@ pub struct Novelty {
     pub median_copy_bars: f64,
 }
 
-/// Scores every generator and control on the validation split of the data set in `data_dir`,
-/// calling `on_progress(what)` before each piece of work.
+/// Scores every generator and control on the songs of `options.split` of the data set in
+/// `data_dir`, calling `on_progress(what)` before each piece of work.
 pub fn evaluate_dances(
     data_dir: impl AsRef<Path>,
     options: &EvalOptions,
     mut on_progress: impl FnMut(&str),
 ) -> Result<DanceEvaluation> {
+    let evaluation = evaluate_dances_with(data_dir, options, |progress| {
+        on_progress(progress.what);
+        ControlFlow::Continue(())
+    })?;
+    Ok(evaluation.expect("a callback that never stops"))
+}
+
+/// [`evaluate_dances`] with counted progress reports: `on_progress` is called before each
+/// piece of work (and once more, with `done == total`, at the end); returning
+/// `ControlFlow::Break` stops the evaluation there, and `Ok(None)` is returned.
+pub fn evaluate_dances_with(
+    data_dir: impl AsRef<Path>,
+    options: &EvalOptions,
+    mut on_progress: impl FnMut(&EvalProgress) -> ControlFlow<()>,
+) -> Result<Option<DanceEvaluation>> {
     let data_dir = data_dir.as_ref();
-    on_progress("loading the data set");
-    let validation = load_choreography_pairs(data_dir, Split::Val)?;
+    let mut progress = Progress {
+        done: 0,
+        total: 0,
+        callback: &mut on_progress,
+    };
+    if !progress.start("loading the data set") {
+        return Ok(None);
+    }
     let training = load_choreography_pairs(data_dir, Split::Train)?;
-    if validation.is_empty() || training.is_empty() {
+    let loaded;
+    let evaluated: &[TrainingPair] = match options.split {
+        Split::Train => &training,
+        split => {
+            loaded = load_choreography_pairs(data_dir, split)?;
+            &loaded
+        }
+    };
+    let split_name = split_name(options.split);
+    if evaluated.is_empty() || training.is_empty() {
         return Err(ModelError::NoData(format!(
-            "{}: the evaluation needs pairs in both the training and the validation split",
+            "{}: the evaluation of the {split_name} split needs pairs in both that split and \
+             the training split",
             data_dir.display()
         )));
     }
@@ -93,8 +172,12 @@ pub fn evaluate_dances(
             &builtin_thesis
         }
     };
+    progress.total = 1
+        + evaluated.len() * (MatchKind::ALL.len() + 1)
+        + 2
+        + usize::from(options.report.is_some());
 
-    let songs: Vec<EvalSong> = validation
+    let songs: Vec<EvalSong> = evaluated
         .iter()
         .map(|pair| {
             Ok(EvalSong {
@@ -108,23 +191,37 @@ pub fn evaluate_dances(
 
     let mut rows = Vec::new();
     let mut novelty = Vec::new();
-    for kind in MatchKind::ALL {
+    // The default first (the report plots the first row), then the ablation's other matches.
+    let kinds = std::iter::once(MatchKind::default()).chain(
+        MatchKind::ALL
+            .into_iter()
+            .filter(|&k| k != MatchKind::default()),
+    );
+    for kind in kinds {
         let label = if kind == MatchKind::default() {
             "choreography".to_string()
         } else {
             format!("choreography ({})", kind.name())
         };
-        on_progress(&label);
         let dance_options = DanceOptions {
             seed: options.seed,
             matching: kind,
             ..DanceOptions::default()
         };
         let stretch = options.stretch_test && kind == MatchKind::default();
-        let (row, steps) =
-            generator_row(&label, choreography, &validation, &dance_options, stretch)?;
+        let Some((row, steps)) = generator_row(
+            &label,
+            choreography,
+            evaluated,
+            &dance_options,
+            stretch,
+            &mut progress,
+        )?
+        else {
+            return Ok(None);
+        };
         if kind == MatchKind::default() {
-            novelty = validation
+            novelty = evaluated
                 .iter()
                 .zip(&steps)
                 .map(|(pair, (steps, bar))| {
@@ -134,38 +231,88 @@ pub fn evaluate_dances(
         }
         rows.push(row);
     }
-    on_progress("thesis");
-    let (thesis_row, _) = generator_row(
+    let Some((thesis_row, _)) = generator_row(
         "thesis",
         thesis,
-        &validation,
+        evaluated,
         &DanceOptions::default(),
         options.stretch_test,
-    )?;
+        &mut progress,
+    )?
+    else {
+        return Ok(None);
+    };
     rows.push(thesis_row);
-    on_progress("controls");
-    rows.push(mean_pose_row(&training, &validation)?);
-    rows.push(random_motion_row(&training, &validation, options.seed));
-    if let Some(folder) = options.generated {
-        rows.push(folder_row(folder, &validation)?);
+    if !progress.next("controls") {
+        return Ok(None);
     }
-    on_progress("scoring");
+    rows.push(mean_pose_row(&training, evaluated)?);
+    rows.push(random_motion_row(&training, evaluated, options.seed));
+    if let Some(folder) = options.generated {
+        rows.push(folder_row(folder, evaluated)?);
+    }
+    if !progress.next("scoring") {
+        return Ok(None);
+    }
+    // The FID reference: all real dances, the training and validation ones (and the test
+    // ones when they are the songs).
+    let validation = match options.split {
+        Split::Val => Vec::new(),
+        _ => load_choreography_pairs(data_dir, Split::Val)?,
+    };
     let reference: Vec<PointMotion> = training
         .iter()
         .chain(&validation)
+        .chain(if options.split == Split::Train {
+            &[][..]
+        } else {
+            evaluated
+        })
         .map(|p| PointMotion::from_bvh(&p.motion))
         .collect();
+    drop(validation);
     let input = EvalInput {
         songs: &songs,
         rows: &rows,
         reference: &reference,
     };
-    let table = evaluate(&input);
+    let evaluation = DanceEvaluation {
+        split: options.split,
+        table: evaluate(&input),
+        novelty,
+    };
     if let Some(dir) = options.report {
-        on_progress("writing the report");
-        ::metrics::report::write_report(dir, &table, &input)?;
+        if !progress.next("writing the report") {
+            return Ok(None);
+        }
+        ::metrics::report::write_report(dir, &evaluation.table, &input)?;
+        mark_split(&dir.join("report.md"), &split_heading(&evaluation))?;
     }
-    Ok(DanceEvaluation { table, novelty })
+    progress.done = progress.total;
+    if !progress.start("done") {
+        return Ok(None);
+    }
+    Ok(Some(evaluation))
+}
+
+/// Puts `heading` (which split the songs are from) under the title of `report.md`.
+fn mark_split(path: &Path, heading: &str) -> Result<()> {
+    let io = |e: std::io::Error| ModelError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    };
+    let text = std::fs::read_to_string(path).map_err(io)?;
+    let (title, rest) = text.split_once('\n').unwrap_or((&text, ""));
+    std::fs::write(path, format!("{title}\n\n{heading}\n{rest}")).map_err(io)
+}
+
+/// `"train"`, `"val"` or `"test"`.
+pub fn split_name(split: Split) -> &'static str {
+    match split {
+        Split::Train => "train",
+        Split::Val => "val",
+        Split::Test => "test",
+    }
 }
 
 /// The style of a Dance-with-Melody pair name (`DANCE_W_3` is a waltz), else "other".
@@ -183,20 +330,25 @@ fn style_of(name: &str) -> String {
 /// The steps of one dance and the beats per bar they were danced in.
 type DanceSteps = (Vec<Step>, usize);
 
-/// A generator's dances of every song (and of its stretched versions).
+/// A generator's dances of every song (and of its stretched versions); `None` when the
+/// progress callback asked to stop.
 fn generator_row(
     name: &str,
     generator: &Generator,
     songs: &[TrainingPair],
     options: &DanceOptions,
     stretch_test: bool,
-) -> Result<(EvalRow, Vec<DanceSteps>)> {
+    progress: &mut Progress,
+) -> Result<Option<(EvalRow, Vec<DanceSteps>)>> {
     let mut row = EvalRow {
         name: name.to_string(),
         ..EvalRow::default()
     };
     let mut steps = Vec::new();
     for song in songs {
+        if !progress.next(&format!("{name}: {}", song.name)) {
+            return Ok(None);
+        }
         let dance = generator.dance_to_samples(&song.samples, song.sample_rate, options)?;
         row.motions.push(Some(PointMotion::from_bvh(&dance.motion)));
         steps.push((dance.steps, dance.beats_per_bar));
@@ -212,7 +364,7 @@ fn generator_row(
             row.stretched.push(slow.zip(fast));
         }
     }
-    Ok((row, steps))
+    Ok(Some((row, steps)))
 }
 
 /// The training dances' mean pose (per joint, the normalised mean of its sign-aligned local
@@ -264,32 +416,31 @@ fn mean_pose_row(training: &[TrainingPair], songs: &[TrainingPair]) -> Result<Ev
 }
 
 /// For each song, real training motion as long as the song, from a seeded random place of a
-/// seeded random training dance (continuing into the next dance if it ends first).
+/// seeded random training dance other than the song's own (continuing into the next dance if
+/// it ends first); `None` for a song whose own dance is the only training dance.
 fn random_motion_row(training: &[TrainingPair], songs: &[TrainingPair], seed: u64) -> EvalRow {
-    let mut state = seed ^ 0x5DEE_CE66_D1CE_4E5B;
-    let mut next = || {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (state >> 33) as usize
-    };
-    let motions = songs
+    let lengths: Vec<usize> = training
+        .iter()
+        .map(|pair| pair.motion.motion.frame_count())
+        .collect();
+    let requests: Vec<(Option<usize>, usize)> = songs
         .iter()
         .map(|song| {
-            let wanted = song.motion.motion.frame_count();
-            let mut clip = next() % training.len();
-            let first = &training[clip].motion;
-            let mut frame = next() % first.motion.frame_count().max(1);
-            let mut values = Vec::with_capacity(wanted * first.motion.channels);
-            while values.len() < wanted * first.motion.channels {
-                let motion = &training[clip].motion.motion;
-                if frame >= motion.frame_count() {
-                    clip = (clip + 1) % training.len();
-                    frame = 0;
-                    continue;
+            let own = training.iter().position(|pair| pair.name == song.name);
+            (own, song.motion.motion.frame_count())
+        })
+        .collect();
+    let motions = random_segments(&lengths, &requests, seed)
+        .into_iter()
+        .map(|segments| {
+            let segments = segments?;
+            let first = &training[segments.first()?.clip].motion;
+            let mut values = Vec::new();
+            for segment in &segments {
+                let motion = &training[segment.clip].motion.motion;
+                for frame in segment.start..segment.start + segment.frames {
+                    values.extend_from_slice(motion.frame(frame));
                 }
-                values.extend_from_slice(motion.frame(frame));
-                frame += 1;
             }
             let motion = Bvh {
                 skeleton: first.skeleton.clone(),
@@ -307,6 +458,60 @@ fn random_motion_row(training: &[TrainingPair], songs: &[TrainingPair], seed: u6
         motions,
         stretched: Vec::new(),
     }
+}
+
+/// Consecutive frames `start..start + frames` of training dance `clip`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Segment {
+    clip: usize,
+    start: usize,
+    frames: usize,
+}
+
+/// For each request `(own dance, frames wanted)`, the segments of the random real motion
+/// over training dances of `lengths` frames: a seeded random start in a seeded random dance
+/// other than `own`, continuing with the next such dance (in order, wrapping around) when one
+/// ends. `None` where no other dance has a frame; an empty list for 0 frames wanted.
+fn random_segments(
+    lengths: &[usize],
+    requests: &[(Option<usize>, usize)],
+    seed: u64,
+) -> Vec<Option<Vec<Segment>>> {
+    let mut state = seed ^ 0x5DEE_CE66_D1CE_4E5B;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 33) as usize
+    };
+    requests
+        .iter()
+        .map(|&(own, wanted)| {
+            let candidates: Vec<usize> = (0..lengths.len())
+                .filter(|&clip| Some(clip) != own && lengths[clip] > 0)
+                .collect();
+            if candidates.is_empty() {
+                return None;
+            }
+            let mut at = next() % candidates.len();
+            let mut start = next() % lengths[candidates[at]];
+            let mut segments = Vec::new();
+            let mut left = wanted;
+            while left > 0 {
+                let clip = candidates[at];
+                let frames = (lengths[clip] - start).min(left);
+                segments.push(Segment {
+                    clip,
+                    start,
+                    frames,
+                });
+                left -= frames;
+                at = (at + 1) % candidates.len();
+                start = 0;
+            }
+            Some(segments)
+        })
+        .collect()
 }
 
 /// The BVH files `<pair name>.bvh` of `folder`, one per song (missing ones are `None`).
@@ -363,7 +568,8 @@ fn novelty_of(song: &str, steps: &[Step], beats_per_bar: usize, duration_s: f64)
 
 /// The table as text, with the novelty figures below it.
 pub fn evaluation_text(evaluation: &DanceEvaluation) -> String {
-    let mut text = evaluation.table.to_text();
+    let mut text = format!("{}\n", split_heading(evaluation));
+    text.push_str(&evaluation.table.to_text());
     text.push_str("\nnovelty of the default generator (choreography):\n");
     for n in &evaluation.novelty {
         text.push_str(&format!(
@@ -372,4 +578,66 @@ pub fn evaluation_text(evaluation: &DanceEvaluation) -> String {
         ));
     }
     text
+}
+
+/// The line above a split's table: which songs were danced, and what they mean.
+pub fn split_heading(evaluation: &DanceEvaluation) -> String {
+    let songs = evaluation.table.songs.len();
+    let what = match evaluation.split {
+        Split::Train => "the songs a model trained on this data set learned from, not new music",
+        Split::Val => "songs that no model trained on this data set saw",
+        Split::Test => "held-out test songs",
+    };
+    format!(
+        "== split {}: {songs} song{} ({what}); FID against all real dances ==",
+        split_name(evaluation.split),
+        if songs == 1 { "" } else { "s" }
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frames(segments: &[Segment]) -> usize {
+        segments.iter().map(|s| s.frames).sum()
+    }
+
+    #[test]
+    fn random_motion_never_takes_the_songs_own_dance() {
+        let lengths = [50, 3, 80, 0, 20];
+        for seed in 0..200 {
+            let requests: Vec<(Option<usize>, usize)> =
+                (0..lengths.len()).map(|own| (Some(own), 130)).collect();
+            let picks = random_segments(&lengths, &requests, seed);
+            for (own, segments) in picks.iter().enumerate() {
+                let segments = segments.as_ref().expect("other dances exist");
+                assert_eq!(frames(segments), 130);
+                for segment in segments {
+                    assert_ne!(segment.clip, own, "seed {seed}");
+                    assert!(segment.start + segment.frames <= lengths[segment.clip]);
+                    assert!(segment.frames > 0);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn random_motion_without_another_dance_is_missing() {
+        let picks = random_segments(&[40, 0], &[(Some(0), 10), (None, 10), (Some(1), 0)], 3);
+        assert_eq!(picks[0], None);
+        assert_eq!(frames(picks[1].as_ref().unwrap()), 10);
+        assert_eq!(picks[2], Some(Vec::new()));
+    }
+
+    #[test]
+    fn random_motion_of_other_songs_is_unchanged_by_the_exclusion() {
+        // The validation songs have no own training dance: the picks are those of a plain
+        // random place in a random dance, the same for the same seed.
+        let lengths = [50, 60, 70];
+        let a = random_segments(&lengths, &[(None, 30), (None, 200)], 7);
+        let b = random_segments(&lengths, &[(None, 30), (None, 200)], 7);
+        assert_eq!(a, b);
+        assert_eq!(frames(a[1].as_ref().unwrap()), 200);
+    }
 }

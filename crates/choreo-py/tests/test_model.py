@@ -280,4 +280,4 @@ def test_evaluate_points_the_choreography_generator_to_choreo_eval(
     choreography: choreo.Model, tmp_path: Path
 ) -> None:
     with pytest.raises(choreo.ModelInputError, match="choreo eval"):
-        choreo.evaluate(tmp_path, model=choreography)
+        choreo.evaluate(tmp_path, model=choreography, mse=True)

@@ -219,7 +219,7 @@ def test_evaluate_reports_every_sequence_and_split(
     tiny: Path, trained: tuple[Path, dict, list]
 ) -> None:
     out, _, _ = trained
-    report = choreo.evaluate(tiny, model=out)
+    report = choreo.evaluate(tiny, model=out, mse=True, split="all")
     assert set(report) == {"sequences", "train", "validation"}
     assert [(s["name"], s["split"]) for s in report["sequences"]] == [
         ("a", "train"), ("b", "train"), ("c", "val"),
@@ -238,20 +238,20 @@ def test_evaluate_reports_every_sequence_and_split(
     assert report["train"]["frames"] == 2 * 2 * FPS
     assert report["validation"]["frames"] == 2 * FPS
     # The same model object, or its directory: the same report.
-    assert choreo.evaluate(tiny, model=choreo.Model.load(out)) == report
+    assert choreo.evaluate(tiny, model=choreo.Model.load(out), mse=True, split="all") == report
 
-    val_only = choreo.evaluate(tiny, model=out, split="val")
+    val_only = choreo.evaluate(tiny, model=out, split="val", mse=True)
     assert [s["name"] for s in val_only["sequences"]] == ["c"]
     assert val_only["train"] is None
     assert val_only["validation"] == report["validation"]
     with pytest.raises(ValueError, match="split"):
-        choreo.evaluate(tiny, model=out, split="test")  # type: ignore[arg-type]
+        choreo.evaluate(tiny, model=out, split="test", mse=True)  # type: ignore[arg-type]
 
 
 def test_evaluate_refuses_data_of_another_skeleton(tiny: Path) -> None:
     # The built-in model has 17 joints (68 quaternion values a frame), the tiny data set 2.
     with pytest.raises(choreo.ModelInputError, match="expected 68, found 416 values over 52 frames"):
-        choreo.evaluate(tiny)
+        choreo.evaluate(tiny, mse=True)
 
 
 def test_evaluate_needs_a_training_pair(tiny: Path, tmp_path: Path, trained) -> None:
@@ -260,7 +260,7 @@ def test_evaluate_needs_a_training_pair(tiny: Path, tmp_path: Path, trained) -> 
     manifest = f'[[pair]]\nmotion = "{tiny / "c.bvh"}"\naudio = "{tiny / "c.wav"}"\nsplit = "val"\n'
     (only_val / "dataset.toml").write_text(manifest)
     with pytest.raises(choreo.ModelError, match="no pair of the training split"):
-        choreo.evaluate(only_val, model=trained[0])
+        choreo.evaluate(only_val, model=trained[0], mse=True)
 
 
 def test_import_dance_with_melody_gives_the_builtin_models_skeleton(tmp_path: Path) -> None:

@@ -205,11 +205,18 @@ def train(
 def evaluate(
     data_dir: _Path,
     model: Model | _Path | None = None,
-    split: Literal["train", "val"] | None = None,
+    *,
+    split: Literal["train", "val", "all"] | None = "val",
+    stretch_test: bool = True,
+    seed: int = 0,
+    mse: bool = False,
+    progress: bool | Callable[[int, int, str], object] = True,
 ) -> dict[str, Any]:
-    """MSE, SSE and mean angle (degrees) per sequence and per split, for the thesis network
-    and the mean-pose and nearest-neighbour baselines (``choreo eval`` scores the
-    choreography generator)."""
+    """The dance-metric table of ``choreo eval`` (every generator and control danced to the
+    songs of ``split``, scored against the real dances: ``{'split', 'table', 'novelty'}``,
+    or ``{'train': ..., 'val': ...}`` for ``'all'``); with ``mse=True`` the thesis network's
+    MSE, SSE and mean angle (degrees) per sequence and split against the mean-pose and
+    nearest-neighbour baselines. ``progress(done, total, what)`` or a text bar."""
 
 def import_dance_with_melody(source: _Path, destination: _Path) -> list[dict[str, Any]]:
     """The Dance-with-Melody points as a BVH data set with a ``dataset.toml``."""
