@@ -492,6 +492,7 @@ fn eval_scores_every_row_and_the_thesis_regresses_to_the_mean() {
         "ground truth",
         "choreography",
         "thesis",
+        "music nearest-neighbour",
         "mean pose",
         "random real motion",
         "ground truth against a swapped song",
@@ -510,6 +511,10 @@ fn eval_scores_every_row_and_the_thesis_regresses_to_the_mean() {
     );
     let thesis = speed_ratio("thesis");
     assert!(thesis < 0.5, "thesis speed ratio {thesis}");
+    // The nearest-neighbour control jumps from frame to frame of the training set: far more
+    // joint speed than the real dancers (it is a control, not a dance).
+    let neighbour = speed_ratio("music nearest-neighbour");
+    assert!(neighbour > 1.0, "nearest-neighbour speed ratio {neighbour}");
 
     let markdown = std::fs::read_to_string(report.join("report.md")).unwrap();
     assert!(markdown.contains("choreography") && markdown.contains("thesis"));

@@ -7,7 +7,8 @@
 //! control never takes a song's own dance.
 //!
 //! Rows: the choreography generator with each music match (the ablation: random walk,
-//! tempo/energy, music neighbour, learned), the thesis network, the mean pose, random real
+//! tempo/energy, music neighbour, learned), the thesis network, the music nearest-neighbour
+//! control (the pose of the training frame whose audio is nearest), the mean pose, random real
 //! motion (training frames in their order from a random place, ignoring the music), and
 //! optionally the BVH files of a folder (`--generated`); `metrics` adds the ground truth and the
 //! ground truth against a swapped song. Every metric is computed on world positions from the
@@ -246,6 +247,7 @@ pub fn evaluate_dances_with(
     if !progress.next("controls") {
         return Ok(None);
     }
+    rows.push(nearest_neighbour_row(thesis, data_dir, evaluated)?);
     rows.push(mean_pose_row(&training, evaluated)?);
     rows.push(random_motion_row(&training, evaluated, options.seed));
     if let Some(folder) = options.generated {
@@ -365,6 +367,70 @@ fn generator_row(
         }
     }
     Ok(Some((row, steps)))
+}
+
+/// The music nearest-neighbour control of the thesis evaluation, as a dance: for every frame
+/// of a song, the pose of the training frame whose audio features (standardised as the thesis
+/// network's) are nearest. Pose only, at the network's frame rate; on the training split it
+/// finds each frame itself (the real dance, centred).
+fn nearest_neighbour_row(
+    thesis: &Generator,
+    data_dir: &Path,
+    songs: &[TrainingPair],
+) -> Result<EvalRow> {
+    let Generator::Thesis(model) = thesis else {
+        return Err(ModelError::InvalidConfig(
+            "the nearest-neighbour control needs the thesis network's features".into(),
+        ));
+    };
+    let config = model.config();
+    let (input_dim, output_dim) = (config.model.input_dim, config.model.output_dim());
+    let splits = crate::pipeline::load_dataset(data_dir, config.fps)?;
+    let standardise = |sequence: &crate::data::Sequence| -> Result<Vec<f32>> {
+        sequence.check_feature_dim(input_dim)?;
+        let mut features = sequence.features.clone();
+        model.normaliser().apply(&mut features);
+        Ok(features)
+    };
+    let train = splits
+        .train
+        .iter()
+        .map(|named| {
+            named.sequence.check_target_dim(output_dim)?;
+            let mut sequence = named.sequence.clone();
+            sequence.features = standardise(&named.sequence)?;
+            Ok(sequence)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let neighbours = crate::metrics::NearestNeighbour::new(
+        &train,
+        input_dim,
+        output_dim,
+        &crate::default_device(),
+    );
+    drop(train);
+    let motions = songs
+        .iter()
+        .map(|song| {
+            let named = splits
+                .train
+                .iter()
+                .chain(&splits.validation)
+                .find(|n| n.name == song.name);
+            match named {
+                None => Ok(None),
+                Some(named) => {
+                    let raw = neighbours.predict(&standardise(&named.sequence)?);
+                    Ok(Some(PointMotion::from_bvh(&model.raw_to_motion(&raw)?)))
+                }
+            }
+        })
+        .collect::<Result<_>>()?;
+    Ok(EvalRow {
+        name: "music nearest-neighbour".into(),
+        motions,
+        stretched: Vec::new(),
+    })
 }
 
 /// The training dances' mean pose (per joint, the normalised mean of its sign-aligned local

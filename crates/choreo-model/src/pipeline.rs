@@ -157,7 +157,8 @@ impl Choreographer {
         self.raw_to_motion(&raw)
     }
 
-    fn raw_to_motion(&self, raw: &[f32]) -> Result<Bvh> {
+    /// Raw network outputs (or targets) `[frames, 4 * joints]` as a BVH of the model's skeleton.
+    pub(crate) fn raw_to_motion(&self, raw: &[f32]) -> Result<Bvh> {
         let fps = self.config().fps;
         let dance = crate::generate::raw_to_dance(raw, self.config().model.joints, fps);
         let skeleton = self.skeleton_bvh()?;

@@ -322,8 +322,10 @@ fn search(
     // the same dance from nearly every seed.
     let mut first = best(first, options.beam_width);
     if !first.is_empty() {
-        let pick = (uniform(options.seed, u64::MAX, 0) * first.len() as f64) as usize;
-        first = vec![first.swap_remove(pick.min(first.len() - 1))];
+        // Seed 0 starts with the best-matching unit, seeds 1, 2, ... with the next ones, so
+        // that nearby seeds never share a start.
+        let pick = (options.seed % first.len() as u64) as usize;
+        first = vec![first.swap_remove(pick)];
     }
     steps.push(first);
 
