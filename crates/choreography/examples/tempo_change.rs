@@ -85,7 +85,7 @@ fn clicks() -> Vec<f32> {
             2 | 6 => hit(&mut signal, t, 0.08, None, 0.5),   // snare on 2 and 4
             _ => {}
         }
-        if eighth % 8 == 0 {
+        if eighth.is_multiple_of(8) {
             hit(&mut signal, t, 0.5, Some(440.0), 0.3); // a chord tone on each downbeat
         }
         t += if t < CHANGE_S { BEFORE } else { AFTER } / 2.0;
