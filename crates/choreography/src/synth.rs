@@ -42,6 +42,12 @@ pub struct DanceOptions {
     pub variation_weight: f64,
     /// Cost of jumping into a training dance already used within the last `no_repeat_bars`.
     pub revisit_weight: f64,
+    /// Standard deviation, in seconds, of a Gaussian smoothing of the rendered motion (0: none):
+    /// takes out the frame-to-frame noise of the captures (marker noise through inverse
+    /// kinematics) and the corners of warps and joins. Measured on the validation songs, 0.025 s
+    /// brings the jerk from 1.48x to 1.16x the real dancers' and the joint speed from 1.23x to
+    /// 1.21x, skating from 1.44x to 1.48x; 0.05 s would make it smoother than the captures.
+    pub smoothing_s: f64,
     /// Pin feet that are on the floor (two-bone IK on the legs), so that blends and time
     /// warps do not make them slide.
     pub lock_feet: bool,
@@ -68,6 +74,7 @@ impl Default for DanceOptions {
             tempo_weight: 1.0,
             lock_feet: true,
             revisit_weight: 1.0,
+            smoothing_s: 0.025,
         }
     }
 }
@@ -89,6 +96,13 @@ impl DanceOptions {
                 "beam_width",
                 self.beam_width.to_string(),
                 "between 1 and 4096",
+            );
+        }
+        if !(self.smoothing_s.is_finite() && (0.0..=1.0).contains(&self.smoothing_s)) {
+            return bad(
+                "smoothing_s",
+                self.smoothing_s.to_string(),
+                "between 0 and 1 second",
             );
         }
         if !(self.blend_s.is_finite() && (0.0..=2.0).contains(&self.blend_s)) {
@@ -166,7 +180,12 @@ pub fn dance(library: &Library, song: &SongAnalysis, options: &DanceOptions) -> 
     let counted = at_dance_tempo(library, song, metre);
     let song = &counted;
     let path = search(library, song, metre, options);
-    let (mut rotations, roots) = render(library, song, &path, options);
+    let (mut rotations, mut roots) = render(library, song, &path, options);
+    smooth(
+        &mut rotations,
+        &mut roots,
+        options.smoothing_s * options.fps,
+    );
     if options.lock_feet {
         lock_feet_of(library, &mut rotations, &roots, options.fps);
     }
@@ -562,6 +581,54 @@ fn render(
     (rotations, roots)
 }
 
+/// Gaussian smoothing over frames with a standard deviation of `sigma` frames: rotations as
+/// the normalised weighted mean of the sign-aligned neighbours (accurate for the small angles
+/// between neighbouring frames), root positions as the weighted mean. The ends reflect.
+fn smooth(rotations: &mut [Vec<DQuat>], roots: &mut [DVec3], sigma: f64) {
+    if sigma <= 0.0 || rotations.len() < 3 {
+        return;
+    }
+    let reach = (3.0 * sigma).ceil() as isize;
+    let weights: Vec<f64> = (-reach..=reach)
+        .map(|k| (-0.5 * (k as f64 / sigma).powi(2)).exp())
+        .collect();
+    let n = rotations.len() as isize;
+    let at = |f: isize| -> usize {
+        let reflected = if f < 0 {
+            -f
+        } else if f >= n {
+            2 * (n - 1) - f
+        } else {
+            f
+        };
+        reflected.clamp(0, n - 1) as usize
+    };
+    let source_rotations = rotations.to_vec();
+    let source_roots = roots.to_vec();
+    for f in 0..n {
+        let centre = &source_rotations[f as usize];
+        let mut root = DVec3::ZERO;
+        let mut sums = vec![DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0); centre.len()];
+        let mut total = 0.0;
+        for (k, &w) in (-reach..=reach).zip(&weights) {
+            let other = at(f + k);
+            root += source_roots[other] * w;
+            for (sum, (q, c)) in sums
+                .iter_mut()
+                .zip(source_rotations[other].iter().zip(centre))
+            {
+                let aligned = if q.dot(*c) < 0.0 { -*q } else { *q };
+                *sum += aligned * w;
+            }
+            total += w;
+        }
+        roots[f as usize] = root / total;
+        for (q, sum) in rotations[f as usize].iter_mut().zip(sums) {
+            *q = sum.normalize();
+        }
+    }
+}
+
 /// [`crate::feet::lock_feet`] on the rendered frames (local rotations of the rotating joints).
 fn lock_feet_of(library: &Library, rotations: &mut [Vec<DQuat>], roots: &[DVec3], fps: f64) {
     let skeleton = &library.skeleton.skeleton;
@@ -626,6 +693,22 @@ fn to_bvh(library: &Library, rotations: &[Vec<DQuat>], roots: &[DVec3], fps: f64
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn smoothing_keeps_a_steady_motion_and_damps_a_jitter() {
+        // A joint turning steadily and a root moving steadily are unchanged (away from the
+        // ends); a one-frame spike is spread out and lowered.
+        let turn = |f: usize| DQuat::from_rotation_z(0.05 * f as f64);
+        let mut rotations: Vec<Vec<DQuat>> = (0..40).map(|f| vec![turn(f)]).collect();
+        let mut roots: Vec<DVec3> = (0..40).map(|f| DVec3::new(f as f64, 0.0, 0.0)).collect();
+        roots[20].y = 10.0;
+        smooth(&mut rotations, &mut roots, 1.0);
+        for f in 5..35 {
+            assert!(rotations[f][0].angle_between(turn(f)) < 1e-3, "frame {f}");
+            assert!((roots[f].x - f as f64).abs() < 1e-9);
+        }
+        assert!(roots[20].y < 5.0 && roots[20].y > 0.0 && roots[21].y > 0.0);
+    }
 
     #[test]
     fn fade_is_one_at_the_join_and_zero_after() {

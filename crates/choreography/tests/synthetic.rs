@@ -9,6 +9,9 @@ use metrics::PointMotion;
 
 const SR: u32 = 22_050;
 const FPS: f64 = 25.0;
+/// A lean (radians) below which the nodding head counts as upright: the nod swings 40 degrees,
+/// and the generator's light smoothing rounds the sharp turn at upright by a few degrees.
+const UPRIGHT: f64 = 0.2;
 
 /// Clicks (short decaying bursts) at `period`, `period * 2`, ... for `seconds`.
 fn clicks(period: f64, seconds: f64) -> Vec<f32> {
@@ -71,7 +74,7 @@ fn the_dance_nods_on_the_new_songs_beats_and_travels() {
         })
         .collect();
     let upright: Vec<f64> = (1..lean.len() - 1)
-        .filter(|&f| lean[f] < lean[f - 1] && lean[f] <= lean[f + 1] && lean[f] < 0.1)
+        .filter(|&f| lean[f] < lean[f - 1] && lean[f] <= lean[f + 1] && lean[f] < UPRIGHT)
         .map(|f| f as f64 / 26.0)
         .collect();
     let beats: Vec<f64> = song
@@ -236,7 +239,7 @@ fn upright_times(motion: &Bvh) -> Vec<f64> {
         })
         .collect();
     (1..lean.len() - 1)
-        .filter(|&f| lean[f] < lean[f - 1] && lean[f] <= lean[f + 1] && lean[f] < 0.1)
+        .filter(|&f| lean[f] < lean[f - 1] && lean[f] <= lean[f + 1] && lean[f] < UPRIGHT)
         .map(|f| f as f64 / motion.motion.fps())
         .collect()
 }
