@@ -198,6 +198,38 @@ fn a_seed_decides_the_dance() {
 }
 
 #[test]
+fn dance_features_and_stretch_never_overwrite_their_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let song = dir.path().join("song.wav");
+    write_clicks(&song, BPM, 3.0);
+    let before = std::fs::read(&song).unwrap();
+    let same = dir.path().join(".").join("song.wav");
+    for args in [
+        vec!["dance", "SONG", "-o", "OUT"],
+        vec!["features", "SONG", "-o", "OUT"],
+        vec!["stretch", "SONG", "--rate", "1.2", "-o", "OUT"],
+    ] {
+        let args: Vec<&OsStr> = args
+            .iter()
+            .map(|a| match *a {
+                "SONG" => song.as_os_str(),
+                "OUT" => same.as_os_str(),
+                other => other.as_ref(),
+            })
+            .collect();
+        let output = choreo(&args);
+        assert!(!output.status.success(), "{args:?}");
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.contains("the output is the input file"), "{stderr}");
+        assert_eq!(
+            std::fs::read(&song).unwrap(),
+            before,
+            "{args:?} changed the song"
+        );
+    }
+}
+
+#[test]
 fn method_thesis_dances_in_place() {
     let dir = tempfile::tempdir().unwrap();
     let song = dir.path().join("clicks.wav");
@@ -298,6 +330,24 @@ fn train_builds_a_library_that_dance_uses() {
         "-o".as_ref(),
         model.as_os_str(),
     ]);
+    // A second run does not replace the library without --overwrite.
+    let library = std::fs::read(model.join("choreography/library.json")).unwrap();
+    let refused = choreo([
+        "train".as_ref(),
+        data.as_os_str(),
+        "-o".as_ref(),
+        model.as_os_str(),
+    ]);
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        stderr.contains("--overwrite") && stderr.contains("library.json"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read(model.join("choreography/library.json")).unwrap(),
+        library
+    );
     assert!(stdout.contains("units"), "{stdout}");
     for name in LIBRARY_FILES {
         let path = model.join("choreography").join(name);
@@ -439,6 +489,37 @@ fn train_with_epochs_and_no_method_trains_the_thesis_network() {
     assert!(stdout.contains(", 1 epoch in "), "{stdout}");
     assert!(model.join("MODEL").is_file(), "{stdout}");
     assert!(!model.join("choreography").exists(), "{stdout}");
+
+    // Training again into the trained model neither resumes nor replaces it by surprise.
+    let pointer = std::fs::read(model.join("MODEL")).unwrap();
+    let again = |extra: &[&str]| {
+        let mut args: Vec<&OsStr> = vec![
+            "train".as_ref(),
+            all.as_os_str(),
+            "-o".as_ref(),
+            model.as_os_str(),
+            "--config".as_ref(),
+            config.as_os_str(),
+        ];
+        args.extend(extra.iter().map(|a| OsStr::new(*a)));
+        choreo(args)
+    };
+    let refused = again(&["--epochs", "1"]);
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        stderr.contains("--overwrite") && stderr.contains("--resume") && stderr.contains("MODEL"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(model.join("MODEL")).unwrap(), pointer);
+    assert!(again(&["--epochs", "1", "--overwrite"]).status.success());
+    // Zero steps or epochs would publish an untrained model.
+    for zero in [["--max-steps", "0"], ["--epochs", "0"]] {
+        let output = again(&[zero[0], zero[1], "--overwrite"]);
+        assert!(!output.status.success());
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.contains("at least 1"), "{stderr}");
+    }
 
     // The network's options with --method choreography are a mistake, said in one line.
     let output = choreo([

@@ -104,6 +104,7 @@ fn print_warnings(report: &DecodeReport) {
 
 /// Runs `choreo features`.
 pub fn features(args: FeaturesArgs) -> Result<()> {
+    super::refuse_overwriting_input(&args.audio, &args.output)?;
     let config = FeatureConfig {
         sample_rate: args.sr,
         fps: args.fps,
@@ -139,6 +140,7 @@ fn load(path: &Path, sample_rate: Option<u32>, decode: &DecodeArgs) -> Result<Au
 
 /// Runs `choreo stretch`.
 pub fn stretch(args: StretchArgs) -> Result<()> {
+    super::refuse_overwriting_input(&args.audio, &args.output)?;
     let audio = load(&args.audio, None, &args.decode)?;
     let stretched = Audio {
         samples: time_stretch(&audio.samples, args.rate)

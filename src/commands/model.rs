@@ -40,6 +40,10 @@ pub struct TrainArgs {
     /// Continue from the model directory's checkpoint.
     #[arg(long)]
     resume: bool,
+    /// Replace the trained model of that method already in the output directory (without it,
+    /// and without --resume, an existing model is never touched).
+    #[arg(long)]
+    overwrite: bool,
     /// Which generator to train: `choreography` (the default: a unit library, a graph and a
     /// music match, in MODEL_DIR/choreography) or `thesis` (the LSTM network). `--config`,
     /// `--epochs`, `--max-steps` and `--resume` are the network's and imply `thesis`.
@@ -134,6 +138,29 @@ pub fn train(args: TrainArgs) -> Result<()> {
     } else {
         Method::Choreography
     });
+    if args.epochs == Some(0) || args.max_steps == Some(0) {
+        anyhow::bail!(
+            "--epochs and --max-steps must be at least 1: 0 would publish an untrained model"
+        );
+    }
+    let existing = match method {
+        Method::Choreography => {
+            choreo_model::choreography::library_dir(&args.output).join("library.json")
+        }
+        Method::Thesis => args.output.join("MODEL"),
+    };
+    if existing.is_file() && !args.overwrite && !(method == Method::Thesis && args.resume) {
+        anyhow::bail!(
+            "{} already holds a trained {method} model ({}): pass --overwrite to replace it{}",
+            args.output.display(),
+            existing.display(),
+            if method == Method::Thesis {
+                ", or --resume to continue its training"
+            } else {
+                ""
+            }
+        );
+    }
     if method == Method::Choreography {
         if network_options {
             anyhow::bail!(
@@ -244,8 +271,10 @@ fn train_choreography_cli(args: &TrainArgs) -> Result<()> {
     let stats = train_choreography(&args.data, &args.output, |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
+        std::ops::ControlFlow::Continue(())
     })
-    .with_context(|| format!("training on {}", args.data.display()))?;
+    .with_context(|| format!("training on {}", args.data.display()))?
+    .context("training stopped")?;
     bar.finish_and_clear();
     println!(
         "built a choreography library in {:.1} s: {} units, {} edges ({} jumps), \
@@ -265,6 +294,7 @@ fn train_choreography_cli(args: &TrainArgs) -> Result<()> {
 
 /// Runs `choreo dance`.
 pub fn dance(args: DanceArgs) -> Result<()> {
+    super::refuse_overwriting_input(&args.audio, &args.output)?;
     let generator = load_generator(args.model.as_deref(), args.method)?;
     let options = DanceOptions {
         seed: args.seed,

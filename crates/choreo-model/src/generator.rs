@@ -1,6 +1,7 @@
 //! The generator choice: the default beat-synchronous choreography (crate `choreography`) or
 //! the thesis network ([`Choreographer`]), behind one type that dances to a song.
 
+use std::ops::ControlFlow;
 use std::path::Path;
 
 use audio_features::{DecodeOptions, load_mono, resample, stft_features};
@@ -262,12 +263,14 @@ pub fn load_choreography_pairs(
 
 /// Trains the choreography generator on the training split of the data set in `data_dir`
 /// and saves its library into `model_dir/choreography` (replacing it whole, atomically).
-/// `on_progress(done, total)` counts analysed pairs.
+/// `on_progress(done, total)` is called after each analysed pair; once it returns
+/// [`ControlFlow::Break`] it is not called again, and nothing is written when the analysis
+/// ends (it cannot stop midway): `Ok(None)`.
 pub fn train_choreography(
     data_dir: impl AsRef<Path>,
     model_dir: impl AsRef<Path>,
-    mut on_progress: impl FnMut(usize, usize),
-) -> Result<GraphStats> {
+    mut on_progress: impl FnMut(usize, usize) -> ControlFlow<()>,
+) -> Result<Option<GraphStats>> {
     let pairs = load_choreography_pairs(data_dir.as_ref(), Split::Train)?;
     if pairs.is_empty() {
         return Err(ModelError::NoData(format!(
@@ -276,7 +279,18 @@ pub fn train_choreography(
         )));
     }
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
-    let library = Library::train(&pairs, &GraphOptions::default(), threads, &mut on_progress)?;
+    let mut go_on = true;
+    let library = Library::train(
+        &pairs,
+        &GraphOptions::default(),
+        threads,
+        &mut |done, total| {
+            go_on = go_on && on_progress(done, total).is_continue();
+        },
+    )?;
+    if !go_on {
+        return Ok(None);
+    }
     library.save(choreography::library_dir(model_dir.as_ref()))?;
-    Ok(library.stats())
+    Ok(Some(library.stats()))
 }

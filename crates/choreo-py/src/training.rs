@@ -1,13 +1,16 @@
-//! `choreo._choreo._train`, the core of `choreo.train` (whose progress display is Python, in
-//! `choreo/_training.py`): the configuration from a dict or a TOML file, training without the
-//! GIL, a progress callback that takes the GIL back for each report, and Ctrl-C.
+//! `choreo._choreo._train` and `choreo._choreo._train_choreography`, the cores of
+//! `choreo.train` (whose method choice and progress display are Python, in
+//! `choreo/_training.py`): the thesis network's configuration from a dict or a TOML file,
+//! training without the GIL, a progress callback that takes the GIL back for each report, and
+//! Ctrl-C.
 
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
+use choreo_model::choreography::GraphStats;
 use choreo_model::{
-    ChoreoConfig, ModelConfig, TrainEvent, TrainOptions, TrainProgress, TrainingConfig,
-    train_on_dataset,
+    ChoreoConfig, ModelConfig, ModelError, TrainEvent, TrainOptions, TrainProgress, TrainingConfig,
+    train_choreography, train_on_dataset,
 };
 use pyo3::exceptions::{PyFileNotFoundError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -64,6 +67,7 @@ pub fn _train<'py>(
         return Err(error);
     }
     let summary = serde_json::json!({
+        "method": "thesis",
         "model_dir": out_dir,
         "steps": summary.steps,
         "epochs": summary.epochs,
@@ -73,6 +77,73 @@ pub fn _train<'py>(
         "history": summary.history,
     });
     to_python(py, &summary)
+}
+
+/// Builds the choreography library of the data set in `data_dir` into
+/// `out_dir/choreography` (what `choreo train` does by default); see `choreo.train`.
+///
+/// `on_progress(done, total)` is called after each analysed dance. A `KeyboardInterrupt`
+/// (checked before each call) or an exception of `on_progress` is raised once the analysis
+/// ends (it cannot stop midway), and then nothing is written.
+#[pyfunction]
+#[pyo3(signature = (data_dir, out_dir, on_progress = None))]
+pub fn _train_choreography<'py>(
+    py: Python<'py>,
+    data_dir: PathBuf,
+    out_dir: PathBuf,
+    on_progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut stopped_by: Option<PyErr> = None;
+    let stats = detached(py, || {
+        build_library(&data_dir, &out_dir, |done, total| {
+            if stopped_by.is_some() {
+                return false;
+            }
+            Python::attach(|py| -> PyResult<()> {
+                py.check_signals()?;
+                if let Some(callback) = &on_progress {
+                    callback.call1(py, (done, total))?;
+                }
+                Ok(())
+            })
+            .map_err(|error| stopped_by = Some(error))
+            .is_ok()
+        })
+    })?;
+    if let Some(error) = stopped_by {
+        return Err(error);
+    }
+    let Some(stats) = stats else {
+        // Unreachable: the library is only left unwritten after a stop.
+        return Err(PyValueError::new_err("training stopped"));
+    };
+    let summary = serde_json::json!({
+        "method": "choreography",
+        "model_dir": out_dir,
+        "units": stats.units,
+        "edges": stats.edges,
+        "jumps": stats.jumps,
+        "reachable": stats.reachable,
+        "can_continue": stats.can_continue,
+        "largest_component": stats.largest_component,
+    });
+    to_python(py, &summary)
+}
+
+/// `choreo_model::train_choreography` with a progress callback that says whether to go on
+/// (`false`: stop; nothing is written).
+fn build_library(
+    data_dir: &std::path::Path,
+    out_dir: &std::path::Path,
+    mut on_progress: impl FnMut(usize, usize) -> bool,
+) -> Result<Option<GraphStats>, ModelError> {
+    train_choreography(data_dir, out_dir, |done, total| {
+        if on_progress(done, total) {
+            ControlFlow::Continue(())
+        } else {
+            ControlFlow::Break(())
+        }
+    })
 }
 
 /// Hands one progress report to Python: first a pending Ctrl-C (`KeyboardInterrupt`), then

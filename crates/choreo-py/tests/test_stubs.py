@@ -58,7 +58,7 @@ def test_train_documents_its_progress_and_ctrl_c() -> None:
         assert word in text, word
     parameters = inspect.signature(choreo.train).parameters
     assert list(parameters) == [
-        "data_dir", "out_dir", "config", "progress", "resume", "max_steps",
+        "data_dir", "out_dir", "config", "method", "progress", "resume", "max_steps",
     ]
     assert parameters["progress"].kind is inspect.Parameter.KEYWORD_ONLY
     assert parameters["progress"].default is True

@@ -1,5 +1,6 @@
 """Training and evaluation on a tiny data set written by the test itself, progress reports,
-and Ctrl-C (SIGINT) during training."""
+and Ctrl-C (SIGINT) during training; the choreography library trained on the imported shared
+data, and the choice of method."""
 
 from __future__ import annotations
 
@@ -13,11 +14,22 @@ import textwrap
 import threading
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import choreo
 from conftest import data_dir
-from tiny_data import FPS, JOINTS, TINY_CONFIG, TINY_CONFIG_TOML, write_tiny_dataset
+from test_gil import MIN_TICKS, ticks_during
+from tiny_data import (
+    FPS,
+    JOINTS,
+    SAMPLE_RATE,
+    TINY_CONFIG,
+    TINY_CONFIG_TOML,
+    tone,
+    write_tiny_dataset,
+    write_wav,
+)
 
 
 @pytest.fixture(scope="module")
@@ -276,3 +288,134 @@ def test_import_dance_with_melody_gives_the_builtin_models_skeleton(tmp_path: Pa
     assert motion.fps == pytest.approx(25.0)
     assert motion.rotating_joints == choreo.Model.default().joint_names
     assert (tmp_path / "dwm" / "dataset.toml").is_file()
+
+
+@pytest.fixture(scope="module")
+def imported(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The shared Dance-with-Melody data as a BVH data set (about a second)."""
+    out = tmp_path_factory.mktemp("dwm") / "dwm"
+    choreo.import_dance_with_melody(data_dir() / "dance-with-melody", out)
+    return out
+
+
+@pytest.fixture(scope="module")
+def choreography(
+    imported: Path, tmp_path_factory: pytest.TempPathFactory
+) -> tuple[Path, dict, list, int]:
+    """The choreography library trained on the imported data (about 10 s), its summary, every
+    progress report and the ticks another thread made meanwhile."""
+    out = tmp_path_factory.mktemp("choreography-model")
+    reports: list[tuple[int, int]] = []
+    result: dict = {}
+
+    def run() -> None:
+        result.update(
+            choreo.train(imported, out, progress=lambda done, total: reports.append((done, total)))
+        )
+
+    ticks, _ = ticks_during(run)
+    return out, result, reports, ticks
+
+
+def test_choreography_training_builds_a_library_that_loads_and_travels(
+    choreography: tuple[Path, dict, list, int], tmp_path: Path
+) -> None:
+    out, summary, _, ticks = choreography
+    # The analysis runs without the GIL: another thread keeps ticking.
+    assert ticks >= MIN_TICKS, ticks
+    assert (out / "choreography" / "library.json").is_file()
+    assert set(summary) == {
+        "method", "model_dir", "units", "edges", "jumps",
+        "reachable", "can_continue", "largest_component",
+    }
+    assert summary["method"] == "choreography"
+    assert summary["model_dir"] == str(out)
+    assert summary["units"] > 1000
+    assert summary["edges"] >= summary["units"] - 1 and 0 < summary["jumps"] <= summary["edges"]
+    for share in ("reachable", "can_continue", "largest_component"):
+        assert 0.0 < summary[share] <= 1.0, share
+
+    model = choreo.Model.load(out)
+    assert model.method == "choreography"
+    assert model.path == out
+    song = tmp_path / "tone.wav"
+    write_wav(song, tone(4 * SAMPLE_RATE, 440.0))
+    motion = model.generate(song)
+    assert motion.frame_count == math.ceil(4 * model.fps)
+    # Real motion with its root translation: the dancer moves over the floor.
+    root = motion.positions()[:, 0]
+    assert np.linalg.norm(root[:, [0, 2]] - root[:1, [0, 2]], axis=1).max() > 1.0
+
+
+def test_choreography_progress_counts_the_dances_to_the_end(
+    choreography: tuple[Path, dict, list, int],
+) -> None:
+    _, _, reports, _ = choreography
+    assert reports, "no progress report"
+    total = reports[0][1]
+    assert total > 1
+    assert {t for _, t in reports} == {total}
+    assert [done for done, _ in reports] == list(range(1, total + 1))
+    assert reports[-1] == (total, total)
+
+
+@pytest.mark.parametrize(
+    "arguments, named",
+    [
+        ({"config": TINY_CONFIG}, "config"),
+        ({"resume": True}, "resume"),
+        ({"max_steps": 3}, "max_steps"),
+        ({"config": TINY_CONFIG, "max_steps": 3}, "config, max_steps"),
+    ],
+)
+def test_thesis_only_arguments_refuse_the_choreography_method(
+    tiny: Path, tmp_path: Path, arguments: dict, named: str
+) -> None:
+    with pytest.raises(ValueError, match=f"{named} train the thesis network"):
+        choreo.train(tiny, tmp_path / "m", method="choreography", progress=False, **arguments)
+    assert not (tmp_path / "m").exists()
+
+
+def test_an_unknown_method(tiny: Path, tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="unknown method"):
+        choreo.train(tiny, tmp_path / "m", method="bogus", progress=False)  # type: ignore[arg-type]
+
+
+def test_a_missing_data_set_for_the_choreography_library(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError):
+        choreo.train(tmp_path / "no-data", tmp_path / "m", progress=False)
+
+
+def test_choreography_progress_true_draws_a_bar(
+    tiny: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    # Two training dances of the tiny data set: a library of a few units, in a blink.
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    monkeypatch.setitem(sys.modules, "tqdm.auto", None)
+    choreo.train(tiny, tmp_path / "text", method="choreography", progress=True)
+    err = capsys.readouterr().err
+    assert "[" + "#" * 30 + "] 2/2 dances analysed" in err and err.endswith("\n")
+    monkeypatch.undo()
+    pytest.importorskip("tqdm")
+    choreo.train(tiny, tmp_path / "tqdm", progress=True)
+    err = capsys.readouterr().err
+    assert "analyse: 100%" in err and "| 2/2 [" in err
+    assert choreo.Model.load(tmp_path / "tqdm").method == "choreography"
+
+
+def test_an_exception_in_the_choreography_callback_writes_nothing(
+    tiny: Path, tmp_path: Path
+) -> None:
+    class Stop(Exception):
+        pass
+
+    calls: list[int] = []
+
+    def callback(done: int, total: int) -> None:
+        calls.append(done)
+        raise Stop("enough")
+
+    with pytest.raises(Stop, match="enough"):
+        choreo.train(tiny, tmp_path / "m", progress=callback)
+    assert calls == [1]  # not called again after the stop
+    assert not (tmp_path / "m" / "choreography").exists()

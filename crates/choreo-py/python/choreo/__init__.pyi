@@ -195,12 +195,18 @@ def train(
     out_dir: _Path,
     config: Mapping[str, Any] | _Path | None = None,
     *,
-    progress: bool | Callable[[int, int, dict[str, Any]], object] = True,
+    method: Literal["choreography", "thesis"] | None = None,
+    progress: bool
+    | Callable[[int, int], object]
+    | Callable[[int, int, dict[str, Any]], object] = True,
     resume: bool = False,
     max_steps: int | None = None,
 ) -> dict[str, Any]:
-    """Trains a model into ``out_dir``; ``progress(step, total, metrics)`` or a bar; Ctrl-C
-    stops at the next step with it checkpointed and raises ``KeyboardInterrupt``."""
+    """Trains a model into ``out_dir``, like ``choreo train``: the choreography library
+    (``method='choreography'``, the default unless ``config``, ``resume`` or ``max_steps`` is
+    given; ``progress(done, total)`` per analysed dance) or the thesis network
+    (``method='thesis'``; ``progress(step, total, metrics)``; Ctrl-C stops at the next step
+    with it checkpointed and raises ``KeyboardInterrupt``), or a bar."""
 
 def evaluate(
     data_dir: _Path,
