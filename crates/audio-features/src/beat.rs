@@ -32,7 +32,12 @@ pub struct Beats {
 /// ```
 pub fn beat_track(samples: &[f32], sample_rate: u32) -> Beats {
     let envelope = onset_strength(samples, sample_rate, Aggregate::Median);
-    let frame_rate = f64::from(sample_rate) / ONSET_HOP as f64;
+    beat_track_envelope(&envelope, f64::from(sample_rate) / ONSET_HOP as f64)
+}
+
+/// [`beat_track`] from its onset envelope (`onset_strength(.., Aggregate::Median)`, `frame_rate`
+/// envelope frames per second), for callers that need the envelope too.
+pub fn beat_track_envelope(envelope: &[f32], frame_rate: f64) -> Beats {
     if envelope.iter().all(|&v| v == 0.0) {
         return Beats {
             tempo_bpm: 0.0,
@@ -40,8 +45,8 @@ pub fn beat_track(samples: &[f32], sample_rate: u32) -> Beats {
             times: Vec::new(),
         };
     }
-    let tempo_bpm = estimate_tempo(&envelope, frame_rate);
-    let frames = track_beats(&envelope, tempo_bpm, frame_rate, 100.0);
+    let tempo_bpm = estimate_tempo(envelope, frame_rate);
+    let frames = track_beats(envelope, tempo_bpm, frame_rate, 100.0);
     let times = frames.iter().map(|&f| f as f64 / frame_rate).collect();
     Beats {
         tempo_bpm,

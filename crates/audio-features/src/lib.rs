@@ -49,7 +49,7 @@ mod resample;
 mod spectrum;
 mod stretch;
 
-pub use beat::{Beats, beat_track, estimate_tempo, track_beats};
+pub use beat::{Beats, beat_track, beat_track_envelope, estimate_tempo, track_beats};
 pub use decode::{DecodeOptions, DecodeReport, DecodeWarning, StreamInfo, decode_mono_chunks};
 pub use error::AudioError;
 pub use features::{FeatureConfig, Features, features_from, stft_features};

@@ -287,25 +287,14 @@ pub fn evaluate_dances_with(
         if !progress.next("writing the report") {
             return Ok(None);
         }
-        ::metrics::report::write_report(dir, &evaluation.table, &input)?;
-        mark_split(&dir.join("report.md"), &split_heading(&evaluation))?;
+        let heading = split_heading(&evaluation);
+        ::metrics::report::write_report(dir, &evaluation.table, &input, Some(&heading))?;
     }
     progress.done = progress.total;
     if !progress.start("done") {
         return Ok(None);
     }
     Ok(Some(evaluation))
-}
-
-/// Puts `heading` (which split the songs are from) under the title of `report.md`.
-fn mark_split(path: &Path, heading: &str) -> Result<()> {
-    let io = |e: std::io::Error| ModelError::Io {
-        path: path.to_path_buf(),
-        source: e,
-    };
-    let text = std::fs::read_to_string(path).map_err(io)?;
-    let (title, rest) = text.split_once('\n').unwrap_or((&text, ""));
-    std::fs::write(path, format!("{title}\n\n{heading}\n{rest}")).map_err(io)
 }
 
 /// `"train"`, `"val"` or `"test"`.

@@ -13,6 +13,9 @@ use choreography::{DanceOptions, Library, analyse_song, dance};
 use metrics::PointMotion;
 use render::{LinePlot, MarkerStyle, Markers, Series};
 
+#[path = "../tests/common/drums.rs"]
+mod drums;
+
 const SR: u32 = 22_050;
 const CHANGE_S: f64 = 20.0;
 const SECONDS: f64 = 40.0;
@@ -72,44 +75,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// The drum pattern: eighth notes of the current beat period.
+/// The drum pattern, 100 bpm until the change, then 130.
 fn clicks() -> Vec<f32> {
-    let mut signal = vec![0.0f32; (SECONDS * f64::from(SR)) as usize];
-    let mut t = 0.0;
-    let mut eighth = 0usize;
-    while t < SECONDS - 0.3 {
-        hit(&mut signal, t, 0.02, None, 0.15); // hi-hat
-        match eighth % 8 {
-            0 => hit(&mut signal, t, 0.12, Some(55.0), 0.9), // kick on 1
-            4 => hit(&mut signal, t, 0.10, Some(70.0), 0.6), // kick on 3
-            2 | 6 => hit(&mut signal, t, 0.08, None, 0.5),   // snare on 2 and 4
-            _ => {}
-        }
-        if eighth.is_multiple_of(8) {
-            hit(&mut signal, t, 0.5, Some(440.0), 0.3); // a chord tone on each downbeat
-        }
-        t += if t < CHANGE_S { BEFORE } else { AFTER } / 2.0;
-        eighth += 1;
-    }
-    signal
-}
-
-/// A decaying tone at `hz`, or noise, added at `at` seconds.
-fn hit(signal: &mut [f32], at: f64, decay: f32, hz: Option<f32>, gain: f32) {
-    let start = (at * f64::from(SR)) as usize;
-    let mut state = 12_345u32;
-    for (n, sample) in signal
-        .iter_mut()
-        .skip(start)
-        .take(SR as usize / 4)
-        .enumerate()
-    {
-        let t = n as f32 / SR as f32;
-        state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
-        let source = match hz {
-            Some(hz) => (2.0 * std::f32::consts::PI * hz * t).sin(),
-            None => (state >> 16) as f32 / 32_768.0 - 1.0,
-        };
-        *sample += gain * source * (-t / decay).exp();
-    }
+    drums::drums(SECONDS, SR, |t| if t < CHANGE_S { BEFORE } else { AFTER })
 }

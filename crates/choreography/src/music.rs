@@ -2,8 +2,8 @@
 //! descriptor per beat interval.
 
 use audio_features::{
-    Aggregate, Beats, ONSET_HOP, beat_track, estimate_metre, estimate_tempo, onset_strength, stft,
-    track_beats,
+    Aggregate, Beats, ONSET_HOP, beat_track_envelope, estimate_metre, estimate_tempo,
+    onset_strength, stft, track_beats,
 };
 use serde::{Deserialize, Serialize};
 
@@ -182,12 +182,12 @@ const SAME_TEMPO: f64 = 1.1;
 /// shared songs, whose tempo is steady, 3 are cut into parts (DANCE_R_4, DANCE_R_5,
 /// DANCE_W_10, changing their beat counts by 1-16 %), 29 keep the tracker's beats exactly.
 pub fn beats_following_tempo(samples: &[f32], sample_rate: u32) -> Beats {
-    let whole = beat_track(samples, sample_rate);
+    let envelope = onset_strength(samples, sample_rate, Aggregate::Median);
+    let frame_rate = f64::from(sample_rate) / ONSET_HOP as f64;
+    let whole = beat_track_envelope(&envelope, frame_rate);
     if whole.tempo_bpm <= 0.0 {
         return whole;
     }
-    let envelope = onset_strength(samples, sample_rate, Aggregate::Median);
-    let frame_rate = f64::from(sample_rate) / ONSET_HOP as f64;
     let window = (LOCAL_TEMPO_WINDOW_S * frame_rate) as usize;
     let hop = ((LOCAL_TEMPO_HOP_S * frame_rate) as usize).max(1);
     if envelope.len() < 2 * window {

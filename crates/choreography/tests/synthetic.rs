@@ -7,6 +7,9 @@ use bvh::Bvh;
 use choreography::{DanceOptions, GraphOptions, Library, TrainingPair, analyse_song, dance};
 use metrics::PointMotion;
 
+#[path = "common/drums.rs"]
+mod drums;
+
 const SR: u32 = 22_050;
 const FPS: f64 = 25.0;
 /// A lean (radians) below which the nodding head counts as upright: the nod swings 40 degrees,
@@ -274,7 +277,7 @@ fn a_song_that_changes_tempo_is_followed_within_two_bars() {
     );
 }
 
-/// A drum loop at 140 bpm (kick on 1 and 3, snare on 2 and 4, hi-hat on the eighths): not a
+/// A drum loop at 140 bpm (see `common/drums.rs`): not a
 /// style of the training data, danced with the built-in library.
 #[test]
 fn a_drum_loop_outside_the_training_styles_is_danced_on_its_beat() {
@@ -285,37 +288,7 @@ fn a_drum_loop_outside_the_training_styles_is_danced_on_its_beat() {
     let library = Library::load(builtin).unwrap();
     let beat = 60.0 / 140.0;
     let seconds = 30.0;
-    let mut signal = vec![0.0f32; (seconds * f64::from(SR)) as usize];
-    let mut hit = |at: f64, hz: f32, decay: f32, noise: bool, gain: f32| {
-        let start = (at * f64::from(SR)) as usize;
-        let mut state = 12345u32;
-        for (n, sample) in signal
-            .iter_mut()
-            .skip(start)
-            .take(SR as usize / 4)
-            .enumerate()
-        {
-            let t = n as f32 / SR as f32;
-            state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
-            let source = if noise {
-                (state >> 16) as f32 / 32_768.0 - 1.0
-            } else {
-                (2.0 * std::f32::consts::PI * hz * t).sin()
-            };
-            *sample += gain * source * (-t / decay).exp();
-        }
-    };
-    let mut k = 0;
-    while (k as f64) * beat / 2.0 < seconds - 0.3 {
-        let at = k as f64 * beat / 2.0;
-        hit(at, 0.0, 0.02, true, 0.15); // hi-hat
-        if k % 4 == 0 {
-            hit(at, 55.0, 0.12, false, 0.9); // kick
-        } else if k % 4 == 2 {
-            hit(at, 0.0, 0.08, true, 0.5); // snare
-        }
-        k += 1;
-    }
+    let signal = drums::drums(seconds, SR, |_| beat);
     let song = analyse_song(&signal, SR, true).unwrap();
     let made = dance(&library, &song, &DanceOptions::default()).unwrap();
     let points = PointMotion::from_bvh(&made.motion);

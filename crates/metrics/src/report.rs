@@ -583,8 +583,16 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MetricsError> {
     result.map_err(io)
 }
 
-fn report_markdown(table: &EvalTable, input: &EvalInput, plots: &[(String, String)]) -> String {
+fn report_markdown(
+    table: &EvalTable,
+    input: &EvalInput,
+    heading: Option<&str>,
+    plots: &[(String, String)],
+) -> String {
     let mut out = String::from("# Evaluation report\n\n");
+    if let Some(heading) = heading {
+        writeln!(out, "{heading}\n").unwrap();
+    }
     write!(
         out,
         "{} songs, {} rows, {} reference dances. Every value is a mean over songs unless \
@@ -611,7 +619,12 @@ fn report_markdown(table: &EvalTable, input: &EvalInput, plots: &[(String, Strin
 /// [`EvalTable::to_markdown`] under the plots), `table.json` (the whole table) and the plots
 /// `beats.png` and `speed.png` of the first song (ground truth and the first given row). Every
 /// file is written to a temporary file and renamed into place.
-pub fn write_report(dir: &Path, table: &EvalTable, input: &EvalInput) -> Result<(), MetricsError> {
+pub fn write_report(
+    dir: &Path,
+    table: &EvalTable,
+    input: &EvalInput,
+    heading: Option<&str>,
+) -> Result<(), MetricsError> {
     std::fs::create_dir_all(dir).map_err(|e| MetricsError::Io {
         path: dir.display().to_string(),
         message: e.to_string(),
@@ -624,7 +637,7 @@ pub fn write_report(dir: &Path, table: &EvalTable, input: &EvalInput) -> Result<
     write_atomic(&dir.join("table.json"), &json)?;
     write_atomic(
         &dir.join("report.md"),
-        report_markdown(table, input, &plots).as_bytes(),
+        report_markdown(table, input, heading, &plots).as_bytes(),
     )
 }
 

@@ -4,33 +4,12 @@
 
 mod common;
 
+use metrics::MotionScores;
 use metrics::features::{FeatureConfig, SmplJoints, motion_features};
 use metrics::fid::{diversity, fid, normalise};
 use metrics::sensitivity::mean_joint_distance;
-use metrics::{MotionScores, PointMotion};
 
-fn load(name: &str) -> Option<PointMotion> {
-    let path = common::data_dir()?.join("bvh/bandai-namco").join(name);
-    if !path.is_file() {
-        common::skip(&format!("{} is missing (set CHOREO_DATA)", path.display()));
-        return None;
-    }
-    let mut bvh = bvh::Bvh::from_path(&path).expect("a readable BVH file");
-    // Every joint of these files has position channels that repeat its offset: Blender's
-    // reading (channels replace the offset) gives a 170 cm figure, three.js's (offset plus
-    // channels, what `world_positions` does) one twice as large. Zeroing those offsets makes
-    // the two agree.
-    for joint in &mut bvh.skeleton.joints {
-        if joint
-            .channels
-            .iter()
-            .any(|c| matches!(c, bvh::Channel::Position(_)))
-        {
-            joint.offset = metrics::rotations::DVec3::ZERO;
-        }
-    }
-    Some(PointMotion::from_bvh(&bvh))
-}
+use common::bandai_namco as load;
 
 /// The file is in cm (head to toe 150-200 cm), its joints map to SMPL and feet, and every
 /// score lies in a range a human dancer can have.

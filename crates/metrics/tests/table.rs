@@ -366,6 +366,7 @@ fn edge_cases_do_not_panic() {
             rows: &rows,
             reference: &[],
         },
+        None,
     )
     .unwrap();
     assert!(dir.path().join("report.md").is_file());
@@ -490,7 +491,7 @@ fn write_report_writes_markdown_json_and_decodable_plots() {
     let table = evaluate(&input);
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("report");
-    metrics::write_report(&out, &table, &input).unwrap();
+    metrics::write_report(&out, &table, &input, None).unwrap();
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     for r in &table.rows {
         assert!(md.contains(&r.name), "{}", r.name);
@@ -511,30 +512,10 @@ fn write_report_writes_markdown_json_and_decodable_plots() {
     names.sort();
     assert_eq!(names, ["beats.png", "report.md", "speed.png", "table.json"]);
     // Writing again replaces the files.
-    metrics::write_report(&out, &table, &input).unwrap();
+    metrics::write_report(&out, &table, &input, None).unwrap();
 }
 
-/// A Bandai-Namco take of the shared data (`$CHOREO_DATA/bvh/bandai-namco/`), with the
-/// position-channel offsets zeroed as in `real_data.rs`; skipped without the data (failing in
-/// CI).
-fn load_bandai(name: &str) -> Option<PointMotion> {
-    let path = common::data_dir()?.join("bvh/bandai-namco").join(name);
-    if !path.is_file() {
-        common::skip(&format!("{} is missing (set CHOREO_DATA)", path.display()));
-        return None;
-    }
-    let mut bvh = bvh::Bvh::from_path(&path).expect("a readable BVH file");
-    for joint in &mut bvh.skeleton.joints {
-        if joint
-            .channels
-            .iter()
-            .any(|c| matches!(c, bvh::Channel::Position(_)))
-        {
-            joint.offset = metrics::rotations::DVec3::ZERO;
-        }
-    }
-    Some(PointMotion::from_bvh(&bvh))
-}
+use common::bandai_namco as load_bandai;
 
 /// Two real captures as songs (with click beats; the music is not in the shared data), a
 /// mean-pose row and a row that dances the other song's capture: the table and the report
@@ -578,7 +559,7 @@ fn real_captures_give_a_complete_table_and_report() {
     assert!((s - 1.0).abs() < 1e-9, "{s}");
     assert!(other.mean.speed_ratio.unwrap() > 0.0);
     let dir = tempfile::tempdir().unwrap();
-    metrics::write_report(dir.path(), &table, &input).unwrap();
+    metrics::write_report(dir.path(), &table, &input, None).unwrap();
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     assert!(md.contains("other capture") && md.contains("beats.png"));
 }

@@ -455,14 +455,7 @@ impl<'a> FrameRenderer<'a> {
                     ) {
                         fill.shader = shader;
                     }
-                    pixmap.fill_path(&path, &fill, FillRule::Winding, Transform::identity(), None);
-                    pixmap.stroke_path(
-                        &path,
-                        &paint(shade.outline),
-                        &outline,
-                        Transform::identity(),
-                        None,
-                    );
+                    fill_outlined(pixmap, &path, &fill, &paint(shade.outline), &outline);
                     let mut dots = PathBuilder::new();
                     for ([x, y], r) in joints {
                         dots.push_circle(*x, *y, *r);
@@ -497,14 +490,7 @@ impl<'a> FrameRenderer<'a> {
                     ) {
                         fill.shader = shader;
                     }
-                    pixmap.fill_path(&path, &fill, FillRule::Winding, Transform::identity(), None);
-                    pixmap.stroke_path(
-                        &path,
-                        &paint(shade.outline),
-                        &outline,
-                        Transform::identity(),
-                        None,
-                    );
+                    fill_outlined(pixmap, &path, &fill, &paint(shade.outline), &outline);
                 }
                 Shape::Dot { centre, radius, .. } => {
                     if let Some(path) = PathBuilder::from_circle(centre[0], centre[1], *radius) {
@@ -721,6 +707,18 @@ fn paint(rgb: [u8; 3]) -> Paint<'static> {
     paint.set_color(colour(rgb));
     paint.anti_alias = true;
     paint
+}
+
+/// Fills `path` with `fill` and draws its outline over it.
+fn fill_outlined(
+    pixmap: &mut Pixmap,
+    path: &tiny_skia::Path,
+    fill: &Paint,
+    outline: &Paint,
+    stroke: &Stroke,
+) {
+    pixmap.fill_path(path, fill, FillRule::Winding, Transform::identity(), None);
+    pixmap.stroke_path(path, outline, stroke, Transform::identity(), None);
 }
 
 #[cfg(test)]

@@ -213,3 +213,29 @@ pub fn irregular_figure(fps: f64, frames: usize, seed: u64) -> PointMotion {
         root_yaw: (0..frames).map(|f| 0.3 * f as f64 / fps).collect(),
     }
 }
+
+/// A Bandai-Namco take of the shared data (`$CHOREO_DATA/bvh/bandai-namco/NAME`), or `None`
+/// (skipped; a failure in CI) without the data.
+///
+/// Every joint of these files has position channels that repeat its offset: Blender's
+/// reading (channels replace the offset) gives a 170 cm figure, three.js's (offset plus
+/// channels, what `world_positions` does) one twice as large. Zeroing those offsets makes the
+/// two agree.
+pub fn bandai_namco(name: &str) -> Option<metrics::PointMotion> {
+    let path = data_dir()?.join("bvh/bandai-namco").join(name);
+    if !path.is_file() {
+        skip(&format!("{} is missing (set CHOREO_DATA)", path.display()));
+        return None;
+    }
+    let mut bvh = bvh::Bvh::from_path(&path).expect("a readable BVH file");
+    for joint in &mut bvh.skeleton.joints {
+        if joint
+            .channels
+            .iter()
+            .any(|c| matches!(c, bvh::Channel::Position(_)))
+        {
+            joint.offset = metrics::rotations::DVec3::ZERO;
+        }
+    }
+    Some(metrics::PointMotion::from_bvh(&bvh))
+}
