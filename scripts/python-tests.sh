@@ -3,7 +3,7 @@
 # fresh virtual environment with the test dependencies, run pytest on crates/choreo-py/tests
 # and, when it exists, execute examples/quickstart.ipynb (nbclient; any cell that raises fails).
 #
-# Environment: CHOREO_PY_VENV (default ~/.cache/choreo/python-tests-venv, recreated each run),
+# Environment: CHOREO_BIN (the `choreo` binary, default <target>/release/choreo), CHOREO_PY_VENV (default ~/.cache/choreo/python-tests-venv, recreated each run),
 # PYTHON (the interpreter to build the venv from, default python3, >= 3.11), CHOREO_DATA (the
 # shared data, default <repo>/../shared/data), CARGO_TARGET_DIR (as for cargo).
 set -euo pipefail
@@ -13,6 +13,8 @@ crate="$root/crates/choreo-py"
 venv=${CHOREO_PY_VENV:-$HOME/.cache/choreo/python-tests-venv}
 python=${PYTHON:-python3}
 export CHOREO_DATA=${CHOREO_DATA:-$root/../shared/data}
+# The CLI, for the tests that compare it with Python (built by `cargo test --release` first).
+export CHOREO_BIN=${CHOREO_BIN:-${CARGO_TARGET_DIR:-$root/target}/release/choreo}
 
 echo "== fresh venv at $venv"
 rm -rf "$venv"

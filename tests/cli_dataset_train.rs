@@ -193,3 +193,73 @@ fn one_training_step_is_epoch_1() {
     assert!(stdout.contains("trained 1 step, 1 epoch in "), "{stdout}");
     assert!(model.join("loss_curve.png").is_file());
 }
+
+/// A partial `--config` keeps the defaults for every key it leaves out (the model directory
+/// records the thesis's 26 fps and learning rate), and a misspelt key is refused with its name
+/// and line, before anything is written.
+#[test]
+fn a_partial_config_trains_and_a_misspelt_key_is_refused_with_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = write_data_set(dir.path());
+    let partial = dir.path().join("partial.toml");
+    std::fs::write(
+        &partial,
+        "[model]\nhidden = 8\nlstm_layers = 1\n[training]\nepochs = 1\n\
+         [training.windows]\nlength = 0\nbatch_size = 1\n",
+    )
+    .unwrap();
+    let model = dir.path().join("model");
+    run(
+        &[
+            "train".as_ref(),
+            all.as_os_str(),
+            "-o".as_ref(),
+            model.as_os_str(),
+            "--config".as_ref(),
+            partial.as_os_str(),
+            "--max-steps".as_ref(),
+            "1".as_ref(),
+        ],
+        dir.path(),
+    );
+    let pointer = std::fs::read_to_string(model.join("MODEL")).unwrap();
+    let recorded = std::fs::read_to_string(
+        model
+            .join("snapshots")
+            .join(pointer.trim())
+            .join("config.toml"),
+    )
+    .unwrap();
+    let recorded: toml::Table = toml::from_str(&recorded).unwrap();
+    assert_eq!(recorded["fps"].as_float(), Some(26.0), "{recorded}");
+    assert_eq!(recorded["model"]["hidden"].as_integer(), Some(8));
+    assert_eq!(recorded["model"]["dropout"].as_float(), Some(0.4));
+    assert_eq!(
+        recorded["training"]["learning_rate"].as_float(),
+        Some(0.006)
+    );
+
+    for (text, key, line) in [
+        ("fpz = 3\n", "fpz", 1),
+        ("[training]\nepochs = 1\nbogus = 1\n", "training.bogus", 3),
+    ] {
+        std::fs::write(&partial, text).unwrap();
+        let refused = dir.path().join("refused");
+        let output = Command::new(CHOREO)
+            .args(["train".as_ref(), all.as_os_str(), "-o".as_ref()])
+            .arg(&refused)
+            .arg("--config")
+            .arg(&partial)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{stderr}");
+        assert!(
+            stderr.contains(&format!("unknown key \"{key}\"")),
+            "{stderr}"
+        );
+        assert!(stderr.contains(&format!("line {line}")), "{stderr}");
+        assert!(stderr.contains("partial.toml"), "{stderr}");
+        assert!(!refused.exists(), "{stderr}");
+    }
+}

@@ -1,7 +1,7 @@
 //! `choreo features`, `choreo stretch`, `choreo beats`: the music side (crate `audio-features`).
 
 use anyhow::{Context, Result};
-use audio_features::{
+use choreo_model::audio_features::{
     Audio, DecodeOptions, DecodeReport, FeatureConfig, beat_track, features_from_file, load_mono,
     time_stretch,
 };

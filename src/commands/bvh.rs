@@ -1,8 +1,8 @@
 //! `choreo bvh info` and `choreo bvh convert`.
 
 use anyhow::{Context, Result, bail};
-use bvh::rotations::EulerOrder;
-use bvh::{Bvh, Channel, WriteOptions};
+use choreo_model::bvh::rotations::EulerOrder;
+use choreo_model::bvh::{Bvh, Channel, WriteOptions};
 use clap::Subcommand;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -162,7 +162,7 @@ fn info(file: &Path, json: bool) -> Result<()> {
     Ok(())
 }
 
-fn order_text(joint: &bvh::Joint) -> String {
+fn order_text(joint: &choreo_model::bvh::Joint) -> String {
     joint
         .rotation_order()
         .map(|order| order.to_string())

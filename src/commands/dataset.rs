@@ -1,11 +1,13 @@
 //! `choreo dataset`: import third-party data into choreo's data-set layout, and take subsets.
 
 use anyhow::{Context, Result};
-use bvh::rotations::DVec3;
+use choreo_model::bvh::rotations::DVec3;
+use choreo_model::dataset::dance_with_melody::{
+    ImportOptions, ImportedSequence, SequenceQuality, import,
+};
+use choreo_model::render::{ContactSheet, Figure, RenderOptions, Scene};
 use clap::{Args, Subcommand, ValueEnum};
-use dataset::dance_with_melody::{ImportOptions, ImportedSequence, SequenceQuality, import};
 use indicatif::{ProgressBar, ProgressStyle};
-use render::{ContactSheet, Figure, RenderOptions, Scene};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -45,12 +47,12 @@ pub enum SplitArg {
     Test,
 }
 
-impl From<SplitArg> for dataset::Split {
+impl From<SplitArg> for choreo_model::dataset::Split {
     fn from(split: SplitArg) -> Self {
         match split {
-            SplitArg::Train => dataset::Split::Train,
-            SplitArg::Val => dataset::Split::Val,
-            SplitArg::Test => dataset::Split::Test,
+            SplitArg::Train => choreo_model::dataset::Split::Train,
+            SplitArg::Val => choreo_model::dataset::Split::Val,
+            SplitArg::Test => choreo_model::dataset::Split::Test,
         }
     }
 }
@@ -89,7 +91,7 @@ pub fn run(command: DatasetCommand) -> Result<()> {
 }
 
 fn subset(args: &SubsetArgs) -> Result<()> {
-    let manifest = dataset::write_subset(
+    let manifest = choreo_model::dataset::write_subset(
         &args.data,
         &args.pairs,
         args.split.map(Into::into),
@@ -98,7 +100,9 @@ fn subset(args: &SubsetArgs) -> Result<()> {
     .with_context(|| format!("taking a subset of {}", args.data.display()))?;
     println!(
         "wrote {} with {} of the pairs of {}",
-        args.output.join(dataset::MANIFEST_FILE).display(),
+        args.output
+            .join(choreo_model::dataset::MANIFEST_FILE)
+            .display(),
         manifest.pairs.len(),
         args.data.display()
     );
@@ -228,7 +232,7 @@ const SOURCE_PARENTS: [Option<usize>; 25] = [
 fn source_figure(done: &ImportedSequence) -> Result<Figure> {
     let points = &done.sequence.points;
     let mut positions = Vec::with_capacity(done.sequence.frame_count() * SOURCE_PARENTS.len());
-    let frames = points.chunks_exact(dataset::dance_with_melody::POINT_COUNT);
+    let frames = points.chunks_exact(choreo_model::dataset::dance_with_melody::POINT_COUNT);
     for (frame, values) in frames.zip(done.bvh.motion.frames()) {
         let root = DVec3::new(values[0], values[1], values[2]);
         let moved = |point: DVec3| (point - root).as_vec3().to_array();

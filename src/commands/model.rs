@@ -5,19 +5,15 @@ use choreo_model::dataset::Split;
 use choreo_model::evaluation::{
     DanceEvaluation, EvalOptions, evaluate_dances_with, evaluation_text, split_name,
 };
-use choreo_model::pipeline::{EvalReport, Scores};
-use choreo_model::{
-    ChoreoConfig, Choreographer, ModelConfig, TrainEvent, TrainOptions, TrainProgress,
-    TrainingConfig, default_device, evaluate_on_dataset, train_on_dataset,
+use choreo_model::thesis::pipeline::{EvalReport, Scores};
+use choreo_model::thesis::{
+    ChoreoConfig, TrainEvent, TrainOptions, TrainProgress, evaluate_on_dataset, train_on_dataset,
 };
-use choreo_model::{DanceOptions, Generator, Method, train_choreography};
+use choreo_model::{Choreographer, DanceOptions, Method, train_choreography};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// Frames per second of the features and motion when no config says otherwise (the thesis's).
-const DEFAULT_FPS: f64 = 26.0;
 
 /// Arguments of `choreo train`.
 #[derive(Args)]
@@ -171,13 +167,8 @@ pub fn train(args: TrainArgs) -> Result<()> {
         return train_choreography_cli(&args);
     }
     let mut config = match &args.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            toml::from_str::<ChoreoConfig>(&text)
-                .with_context(|| format!("{}: not a choreo model config", path.display()))?
-        }
-        None => ChoreoConfig::new(ModelConfig::new(), TrainingConfig::new()).with_fps(DEFAULT_FPS),
+        Some(path) => ChoreoConfig::from_toml_file(path)?,
+        None => ChoreoConfig::default(),
     };
     if let Some(epochs) = args.epochs {
         config.training.epochs = epochs;
@@ -312,7 +303,7 @@ pub fn dance(args: DanceArgs) -> Result<()> {
     spinner.finish_and_clear();
     dance
         .motion
-        .save(&args.output, &bvh::WriteOptions::default())
+        .save(&args.output, &choreo_model::bvh::WriteOptions::default())
         .with_context(|| format!("writing {}", args.output.display()))?;
     println!(
         "wrote {} ({} frames at {} fps, {})",
@@ -324,12 +315,12 @@ pub fn dance(args: DanceArgs) -> Result<()> {
     Ok(())
 }
 
-fn load_generator(dir: Option<&Path>, method: Option<Method>) -> Result<Generator> {
+fn load_generator(dir: Option<&Path>, method: Option<Method>) -> Result<Choreographer> {
     match dir {
-        Some(dir) => Generator::load(dir, method)
+        Some(dir) => Choreographer::load(dir, method)
             .with_context(|| format!("loading the model in {}", dir.display())),
         None => {
-            Generator::builtin(method.unwrap_or_default()).context("loading the built-in model")
+            Choreographer::builtin(method.unwrap_or_default()).context("loading the built-in model")
         }
     }
 }
@@ -403,10 +394,13 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     }
     let mse = if args.mse {
         bar.set_message("MSE of the thesis network");
-        let choreographer =
-            load_model(args.model.as_deref().filter(|d| d.join("MODEL").is_file()))?;
+        let model = load_generator(
+            args.model.as_deref().filter(|d| d.join("MODEL").is_file()),
+            Some(Method::Thesis),
+        )?;
+        let network = model.thesis().context("the thesis network")?;
         Some(
-            evaluate_on_dataset(&choreographer, &args.data)
+            evaluate_on_dataset(network, &args.data)
                 .with_context(|| format!("evaluating on {}", args.data.display()))?,
         )
     } else {
@@ -462,14 +456,6 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         }
     }
     Ok(())
-}
-
-fn load_model(dir: Option<&Path>) -> Result<Choreographer> {
-    match dir {
-        Some(dir) => Choreographer::load(dir, &default_device())
-            .with_context(|| format!("loading the model in {}", dir.display())),
-        None => Choreographer::builtin().context("loading the built-in model"),
-    }
 }
 
 /// The report as a table: one line per sequence and split, model and both baselines.

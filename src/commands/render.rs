@@ -2,8 +2,10 @@
 //! contact sheets.
 
 use anyhow::{Context, Result, bail};
+use choreo_model::render::{
+    AudioClip, CameraMode, ContactSheet, Figure, Framing, RenderOptions, Scene,
+};
 use clap::Args;
-use render::{AudioClip, CameraMode, ContactSheet, Figure, Framing, RenderOptions, Scene};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -82,7 +84,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
         bail!("nothing to write: give -o OUT.html|.gif|.mp4 and/or --contact-sheet SHEET.png");
     }
     let output = args.output.as_deref().map(Output::of).transpose()?;
-    let bvh = bvh::Bvh::from_path(&args.input)?;
+    let bvh = choreo_model::bvh::Bvh::from_path(&args.input)?;
     let whole = Figure::from_bvh(&bvh).with_context(|| format!("{}", args.input.display()))?;
     let (figure, first_frame_time) = whole.segment(args.start, args.duration)?;
     let scene = Scene::from(&figure);
@@ -109,7 +111,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
                     )?),
                     None => None,
                 };
-                render::write_html_player(scene, clip.as_ref(), &options, path)?;
+                choreo_model::render::write_html_player(scene, clip.as_ref(), &options, path)?;
             }
             Output::Gif => {
                 if args.audio.is_some() {
@@ -118,14 +120,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
                         path.display()
                     );
                 }
-                render::write_gif(scene, &options, path)?;
+                choreo_model::render::write_gif(scene, &options, path)?;
             }
             Output::Mp4 => {
                 let clip = match &args.audio {
                     Some(song) => Some(AudioClip::from_file(song, song_start)?),
                     None => None,
                 };
-                render::write_mp4(scene, &options, clip.as_ref(), path)?;
+                choreo_model::render::write_mp4(scene, &options, clip.as_ref(), path)?;
             }
         }
         println!(

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{ModelError, Result};
-use crate::generate::Choreographer;
+use thesis_lstm::ThesisNetwork;
 
 /// Name of the built-in model's snapshot inside `models/builtin/snapshots/`.
 const SNAPSHOT: &str = "builtin";
@@ -33,28 +33,133 @@ const FILES: [(&str, &[u8]); 6] = [
     snapshot_file!("manifest.json"),
 ];
 
-impl Choreographer {
-    /// The built-in model on the default device.
-    ///
-    /// burn reads weights lazily from their file, so the embedded files are unpacked once into
-    /// a model directory in the system's temporary folder (named by the crate version and a
-    /// fingerprint of the files, written to a temporary name and renamed into place) that stays there,
-    /// and loaded from it with [`Choreographer::load`], passing the same checks as any model.
-    pub fn builtin() -> Result<Self> {
-        // manifest.json holds the fingerprints of every other file: its own names the model.
-        let manifest = FILES.iter().find(|(name, _)| *name == "manifest.json");
-        let id = crate::fsutil::fingerprint(manifest.map_or(&[][..], |(_, bytes)| bytes));
-        let dir =
-            std::env::temp_dir().join(format!("choreo-builtin-{}-{id}", env!("CARGO_PKG_VERSION")));
-        if let Ok(model) = Choreographer::load(&dir, &crate::default_device()) {
-            return Ok(model);
-        }
+/// The built-in thesis network on the default device.
+///
+/// burn reads weights lazily from their file, so the embedded files are unpacked into a model
+/// directory of the user's own cache ([`cache_root`]: created 0700, refused when another user
+/// owns it or others may write to it) and loaded from there with [`ThesisNetwork::load`]. An
+/// existing copy is used only when every file holds exactly the embedded bytes; anything else
+/// (a planted model, a half-written copy, a `MODEL` pointer elsewhere) is replaced.
+pub(crate) fn thesis_network() -> Result<ThesisNetwork> {
+    let root = cache_root()?;
+    let dir = root.join(format!(
+        "builtin-{}-{}",
+        env!("CARGO_PKG_VERSION"),
+        model_id()
+    ));
+    if !holds_embedded_files(&dir) {
         unpack(&dir)?;
-        Choreographer::load(&dir, &crate::default_device())
     }
+    Ok(ThesisNetwork::load(&dir, &thesis_lstm::default_device())?)
 }
 
-/// Writes the embedded model directory to `dir`, replacing whatever is there.
+/// Names the built-in model by the SHA-256 of its files, so two versions never share a folder.
+fn model_id() -> String {
+    use sha2::{Digest, Sha256};
+    let mut hash = Sha256::new();
+    for (name, bytes) in FILES {
+        hash.update(name.as_bytes());
+        hash.update((bytes.len() as u64).to_le_bytes());
+        hash.update(bytes);
+    }
+    hash.finalize()[..8]
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// The pointer file's contents in an unpacked copy.
+fn pointer_text() -> String {
+    format!("{SNAPSHOT}\n")
+}
+
+/// Whether `dir` holds exactly the embedded model: the pointer and every snapshot file regular
+/// files (no links) with the embedded bytes.
+fn holds_embedded_files(dir: &Path) -> bool {
+    let same = |path: &Path, expected: &[u8]| {
+        std::fs::symlink_metadata(path)
+            .is_ok_and(|m| m.is_file() && m.len() == expected.len() as u64)
+            && std::fs::read(path).is_ok_and(|bytes| bytes == expected)
+    };
+    let snapshot = dir.join("snapshots").join(SNAPSHOT);
+    same(&dir.join("MODEL"), pointer_text().as_bytes())
+        && FILES
+            .iter()
+            .all(|(name, bytes)| same(&snapshot.join(name), bytes))
+}
+
+/// The folder for unpacked built-in models: `$XDG_CACHE_HOME/choreo`, else `~/.cache/choreo`,
+/// else `choreo-<uid>` in the temporary folder; created 0700. The temporary folder is shared by
+/// every local user, hence the ownership check rather than trust in a name.
+fn cache_root() -> Result<PathBuf> {
+    let base = std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .filter(|p| p.is_absolute())
+        .or_else(|| {
+            std::env::var_os("HOME")
+                .map(PathBuf::from)
+                .filter(|p| p.is_absolute())
+                .map(|home| home.join(".cache"))
+        });
+    let root = match base {
+        Some(base) => base.join("choreo"),
+        None => std::env::temp_dir().join(format!("choreo-{}", user_id())),
+    };
+    create_private_dir(&root)?;
+    Ok(root)
+}
+
+#[cfg(unix)]
+fn user_id() -> u32 {
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    unsafe { libc::geteuid() }
+}
+
+#[cfg(not(unix))]
+fn user_id() -> u32 {
+    0
+}
+
+/// Creates `dir` (and its parents) as 0700, and refuses it when it is a link, is owned by
+/// another user, or group or others may write to it.
+fn create_private_dir(dir: &Path) -> Result<()> {
+    let mut builder = std::fs::DirBuilder::new();
+    builder.recursive(true);
+    #[cfg(unix)]
+    std::os::unix::fs::DirBuilderExt::mode(&mut builder, 0o700);
+    builder.create(dir).map_err(|e| ModelError::io(dir, e))?;
+    let metadata = std::fs::symlink_metadata(dir).map_err(|e| ModelError::io(dir, e))?;
+    let refuse = |reason: String| {
+        Err(ModelError::io(
+            dir,
+            std::io::Error::new(std::io::ErrorKind::PermissionDenied, reason),
+        ))
+    };
+    if !metadata.is_dir() {
+        return refuse("the built-in model's cache folder is not a plain folder".into());
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if metadata.uid() != user_id() {
+            return refuse(format!(
+                "the built-in model's cache folder belongs to user {}, not to you ({})",
+                metadata.uid(),
+                user_id()
+            ));
+        }
+        if metadata.mode() & 0o022 != 0 {
+            return refuse(format!(
+                "others may write to the built-in model's cache folder (mode {:o})",
+                metadata.mode() & 0o777
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Writes the embedded model directory to `dir` (inside the private cache folder), built under
+/// a temporary name and renamed into place, replacing whatever is there.
 fn unpack(dir: &Path) -> Result<()> {
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
@@ -65,17 +170,23 @@ fn unpack(dir: &Path) -> Result<()> {
         std::process::id()
     ));
     let snapshot = temp.join("snapshots").join(SNAPSHOT);
-    std::fs::create_dir_all(&snapshot).map_err(|e| ModelError::io(&snapshot, e))?;
-    for (name, bytes) in FILES {
-        let path = snapshot.join(name);
-        std::fs::write(&path, bytes).map_err(|e| ModelError::io(&path, e))?;
+    create_private_dir(&snapshot)?;
+    let written = (|| {
+        for (name, bytes) in FILES {
+            let path = snapshot.join(name);
+            std::fs::write(&path, bytes).map_err(|e| ModelError::io(&path, e))?;
+        }
+        let pointer = temp.join("MODEL");
+        std::fs::write(&pointer, pointer_text()).map_err(|e| ModelError::io(&pointer, e))
+    })();
+    if let Err(error) = written {
+        let _ = std::fs::remove_dir_all(&temp);
+        return Err(error);
     }
-    let pointer = temp.join("MODEL");
-    std::fs::write(&pointer, format!("{SNAPSHOT}\n")).map_err(|e| ModelError::io(&pointer, e))?;
-    // A broken leftover (another process may have just renamed a good one here: fine either way).
+    // Whatever was there failed the check (another process may have just renamed a good copy
+    // here: fine either way, the copies are identical).
     let _ = std::fs::remove_dir_all(dir);
     if std::fs::rename(&temp, dir).is_err() {
-        // Another process won the race; its copy is identical.
         let _ = std::fs::remove_dir_all(&temp);
     }
     Ok(())

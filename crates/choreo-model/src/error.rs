@@ -1,9 +1,11 @@
-//! The one error type of the crate.
+//! The facade's one error type: the thesis network's errors, mapped variant by variant so that
+//! a caller matches one enum whichever generator failed, and the choreography and metric errors.
 
 use std::path::PathBuf;
 
 /// Everything that can go wrong while building, training, saving, loading or running a model.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ModelError {
     /// A file of a model directory could not be read or written.
     #[error("{path}: {source}")]
@@ -94,12 +96,44 @@ impl ModelError {
             source,
         }
     }
+}
 
-    pub(crate) fn shape(what: &str, expected: impl ToString, found: impl ToString) -> Self {
-        ModelError::Shape {
-            what: what.to_string(),
-            expected: expected.to_string(),
-            found: found.to_string(),
+impl From<thesis_lstm::ThesisError> for ModelError {
+    fn from(error: thesis_lstm::ThesisError) -> Self {
+        use thesis_lstm::ThesisError as T;
+        match error {
+            T::Io { path, source } => ModelError::Io { path, source },
+            T::Format { path, message } => ModelError::Format { path, message },
+            T::Weights { path, message } => ModelError::Weights { path, message },
+            T::Mismatch {
+                path,
+                what,
+                expected,
+                found,
+            } => ModelError::Mismatch {
+                path,
+                what,
+                expected,
+                found,
+            },
+            T::NoModel { path, reason } => ModelError::NoModel { path, reason },
+            T::Shape {
+                what,
+                expected,
+                found,
+            } => ModelError::Shape {
+                what,
+                expected,
+                found,
+            },
+            T::InvalidConfig(message) => ModelError::InvalidConfig(message),
+            T::NoData(message) => ModelError::NoData(message),
+            T::Dataset(error) => ModelError::Dataset(error),
+            T::Audio(error) => ModelError::Audio(error),
+            T::Motion { path, message } => ModelError::Motion { path, message },
+            // The thesis error is non-exhaustive: a variant added there without a mapping here
+            // still keeps its message.
+            other => ModelError::InvalidConfig(other.to_string()),
         }
     }
 }

@@ -27,7 +27,7 @@ use rotations::DQuat;
 use serde::Serialize;
 
 use crate::error::{ModelError, Result};
-use crate::generator::{Generator, Method, load_choreography_pairs};
+use crate::generator::{Choreographer, Method, load_choreography_pairs};
 
 /// What `choreo eval` scores.
 pub struct EvalOptions<'a> {
@@ -35,9 +35,9 @@ pub struct EvalOptions<'a> {
     /// `Train` (the songs they learned from) or `Test`.
     pub split: Split,
     /// The choreography generator to score (the built-in one when `None`).
-    pub choreography: Option<&'a Generator>,
+    pub choreography: Option<&'a Choreographer>,
     /// The thesis network to score (the built-in one when `None`).
-    pub thesis: Option<&'a Generator>,
+    pub thesis: Option<&'a Choreographer>,
     /// A folder of BVH files named like the data set's pairs, scored as one more row.
     pub generated: Option<&'a Path>,
     /// Run the slow/fast test (each song stretched by 0.8 and 1.25).
@@ -161,7 +161,7 @@ pub fn evaluate_dances_with(
     let choreography = match options.choreography {
         Some(generator) => generator,
         None => {
-            builtin_choreography = Generator::builtin(Method::Choreography)?;
+            builtin_choreography = Choreographer::builtin(Method::Choreography)?;
             &builtin_choreography
         }
     };
@@ -169,7 +169,7 @@ pub fn evaluate_dances_with(
     let thesis = match options.thesis {
         Some(generator) => generator,
         None => {
-            builtin_thesis = Generator::builtin(Method::Thesis)?;
+            builtin_thesis = Choreographer::builtin(Method::Thesis)?;
             &builtin_thesis
         }
     };
@@ -325,7 +325,7 @@ type DanceSteps = (Vec<Step>, usize);
 /// progress callback asked to stop.
 fn generator_row(
     name: &str,
-    generator: &Generator,
+    generator: &Choreographer,
     songs: &[TrainingPair],
     options: &DanceOptions,
     stretch_test: bool,
@@ -363,19 +363,19 @@ fn generator_row(
 /// network's) are nearest. Pose only, at the network's frame rate; on the training split it
 /// finds each frame itself (the real dance, centred).
 fn nearest_neighbour_row(
-    thesis: &Generator,
+    thesis: &Choreographer,
     data_dir: &Path,
     songs: &[TrainingPair],
 ) -> Result<EvalRow> {
-    let Generator::Thesis(model) = thesis else {
+    let Choreographer::Thesis(model) = thesis else {
         return Err(ModelError::InvalidConfig(
             "the nearest-neighbour control needs the thesis network's features".into(),
         ));
     };
     let config = model.config();
     let (input_dim, output_dim) = (config.model.input_dim, config.model.output_dim());
-    let splits = crate::pipeline::load_dataset(data_dir, config.fps)?;
-    let standardise = |sequence: &crate::data::Sequence| -> Result<Vec<f32>> {
+    let splits = thesis_lstm::pipeline::load_dataset(data_dir, config.fps)?;
+    let standardise = |sequence: &thesis_lstm::data::Sequence| -> Result<Vec<f32>> {
         sequence.check_feature_dim(input_dim)?;
         let mut features = sequence.features.clone();
         model.normaliser().apply(&mut features);
@@ -391,11 +391,11 @@ fn nearest_neighbour_row(
             Ok(sequence)
         })
         .collect::<Result<Vec<_>>>()?;
-    let neighbours = crate::metrics::NearestNeighbour::new(
+    let neighbours = thesis_lstm::metrics::NearestNeighbour::new(
         &train,
         input_dim,
         output_dim,
-        &crate::default_device(),
+        &thesis_lstm::default_device(),
     );
     drop(train);
     let motions = songs

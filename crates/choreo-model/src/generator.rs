@@ -1,5 +1,5 @@
 //! The generator choice: the default beat-synchronous choreography (crate `choreography`) or
-//! the thesis network ([`Choreographer`]), behind one type that dances to a song.
+//! the thesis network ([`ThesisNetwork`]), behind one type that dances to a song.
 
 use std::ops::ControlFlow;
 use std::path::Path;
@@ -10,7 +10,7 @@ use choreography::{DanceOptions, GraphOptions, GraphStats, Library, Step, Traini
 use dataset::{DataSet, Split};
 
 use crate::error::{ModelError, Result};
-use crate::generate::Choreographer;
+use thesis_lstm::ThesisNetwork;
 
 /// Sample rate the choreography generator analyses songs at.
 pub const ANALYSIS_SAMPLE_RATE: u32 = 22_050;
@@ -67,25 +67,27 @@ pub struct GeneratedDance {
 
 /// A model that dances: the choreography library or the thesis network.
 #[derive(Debug)]
-pub enum Generator {
+pub enum Choreographer {
     /// The default generator.
     Choreography(Box<Library>),
     /// The thesis network.
-    Thesis(Box<Choreographer>),
+    Thesis(Box<ThesisNetwork>),
 }
 
-impl Generator {
+impl Choreographer {
     /// The built-in model of `method`.
-    pub fn builtin(method: Method) -> Result<Generator> {
+    pub fn builtin(method: Method) -> Result<Choreographer> {
         Ok(match method {
-            Method::Choreography => Generator::Choreography(Box::new(crate::builtin::library()?)),
-            Method::Thesis => Generator::Thesis(Box::new(Choreographer::builtin()?)),
+            Method::Choreography => {
+                Choreographer::Choreography(Box::new(crate::builtin::library()?))
+            }
+            Method::Thesis => Choreographer::Thesis(Box::new(crate::builtin::thesis_network()?)),
         })
     }
 
     /// The model of `method` in the model directory `dir`; with `None`, the choreography
     /// library if the directory has one, else the thesis network.
-    pub fn load(dir: impl AsRef<Path>, method: Option<Method>) -> Result<Generator> {
+    pub fn load(dir: impl AsRef<Path>, method: Option<Method>) -> Result<Choreographer> {
         let dir = dir.as_ref();
         let library_dir = choreography::library_dir(dir);
         let method = method.unwrap_or(if Library::exists_in(&library_dir) {
@@ -103,28 +105,36 @@ impl Generator {
                             .into(),
                     });
                 }
-                Generator::Choreography(Box::new(Library::load(&library_dir)?))
+                Choreographer::Choreography(Box::new(Library::load(&library_dir)?))
             }
-            Method::Thesis => Generator::Thesis(Box::new(Choreographer::load(
+            Method::Thesis => Choreographer::Thesis(Box::new(ThesisNetwork::load(
                 dir,
-                &crate::default_device(),
+                &thesis_lstm::default_device(),
             )?)),
         })
+    }
+
+    /// The thesis network, when this is one (for its own scores: MSE, joint-angle error).
+    pub fn thesis(&self) -> Option<&ThesisNetwork> {
+        match self {
+            Choreographer::Thesis(network) => Some(network),
+            Choreographer::Choreography(_) => None,
+        }
     }
 
     /// Which generator this is.
     pub fn method(&self) -> Method {
         match self {
-            Generator::Choreography(_) => Method::Choreography,
-            Generator::Thesis(_) => Method::Thesis,
+            Choreographer::Choreography(_) => Method::Choreography,
+            Choreographer::Thesis(_) => Method::Thesis,
         }
     }
 
     /// Frames per second of its dances.
     pub fn fps(&self, options: &DanceOptions) -> f64 {
         match self {
-            Generator::Choreography(_) => options.fps,
-            Generator::Thesis(model) => model.config().fps,
+            Choreographer::Choreography(_) => options.fps,
+            Choreographer::Thesis(model) => model.config().fps,
         }
     }
 
@@ -132,13 +142,13 @@ impl Generator {
     pub fn dance(&self, audio: impl AsRef<Path>, options: &DanceOptions) -> Result<GeneratedDance> {
         let audio = audio.as_ref();
         match self {
-            Generator::Choreography(_) => {
+            Choreographer::Choreography(_) => {
                 let (song, _) =
                     load_mono(audio, Some(ANALYSIS_SAMPLE_RATE), &DecodeOptions::default())?;
                 self.dance_to_samples(&song.samples, song.sample_rate, options)
                     .map_err(|e| name_song(e, audio))
             }
-            Generator::Thesis(model) => Ok(GeneratedDance {
+            Choreographer::Thesis(model) => Ok(GeneratedDance {
                 motion: model.dance(audio)?,
                 steps: Vec::new(),
                 beats_per_bar: 0,
@@ -157,7 +167,7 @@ impl Generator {
             return Err(ModelError::NoData("the song has no samples".into()));
         }
         match self {
-            Generator::Choreography(library) => {
+            Choreographer::Choreography(library) => {
                 let song = choreography::analyse_song(samples, sample_rate, true)?;
                 let dance = choreography::dance(library, &song, options)?;
                 Ok(GeneratedDance {
@@ -166,8 +176,8 @@ impl Generator {
                     beats_per_bar: dance.beats_per_bar,
                 })
             }
-            Generator::Thesis(model) => {
-                let config = crate::pipeline::feature_config(model.config().fps);
+            Choreographer::Thesis(model) => {
+                let config = thesis_lstm::pipeline::feature_config(model.config().fps);
                 let signal = resample(samples, sample_rate, config.sample_rate)?;
                 let features = stft_features(&signal, &config)?;
                 Ok(GeneratedDance {

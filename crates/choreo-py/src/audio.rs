@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use ::audio_features::{
+use choreo_model::audio_features::{
     DecodeOptions, DecodeReport, FeatureConfig, features_from_file, load_mono, stft_features,
 };
 use pyo3::exceptions::{PyUserWarning, PyValueError};
@@ -159,7 +159,9 @@ pub fn time_stretch<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let samples = float32_array(y, "y", &MONO)?;
     let samples = samples.as_slice()?;
-    let stretched = detached(py, || ::audio_features::time_stretch(samples, rate))?;
+    let stretched = detached(py, || {
+        choreo_model::audio_features::time_stretch(samples, rate)
+    })?;
     let length = stretched.len();
     Ok(new_array(py, stretched, &[length])?.into_any())
 }
@@ -206,7 +208,7 @@ pub fn beat_track<'py>(
     let samples = float32_array(y, "y", &MONO)?;
     let samples = samples.as_slice()?;
     let beats = detached(py, || {
-        Ok::<_, PyErr>(::audio_features::beat_track(samples, sr))
+        Ok::<_, PyErr>(choreo_model::audio_features::beat_track(samples, sr))
     })?;
     let count = beats.frames.len();
     let positions = if units == "time" {

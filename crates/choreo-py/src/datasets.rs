@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use dataset::Split;
-use dataset::dance_with_melody::{ImportOptions, import};
+use choreo_model::dataset::Split;
+use choreo_model::dataset::dance_with_melody::{ImportOptions, import};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 

@@ -9,13 +9,13 @@ use std::io::ErrorKind;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 
-use audio_features::AudioError;
-use bvh::{BvhError, BvhErrorKind, EditError};
 use choreo_model::ModelError;
-use dataset::DatasetError;
+use choreo_model::audio_features::AudioError;
+use choreo_model::bvh::{BvhError, BvhErrorKind, EditError};
+use choreo_model::dataset::DatasetError;
+use choreo_model::render::RenderError;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use render::RenderError;
 
 /// The exception classes of `choreo._errors`.
 #[derive(Debug, Clone, Copy)]
@@ -158,6 +158,12 @@ impl IntoPyException for ModelError {
             }
             _ => exception(py, Class::Model, self.to_string(), None),
         }
+    }
+}
+
+impl IntoPyException for choreo_model::thesis::ThesisError {
+    fn into_exception(self, py: Python<'_>) -> PyErr {
+        ModelError::from(self).into_exception(py)
     }
 }
 

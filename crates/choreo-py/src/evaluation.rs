@@ -9,7 +9,8 @@ use choreo_model::dataset::Split;
 use choreo_model::evaluation::{
     DanceEvaluation, EvalOptions, EvalProgress, evaluate_dances_with, split_name,
 };
-use choreo_model::{Generator, Method, evaluate_on_dataset};
+use choreo_model::thesis::evaluate_on_dataset;
+use choreo_model::{Choreographer, Method};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use serde_json::Value;
@@ -272,8 +273,8 @@ enum Generators {
     BuiltIn,
     Model(Py<Model>),
     Dir {
-        choreography: Option<Generator>,
-        thesis: Option<Generator>,
+        choreography: Option<Choreographer>,
+        thesis: Option<Choreographer>,
     },
 }
 
@@ -298,10 +299,12 @@ impl Generators {
             let has_thesis = dir.join("MODEL").is_file();
             if !has_library && !has_thesis {
                 // Neither: the loader's error names what is missing.
-                Generator::load(&dir, None)?;
+                Choreographer::load(&dir, None)?;
             }
-            let load =
-                |yes: bool, method| yes.then(|| Generator::load(&dir, Some(method))).transpose();
+            let load = |yes: bool, method| {
+                yes.then(|| Choreographer::load(&dir, Some(method)))
+                    .transpose()
+            };
             Ok::<_, choreo_model::ModelError>(Generators::Dir {
                 choreography: load(has_library, Method::Choreography)?,
                 thesis: load(has_thesis, Method::Thesis)?,
@@ -309,7 +312,7 @@ impl Generators {
         })
     }
 
-    fn of_kind(&self, method: Method) -> Option<&Generator> {
+    fn of_kind(&self, method: Method) -> Option<&Choreographer> {
         match self {
             Generators::BuiltIn => None,
             Generators::Model(model) => {
@@ -326,11 +329,11 @@ impl Generators {
         }
     }
 
-    fn choreography(&self) -> Option<&Generator> {
+    fn choreography(&self) -> Option<&Choreographer> {
         self.of_kind(Method::Choreography)
     }
 
-    fn thesis(&self) -> Option<&Generator> {
+    fn thesis(&self) -> Option<&Choreographer> {
         self.of_kind(Method::Thesis)
     }
 }
@@ -391,11 +394,11 @@ fn resolve_thesis(py: Python<'_>, model: Option<&Bound<'_, PyAny>>) -> PyResult<
 
 /// The baselines are fitted on the training split: without one there is nothing to compare.
 fn check_has_training_pairs(py: Python<'_>, data_dir: &std::path::Path) -> PyResult<()> {
-    let set = detached(py, || dataset::DataSet::open(data_dir))?;
+    let set = detached(py, || choreo_model::dataset::DataSet::open(data_dir))?;
     let has_training = set
         .pairs
         .iter()
-        .any(|pair| matches!(pair.split, None | Some(dataset::Split::Train)));
+        .any(|pair| matches!(pair.split, None | Some(choreo_model::dataset::Split::Train)));
     if has_training {
         return Ok(());
     }

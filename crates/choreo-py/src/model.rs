@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use choreo_model::{Choreographer, DanceOptions, Generator, Method};
+use choreo_model::thesis::ThesisNetwork;
+use choreo_model::{Choreographer, DanceOptions, Method};
 use numpy::PyUntypedArrayMethods;
 use pyo3::prelude::*;
 
@@ -16,7 +17,7 @@ use crate::motion::Motion;
 /// A model that dances: the choreography generator or the thesis network, with its skeleton.
 #[pyclass(module = "choreo", frozen)]
 pub struct Model {
-    generator: Generator,
+    generator: Choreographer,
     /// The model directory, `None` for the built-in model.
     path: Option<PathBuf>,
 }
@@ -30,7 +31,7 @@ pub(crate) fn parse_method(py: Python<'_>, name: &str) -> PyResult<Method> {
 impl Model {
     /// The built-in model of `method`.
     pub(crate) fn builtin(py: Python<'_>, method: Method) -> PyResult<Model> {
-        let generator = detached(py, || Generator::builtin(method))?;
+        let generator = detached(py, || Choreographer::builtin(method))?;
         Ok(Model {
             generator,
             path: None,
@@ -44,7 +45,7 @@ impl Model {
         path: PathBuf,
         method: Option<Method>,
     ) -> PyResult<Model> {
-        let generator = detached(py, || Generator::load(&path, method))?;
+        let generator = detached(py, || Choreographer::load(&path, method))?;
         Ok(Model {
             generator,
             path: Some(path),
@@ -52,15 +53,15 @@ impl Model {
     }
 
     /// The generator.
-    pub(crate) fn generator(&self) -> &Generator {
+    pub(crate) fn generator(&self) -> &Choreographer {
         &self.generator
     }
 
     /// The thesis network, `None` for the choreography generator.
-    pub(crate) fn thesis(&self) -> Option<&Choreographer> {
+    pub(crate) fn thesis(&self) -> Option<&ThesisNetwork> {
         match &self.generator {
-            Generator::Thesis(choreographer) => Some(choreographer),
-            Generator::Choreography(_) => None,
+            Choreographer::Thesis(choreographer) => Some(choreographer),
+            Choreographer::Choreography(_) => None,
         }
     }
 }
@@ -68,7 +69,7 @@ impl Model {
 /// Dances to the song at `path` with `generator` and `seed`, without the GIL.
 pub(crate) fn dance_to_song(
     py: Python<'_>,
-    generator: &Generator,
+    generator: &Choreographer,
     path: &std::path::Path,
     seed: u64,
 ) -> PyResult<Motion> {
@@ -171,13 +172,13 @@ impl Model {
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         match &self.generator {
-            Generator::Thesis(choreographer) => choreographer
+            Choreographer::Thesis(choreographer) => choreographer
                 .skeleton()
                 .joint_names()
                 .into_iter()
                 .map(String::from)
                 .collect(),
-            Generator::Choreography(library) => {
+            Choreographer::Choreography(library) => {
                 let skeleton = &library.skeleton.skeleton;
                 skeleton
                     .rotating_joints()
@@ -286,14 +287,14 @@ impl Model {
             None => "built-in".to_string(),
         };
         match &self.generator {
-            Generator::Thesis(choreographer) => {
+            Choreographer::Thesis(choreographer) => {
                 let config = choreographer.config();
                 format!(
                     "<choreo.Model {source} thesis: {} features -> {} joints at {} fps>",
                     config.model.input_dim, config.model.joints, config.fps
                 )
             }
-            Generator::Choreography(library) => format!(
+            Choreographer::Choreography(library) => format!(
                 "<choreo.Model {source} choreography: {} motion units -> {} joints at {} fps>",
                 library.units.len(),
                 self.joint_names().len(),

@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
-use bvh::rotations::EulerOrder;
-use bvh::{Bvh, WriteOptions};
+use choreo_model::bvh::rotations::EulerOrder;
+use choreo_model::bvh::{Bvh, WriteOptions};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -24,11 +24,11 @@ impl Motion {
 }
 
 fn parse_order(order: &str) -> PyResult<EulerOrder> {
-    order
-        .parse()
-        .map_err(|error: bvh::rotations::ParseEulerOrderError| {
+    order.parse().map_err(
+        |error: choreo_model::bvh::rotations::ParseEulerOrderError| {
             PyValueError::new_err(error.to_string())
-        })
+        },
+    )
 }
 
 fn write_options(precision: usize) -> WriteOptions {

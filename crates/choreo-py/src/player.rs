@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use bvh::Bvh;
-use render::{AudioClip, Figure, RenderError, RenderOptions, Scene, html_player};
+use choreo_model::bvh::Bvh;
+use choreo_model::render::{AudioClip, Figure, RenderError, RenderOptions, Scene, html_player};
 
 /// The player page of `bvh`, with the song at `audio` (its second `audio_offset` playing with
 /// the first frame) when given, on a `width` x `height` canvas.

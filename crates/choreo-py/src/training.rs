@@ -8,21 +8,17 @@ use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use choreo_model::choreography::GraphStats;
-use choreo_model::{
-    ChoreoConfig, ModelConfig, ModelError, TrainEvent, TrainOptions, TrainProgress, TrainingConfig,
-    train_choreography, train_on_dataset,
+use choreo_model::thesis::{
+    ChoreoConfig, ThesisError, TrainEvent, TrainOptions, TrainProgress, train_on_dataset,
 };
+use choreo_model::{ModelError, train_choreography};
 use pyo3::exceptions::{PyFileNotFoundError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use serde_json::{Map, Value};
 
 use crate::audio::as_path;
 use crate::errors::detached;
 use crate::json::{from_python, to_python};
-
-/// Frames per second when the configuration names none: the thesis's and the built-in model's.
-const DEFAULT_FPS: f64 = 26.0;
 
 /// Trains a model into `out_dir` on the data set in `data_dir`; see `choreo.train`.
 ///
@@ -186,74 +182,27 @@ fn event_name(event: TrainEvent) -> &'static str {
 /// The thesis's configuration at 26 fps, with the values of `config` (a dict, or the path of
 /// a TOML file, of the same nesting) put over it.
 fn training_config(config: Option<&Bound<'_, PyAny>>) -> PyResult<ChoreoConfig> {
-    let defaults =
-        ChoreoConfig::new(ModelConfig::new(), TrainingConfig::new()).with_fps(DEFAULT_FPS);
     let Some(config) = config else {
-        return Ok(defaults);
+        return Ok(ChoreoConfig::default());
     };
-    let (overrides, source) = if let Some(path) = as_path(config)? {
-        (read_toml(&path)?, path.display().to_string())
-    } else if config.is_instance_of::<PyDict>() {
-        (from_python(config, "config")?, "config".to_string())
-    } else {
+    if let Some(path) = as_path(config)? {
+        return ChoreoConfig::from_toml_file(&path).map_err(|error| match error {
+            ThesisError::Io { ref source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+                PyFileNotFoundError::new_err((
+                    2, // ENOENT
+                    error.to_string(),
+                    path.display().to_string(),
+                ))
+            }
+            other => PyValueError::new_err(other.to_string()),
+        });
+    }
+    if !config.is_instance_of::<PyDict>() {
         return Err(PyTypeError::new_err(format!(
             "config: expected a dict, the path of a TOML file or None, got {}",
             config.get_type().name()?
         )));
-    };
-    let mut merged = serde_json::to_value(&defaults)
-        .map_err(|error| PyValueError::new_err(format!("internal JSON error: {error}")))?;
-    merge(&mut merged, overrides, "")
-        .map_err(|message| PyValueError::new_err(format!("{source}: {message}")))?;
-    serde_json::from_value(merged)
-        .map_err(|error| PyValueError::new_err(format!("{source}: {error}")))
-}
-
-fn read_toml(path: &std::path::Path) -> PyResult<Value> {
-    let text = std::fs::read_to_string(path).map_err(|error| {
-        let message = format!("{}: {error}", path.display());
-        match error.kind() {
-            std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err((
-                2, // ENOENT
-                message,
-                path.display().to_string(),
-            )),
-            _ => PyValueError::new_err(message),
-        }
-    })?;
-    toml::from_str(&text)
-        .map_err(|error| PyValueError::new_err(format!("{}: {error}", path.display())))
-}
-
-/// Puts `overrides` over `base`, table by table; a key `base` does not have is an error (a
-/// typo must not be ignored silently).
-fn merge(base: &mut Value, overrides: Value, prefix: &str) -> Result<(), String> {
-    match (base, overrides) {
-        (Value::Object(base), Value::Object(overrides)) => {
-            for (key, value) in overrides {
-                let name = if prefix.is_empty() {
-                    key.clone()
-                } else {
-                    format!("{prefix}.{key}")
-                };
-                if !base.contains_key(&key) {
-                    return Err(unknown_key(&name, base));
-                }
-                merge(&mut base[&key], value, &name)?;
-            }
-            Ok(())
-        }
-        (base, value) => {
-            *base = value;
-            Ok(())
-        }
     }
-}
-
-fn unknown_key(name: &str, known: &Map<String, Value>) -> String {
-    let known: Vec<&str> = known.keys().map(String::as_str).collect();
-    format!(
-        "unknown key {name:?} (expected one of {})",
-        known.join(", ")
-    )
+    ChoreoConfig::from_overrides(from_python(config, "config")?)
+        .map_err(|error| PyValueError::new_err(format!("config: {error}")))
 }

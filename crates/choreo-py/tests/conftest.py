@@ -23,6 +23,18 @@ def data_dir() -> Path:
     return folder
 
 
+def choreo_cli() -> Path:
+    """The `choreo` command-line binary (env CHOREO_BIN, set by scripts/python-tests.sh),
+    skipping the test where it is missing outside CI and failing it in CI (CI=true)."""
+    binary = Path(os.environ.get("CHOREO_BIN", "/nonexistent/choreo"))
+    if not binary.is_file():
+        message = f"skipped: the choreo binary not found at {binary} (set CHOREO_BIN)"
+        if os.environ.get("CI") == "true":
+            pytest.fail(message)
+        pytest.skip(message)
+    return binary
+
+
 def shared_bvh_files() -> list[Path]:
     folder = Path(os.environ.get("CHOREO_DATA", DEFAULT_DATA)).resolve() / "bvh"
     return sorted(folder.rglob("*.bvh"))

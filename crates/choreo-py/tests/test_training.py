@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import choreo
-from conftest import data_dir
+from conftest import choreo_cli, data_dir
 from test_gil import MIN_TICKS, ticks_during
 from tiny_data import (
     FPS,
@@ -100,6 +100,44 @@ def test_a_toml_config_file_equals_the_dict(tiny: Path, tmp_path: Path) -> None:
     assert choreo.Model.load(tmp_path / "a").config == choreo.Model.load(tmp_path / "b").config
     # Same seed, same data: the same losses.
     assert from_file["history"] == from_dict["history"]
+
+
+def test_a_partial_toml_trains_as_the_cli_does(tiny: Path, tmp_path: Path) -> None:
+    """One reader for both front ends: the same partial file gives the same model directory
+    config and the same losses through Python and through `choreo train`."""
+    config_path = tmp_path / "partial.toml"
+    config_path.write_text(
+        "[model]\nhidden = 8\nlstm_layers = 1\n[training]\nepochs = 2\n"
+        "early_stopping_patience = 0\n[training.windows]\nlength = 0\nbatch_size = 1\n"
+    )
+    choreo.train(tiny, tmp_path / "py", config_path, progress=False, max_steps=2)
+    subprocess.run(
+        [str(choreo_cli()), "train", str(tiny), "-o", str(tmp_path / "cli"),
+         "--config", str(config_path), "--max-steps", "2"],
+        check=True,
+        capture_output=True,
+    )
+    py, cli = choreo.Model.load(tmp_path / "py"), choreo.Model.load(tmp_path / "cli")
+    assert py.config == cli.config
+    assert py.config["fps"] == 26.0 and py.config["training"]["learning_rate"] == 0.006
+    history = [(d / "loss_history.csv").read_text() for d in (tmp_path / "py", tmp_path / "cli")]
+    assert history[0] == history[1] and history[0].count("\n") >= 2
+
+
+def test_a_misspelt_key_in_a_toml_file_names_its_line(tiny: Path, tmp_path: Path) -> None:
+    config_path = tmp_path / "typo.toml"
+    config_path.write_text("[training]\nepochs = 1\nbogus = 1\n")
+    with pytest.raises(ValueError, match=r'typo.toml.*line 3: unknown key "training.bogus"'):
+        choreo.train(tiny, tmp_path / "m", config_path, progress=False)
+    assert not (tmp_path / "m").exists()
+    result = subprocess.run(
+        [str(choreo_cli()), "train", str(tiny), "-o", str(tmp_path / "m"), "--config",
+         str(config_path)],
+        capture_output=True,
+        text=True,
+    )
+    assert result.returncode == 1
+    assert 'line 3: unknown key "training.bogus"' in result.stderr
 
 
 def test_bad_configs_are_value_errors(tiny: Path, tmp_path: Path) -> None:

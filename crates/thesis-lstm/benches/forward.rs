@@ -1,8 +1,8 @@
 //! Criterion benchmark of the thesis model's forward pass (inference, no autodiff).
 
 use burn::tensor::{Distribution, Tensor};
-use choreo_model::{DanceModel, ModelConfig, default_device};
 use criterion::{Criterion, criterion_group, criterion_main};
+use thesis_lstm::{DanceModel, ModelConfig, default_device};
 
 fn forward(c: &mut Criterion) {
     let device = default_device();

@@ -3,8 +3,8 @@
 
 use burn::module::Module;
 use burn::tensor::{Tensor, TensorData};
-use choreo_model::lstm::{KerasLstm, LstmState};
-use choreo_model::{DanceModel, ModelConfig, default_device};
+use thesis_lstm::lstm::{KerasLstm, LstmState};
+use thesis_lstm::{DanceModel, ModelConfig, default_device};
 
 fn values<const D: usize>(t: Tensor<D>) -> Vec<f64> {
     t.into_data()
@@ -206,5 +206,109 @@ fn fused_kernel_and_composed_layer_agree_in_outputs_and_gradients() {
         "bias",
         values(bias.grad(&fused_grads).unwrap()),
         values(bias.grad(&composed_grads).unwrap()),
+    );
+}
+
+/// Tests that force the kernel's thread count take turns (the setting is process-wide).
+static THREAD_SETTING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// The fused kernel on every threaded path (batch rows split, hidden units split, one thread)
+/// against the composed reference, outputs and gradients.
+#[test]
+fn fused_kernel_matches_the_composed_layer_on_one_and_two_threads() {
+    let _turn = THREAD_SETTING.lock().unwrap_or_else(|e| e.into_inner());
+    let device = default_device().autodiff();
+    for (batch, threads) in [(1, 1), (1, 2), (4, 1), (4, 2), (3, 2)] {
+        device.seed(21);
+        let (time, input, hidden) = (13, 4, 70);
+        let layer = KerasLstm::new(input, hidden, &device);
+        let x = Tensor::<3>::random(
+            [batch, time, input],
+            burn::tensor::Distribution::Default,
+            &device,
+        )
+        .require_grad();
+        let weights = Tensor::<3>::random(
+            [batch, time, hidden],
+            burn::tensor::Distribution::Default,
+            &device,
+        );
+        let loss = |(out, state): (Tensor<3>, LstmState)| {
+            (out * weights.clone()).sum() + state.cell.sum() + state.hidden.mul_scalar(0.3).sum()
+        };
+        thesis_lstm::lstm_kernel::set_threads(threads);
+        let fused = loss(layer.forward(x.clone(), None));
+        let fused_grads = fused.backward();
+        thesis_lstm::lstm_kernel::set_threads(0);
+        let composed = loss(layer.forward_composed(x.clone(), None));
+        let composed_grads = composed.backward();
+        let case = format!("batch {batch}, {threads} threads");
+        let (f, c) = (values(fused)[0], values(composed)[0]);
+        assert!((f - c).abs() < 1e-4 * (1.0 + c.abs()), "{case}: {f} vs {c}");
+        let close = |name: &str, a: Vec<f64>, b: Vec<f64>| {
+            let scale = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+                assert!(
+                    (x - y).abs() < 1e-4 * (1.0 + scale),
+                    "{case}, {name}[{i}]: {x} vs {y}"
+                );
+            }
+        };
+        close(
+            "input",
+            values(x.grad(&fused_grads).unwrap()),
+            values(x.grad(&composed_grads).unwrap()),
+        );
+        let kernel = layer.recurrent_kernel.val();
+        close(
+            "recurrent kernel",
+            values(kernel.grad(&fused_grads).unwrap()),
+            values(kernel.grad(&composed_grads).unwrap()),
+        );
+    }
+}
+
+/// Keras's initialisers: Glorot-uniform kernel, orthogonal recurrent kernel (orthonormal
+/// rows, as `[H, 4H]` has fewer rows than columns), zero biases but the forget gate's at one;
+/// and the thesis network is built in well under the 14 s burn's initialisers took.
+#[test]
+fn layers_start_as_keras_initialises_them_and_quickly() {
+    let device = default_device();
+    device.seed(5);
+    let (input, hidden) = (40, 30);
+    let layer = KerasLstm::new(input, hidden, &device);
+    let u = values(layer.recurrent_kernel.val());
+    for a in 0..hidden {
+        for b in 0..hidden {
+            let dot: f64 = (0..4 * hidden)
+                .map(|k| u[a * 4 * hidden + k] * u[b * 4 * hidden + k])
+                .sum();
+            let expected = if a == b { 1.0 } else { 0.0 };
+            assert!((dot - expected).abs() < 1e-5, "rows {a}, {b}: {dot}");
+        }
+    }
+    let limit = (6.0 / (input + 4 * hidden) as f64).sqrt();
+    let w = values(layer.kernel.val());
+    assert!(w.iter().all(|v| v.abs() <= limit));
+    // Uniform on [-limit, limit]: variance limit² / 3.
+    let variance = w.iter().map(|v| v * v).sum::<f64>() / w.len() as f64;
+    assert!(
+        (variance / (limit * limit / 3.0) - 1.0).abs() < 0.1,
+        "{variance}"
+    );
+    let bias = values(layer.bias.val());
+    for (k, b) in bias.iter().enumerate() {
+        let forget = (hidden..2 * hidden).contains(&k);
+        assert_eq!(*b, if forget { 1.0 } else { 0.0 }, "bias[{k}]");
+    }
+
+    let start = std::time::Instant::now();
+    let model = DanceModel::new(&ModelConfig::new(), &device);
+    let _ = values(model.lstm[2].recurrent_kernel.val());
+    let seconds = start.elapsed().as_secs_f64();
+    // About 0.2 s on a busy 2-core machine; the bound leaves room for a busier one.
+    assert!(
+        seconds < 3.0,
+        "building the thesis network took {seconds} s"
     );
 }

@@ -12,8 +12,8 @@ use serde::Serialize;
 
 use crate::config::ChoreoConfig;
 use crate::data::Sequence;
-use crate::error::{ModelError, Result};
-use crate::generate::Choreographer;
+use crate::error::{Result, ThesisError};
+use crate::generate::ThesisNetwork;
 use crate::metrics::{NearestNeighbour, mean_angle_error_degrees, mean_pose, mse, sse};
 use crate::skeleton::SkeletonHeader;
 use crate::targets::canonicalise_targets;
@@ -44,7 +44,8 @@ pub struct NamedSequence {
 
 /// Loads a data-set folder (a `dataset.toml` or stem pairs) with features at `fps` frames per
 /// second, split by the manifest's `split` (test pairs are left out).
-pub fn load_dataset(data_dir: &Path, fps: f64) -> Result<DatasetSplits> {
+pub fn load_dataset(data_dir: impl AsRef<Path>, fps: f64) -> Result<DatasetSplits> {
+    let data_dir = data_dir.as_ref();
     let set = DataSet::open(data_dir)?;
     let options = LoadOptions {
         features: feature_config(fps),
@@ -52,9 +53,9 @@ pub fn load_dataset(data_dir: &Path, fps: f64) -> Result<DatasetSplits> {
     };
     let pairs = set.load(&options)?;
     let first = pairs.first().ok_or_else(|| {
-        ModelError::NoData(format!("{}: the data set has no pairs", data_dir.display()))
+        ThesisError::NoData(format!("{}: the data set has no pairs", data_dir.display()))
     })?;
-    let skeleton = skeleton_header(&first.motion, &data_dir.join(&first.name))?;
+    let skeleton = SkeletonHeader::new(first.motion.skeleton.clone());
     let mut splits = DatasetSplits {
         train: Vec::new(),
         validation: Vec::new(),
@@ -82,15 +83,16 @@ pub fn load_dataset(data_dir: &Path, fps: f64) -> Result<DatasetSplits> {
 /// `config`'s `input_dim`, `joints` are overridden, and its `fps` selects the feature rate.
 /// `on_progress` can stop training by returning [`ControlFlow::Break`], as for [`train`].
 pub fn train_on_dataset(
-    data_dir: &Path,
-    model_dir: &Path,
+    data_dir: impl AsRef<Path>,
+    model_dir: impl AsRef<Path>,
     config: &ChoreoConfig,
     options: &TrainOptions,
     on_progress: impl FnMut(&TrainProgress) -> ControlFlow<()>,
 ) -> Result<TrainSummary> {
+    let (data_dir, model_dir) = (data_dir.as_ref(), model_dir.as_ref());
     let splits = load_dataset(data_dir, config.fps)?;
     let first = splits.train.first().ok_or_else(|| {
-        ModelError::NoData(format!(
+        ThesisError::NoData(format!(
             "{}: no pair in the training split",
             data_dir.display()
         ))
@@ -113,10 +115,11 @@ pub fn train_on_dataset(
     train(model_dir, &data, &config, options, on_progress)
 }
 
-impl Choreographer {
+impl ThesisNetwork {
     /// Dances to the song at `audio_path`: its features, the model's quaternions, a BVH with
     /// the training skeleton in ZXY order at the model's frame rate.
-    pub fn dance(&self, audio_path: &Path) -> Result<Bvh> {
+    pub fn dance(&self, audio_path: impl AsRef<Path>) -> Result<Bvh> {
+        let audio_path = audio_path.as_ref();
         self.dance_with_progress(audio_path, |_, _| {})
     }
 
@@ -130,7 +133,7 @@ impl Choreographer {
         let (features, _report) =
             features_from_file(audio_path, &feature_config(fps), &DecodeOptions::default())?;
         if features.frames == 0 {
-            return Err(ModelError::NoData(format!(
+            return Err(ThesisError::NoData(format!(
                 "{}: the song is too short for one frame",
                 audio_path.display()
             )));
@@ -141,7 +144,7 @@ impl Choreographer {
             on_progress,
         )?;
         self.raw_to_motion(&raw).map_err(|e| match e {
-            ModelError::Motion { message, .. } => ModelError::Motion {
+            ThesisError::Motion { message, .. } => ThesisError::Motion {
                 path: audio_path.to_path_buf(),
                 message,
             },
@@ -158,32 +161,18 @@ impl Choreographer {
     }
 
     /// Raw network outputs (or targets) `[frames, 4 * joints]` as a BVH of the model's skeleton.
-    pub(crate) fn raw_to_motion(&self, raw: &[f32]) -> Result<Bvh> {
+    pub fn raw_to_motion(&self, raw: &[f32]) -> Result<Bvh> {
         let fps = self.config().fps;
         let dance = crate::generate::raw_to_dance(raw, self.config().model.joints, fps);
-        let skeleton = self.skeleton_bvh()?;
         Bvh::from_quaternions(
-            &skeleton.skeleton,
+            self.skeleton().skeleton(),
             &dance.to_xyzw(),
             fps,
             DANCE_ROTATION_ORDER,
         )
-        .map_err(|e| ModelError::Motion {
+        .map_err(|e| ThesisError::Motion {
             path: PathBuf::from("generated dance"),
             message: format!("building the dance: {e}"),
-        })
-    }
-
-    /// The model's skeleton as a BVH without frames.
-    fn skeleton_bvh(&self) -> Result<Bvh> {
-        let text = format!(
-            "{}MOTION\nFrames: 0\nFrame Time: {}\n",
-            self.skeleton().text(),
-            1.0 / self.config().fps
-        );
-        Bvh::parse(&text).map_err(|e| ModelError::Motion {
-            path: PathBuf::from("skeleton.bvh of the model"),
-            message: e.to_string(),
         })
     }
 }
@@ -236,7 +225,12 @@ pub struct EvalReport {
 
 /// Evaluates `choreographer` on the data set in `data_dir`: per sequence and per split, the
 /// model against the mean-pose and the music-nearest-neighbour baselines.
-pub fn evaluate_on_dataset(choreographer: &Choreographer, data_dir: &Path) -> Result<EvalReport> {
+pub fn evaluate_on_dataset(
+    network: &ThesisNetwork,
+    data_dir: impl AsRef<Path>,
+) -> Result<EvalReport> {
+    let choreographer = network;
+    let data_dir = data_dir.as_ref();
     let splits = load_dataset(data_dir, choreographer.config().fps)?;
     let output_dim = choreographer.config().model.output_dim();
     let input_dim = choreographer.config().model.input_dim;
@@ -246,7 +240,7 @@ pub fn evaluate_on_dataset(choreographer: &Choreographer, data_dir: &Path) -> Re
     }
     if splits.train.is_empty() {
         // Both baselines are made from the training split.
-        return Err(ModelError::NoData(format!(
+        return Err(ThesisError::NoData(format!(
             "{}: no pair in the training split, which the baselines need",
             data_dir.display()
         )));
@@ -328,7 +322,7 @@ impl Predictions {
 }
 
 fn predict_all(
-    choreographer: &Choreographer,
+    choreographer: &ThesisNetwork,
     neighbours: &NearestNeighbour,
     pose: &[f32],
     sequence: &Sequence,
@@ -350,19 +344,6 @@ pub fn feature_config(fps: f64) -> FeatureConfig {
         fps: fps.round() as u32,
         ..FeatureConfig::default()
     }
-}
-
-/// The header (hierarchy) of `motion` as the model stores it.
-fn skeleton_header(motion: &Bvh, source: &Path) -> Result<SkeletonHeader> {
-    let mut empty = motion.clone();
-    empty.motion.values.clear();
-    let text = empty
-        .to_bvh_string(&bvh::WriteOptions::default())
-        .map_err(|e| ModelError::Motion {
-            path: source.to_path_buf(),
-            message: e.to_string(),
-        })?;
-    Ok(SkeletonHeader::new(text))
 }
 
 fn to_sequence(pair: LoadedPair) -> Result<Sequence> {

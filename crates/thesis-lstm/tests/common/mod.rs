@@ -4,7 +4,7 @@
 
 use std::ops::ControlFlow;
 
-use choreo_model::{
+use thesis_lstm::{
     ChoreoConfig, ModelConfig, Sequence, SkeletonHeader, TrainOptions, TrainProgress, TrainSummary,
     TrainingConfig, TrainingData, WindowConfig,
 };
@@ -53,7 +53,7 @@ pub fn data() -> TrainingData {
     TrainingData {
         train: vec![sequence(48, 0.0), sequence(40, 1.3)],
         validation: vec![sequence(32, 2.1)],
-        skeleton: SkeletonHeader::new(SKELETON),
+        skeleton: SkeletonHeader::parse(SKELETON).unwrap(),
     }
 }
 
@@ -88,8 +88,8 @@ pub fn train_to_end(
     dir: &std::path::Path,
     data: &TrainingData,
     config: &ChoreoConfig,
-) -> choreo_model::Result<TrainSummary> {
-    choreo_model::train(dir, data, config, &TrainOptions::default(), keep_going)
+) -> thesis_lstm::Result<TrainSummary> {
+    thesis_lstm::train(dir, data, config, &TrainOptions::default(), keep_going)
 }
 
 pub fn temp_dir(name: &str) -> std::path::PathBuf {

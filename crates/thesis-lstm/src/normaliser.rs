@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::data::Sequence;
-use crate::error::{ModelError, Result};
+use crate::error::{Result, ThesisError};
 
 /// Smallest standard deviation used; constant dimensions are only centred.
 const MIN_STD: f64 = 1e-6;
@@ -37,7 +37,7 @@ impl Normaliser {
             frames += sequence.frames;
         }
         if frames == 0 {
-            return Err(ModelError::NoData(
+            return Err(ThesisError::NoData(
                 "cannot fit the feature normaliser on zero frames".into(),
             ));
         }
@@ -52,6 +52,28 @@ impl Normaliser {
             mean: mean.iter().map(|&m| m as f32).collect(),
             std,
         })
+    }
+
+    /// Checks values read from a file: as many means as deviations, all finite, every
+    /// deviation positive (a zero would divide every frame of that feature by zero).
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        if self.mean.len() != self.std.len() {
+            return Err(format!(
+                "{} means but {} standard deviations",
+                self.mean.len(),
+                self.std.len()
+            ));
+        }
+        if let Some(i) = self.mean.iter().position(|m| !m.is_finite()) {
+            return Err(format!("mean {i} is {} (not finite)", self.mean[i]));
+        }
+        if let Some(i) = self.std.iter().position(|s| !(s.is_finite() && *s > 0.0)) {
+            return Err(format!(
+                "standard deviation {i} is {} (must be positive and finite)",
+                self.std[i]
+            ));
+        }
+        Ok(())
     }
 
     /// The feature dimension this normaliser was fitted on.

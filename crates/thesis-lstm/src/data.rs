@@ -3,7 +3,7 @@
 use burn::tensor::{Device, Tensor, TensorData};
 
 use crate::config::WindowConfig;
-use crate::error::{ModelError, Result};
+use crate::error::{Result, ThesisError};
 
 /// One song with its dance: `frames` rows of audio features and of quaternion targets, both
 /// row-major.
@@ -24,7 +24,7 @@ impl Sequence {
             || !features.len().is_multiple_of(frames)
             || !targets.len().is_multiple_of(frames)
         {
-            return Err(ModelError::shape(
+            return Err(ThesisError::shape(
                 "sequence",
                 format!("features and targets with {frames} rows each"),
                 format!(
@@ -44,7 +44,7 @@ impl Sequence {
     /// Fails unless the features have `dim` values per frame.
     pub fn check_feature_dim(&self, dim: usize) -> Result<()> {
         if self.features.len() != self.frames * dim {
-            return Err(ModelError::Mismatch {
+            return Err(ThesisError::Mismatch {
                 path: "training data".into(),
                 what: "audio feature dimension".into(),
                 expected: dim.to_string(),
@@ -57,7 +57,7 @@ impl Sequence {
     /// Fails unless the targets have `dim` values per frame.
     pub fn check_target_dim(&self, dim: usize) -> Result<()> {
         if self.targets.len() != self.frames * dim {
-            return Err(ModelError::Mismatch {
+            return Err(ThesisError::Mismatch {
                 path: "training data".into(),
                 what: "quaternion target dimension (4 x joints)".into(),
                 expected: dim.to_string(),

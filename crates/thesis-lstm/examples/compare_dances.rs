@@ -2,26 +2,26 @@
 //! their common frames: near 0 would mean the model ignores the music.
 //!
 //! ```sh
-//! cargo run --release -p choreo-model --example compare_dances -- SONG_A SONG_B [MODEL_DIR]
+//! cargo run --release -p choreo-thesis-lstm --example compare_dances -- SONG_A SONG_B [MODEL_DIR]
 //! ```
+//!
+//! Without `MODEL_DIR` it uses the repository's built-in model (`models/builtin`).
 
 use std::path::PathBuf;
 
-use choreo_model::rotations::{DQuat, geodesic_angle};
-use choreo_model::{Choreographer, ModelError, default_device};
+use rotations::{DQuat, geodesic_angle};
+use thesis_lstm::{ThesisError, ThesisNetwork, default_device};
 
-fn main() -> Result<(), ModelError> {
+fn main() -> Result<(), ThesisError> {
     let args: Vec<PathBuf> = std::env::args_os().skip(1).map(PathBuf::from).collect();
     if args.len() < 2 {
         eprintln!("usage: compare_dances SONG_A SONG_B [MODEL_DIR]");
         std::process::exit(2);
     }
-    let choreographer = match args.get(2) {
-        Some(dir) => Choreographer::load(dir, &default_device())?,
-        None => Choreographer::builtin()?,
-    };
-    let a = choreographer.dance(&args[0])?.quaternions();
-    let b = choreographer.dance(&args[1])?.quaternions();
+    let builtin = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/builtin"));
+    let network = ThesisNetwork::load(args.get(2).unwrap_or(&builtin), &default_device())?;
+    let a = network.dance(&args[0])?.quaternions();
+    let b = network.dance(&args[1])?.quaternions();
     let frames = a.frame_count.min(b.frame_count);
     let joints = a.joints.len();
     let quat = |q: [f32; 4]| DQuat::from_xyzw(q[0].into(), q[1].into(), q[2].into(), q[3].into());

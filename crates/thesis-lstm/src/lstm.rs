@@ -16,7 +16,7 @@
 use burn::module::{Module, Param};
 use burn::nn::Initializer;
 use burn::tensor::activation::sigmoid;
-use burn::tensor::{Device, Tensor, TensorData};
+use burn::tensor::{Device, Distribution, Tensor, TensorData};
 
 use crate::lstm_op::{self, lstm_states};
 
@@ -50,12 +50,7 @@ impl KerasLstm {
             Some(4 * hidden),
             device,
         );
-        let recurrent_kernel = Initializer::Orthogonal { gain: 1.0 }.init_with(
-            [hidden, 4 * hidden],
-            Some(hidden),
-            Some(4 * hidden),
-            device,
-        );
+        let recurrent_kernel = Param::from_tensor(orthogonal(hidden, 4 * hidden, device));
         let mut bias = vec![0.0f32; 4 * hidden];
         bias[hidden..2 * hidden].fill(1.0);
         let bias = Tensor::from_data(TensorData::new(bias, [4 * hidden]), device);
@@ -169,6 +164,72 @@ impl KerasLstm {
         };
         (output, LstmState { hidden: h, cell: c })
     }
+}
+
+/// Keras's (and burn's) orthogonal initialiser for a `[rows, cols]` matrix: the Q factor of a
+/// standard normal matrix, with the signs that make R's diagonal positive, which is what
+/// Gram-Schmidt on the rows (or, for a tall matrix, the columns) gives directly. Done on a plain
+/// `f64` buffer: burn's Householder QR of tensor operations took about 5 s per `[300, 1200]`
+/// layer.
+fn orthogonal(rows: usize, cols: usize, device: &Device) -> Tensor<2> {
+    let normal = Tensor::<2>::random([rows, cols], Distribution::Normal(0.0, 1.0), device);
+    let normal: Vec<f64> = normal
+        .into_data()
+        .convert::<f64>()
+        .try_into_vec::<f64>()
+        .expect("converted to f64 above");
+    let values = if rows <= cols {
+        orthonormal_rows(normal, rows, cols)
+    } else {
+        let columns = orthonormal_rows(transpose(&normal, rows, cols), cols, rows);
+        transpose(&columns, cols, rows)
+    };
+    let values: Vec<f32> = values.into_iter().map(|v| v as f32).collect();
+    Tensor::from_data(TensorData::new(values, [rows, cols]), device)
+}
+
+/// Gram-Schmidt on the `rows` rows (of `cols`, `rows <= cols`) of a row-major matrix; each row
+/// is orthogonalised twice against the earlier ones, which keeps the result orthonormal to
+/// rounding error where one pass would not.
+fn orthonormal_rows(mut values: Vec<f64>, rows: usize, cols: usize) -> Vec<f64> {
+    for r in 0..rows {
+        let (done, rest) = values.split_at_mut(r * cols);
+        let row = &mut rest[..cols];
+        for _ in 0..2 {
+            for q in done.chunks_exact(cols) {
+                let dot = dot(q, row);
+                row.iter_mut().zip(q).for_each(|(v, a)| *v -= dot * a);
+            }
+        }
+        let norm = row.iter().map(|v| v * v).sum::<f64>().sqrt();
+        row.iter_mut().for_each(|v| *v /= norm);
+    }
+    values
+}
+
+/// A dot product in eight independent sums, which the compiler vectorises (one running sum
+/// would wait for every addition in turn).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut sums = [0.0f64; 8];
+    let (a_chunks, b_chunks) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f64 = a_chunks
+        .remainder()
+        .iter()
+        .zip(b_chunks.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in a_chunks.zip(b_chunks) {
+        for k in 0..8 {
+            sums[k] += x[k] * y[k];
+        }
+    }
+    sums.iter().sum::<f64>() + tail
+}
+
+fn transpose(values: &[f64], rows: usize, cols: usize) -> Vec<f64> {
+    (0..cols * rows)
+        .map(|i| values[(i % rows) * cols + i / rows])
+        .collect()
 }
 
 fn zero_state(batch: usize, hidden: usize, device: &Device) -> LstmState {

@@ -6,7 +6,7 @@ use burn::tensor::{Device, Tensor, TensorData};
 use rotations::{DQuat, make_hemisphere_continuous};
 
 use crate::config::ChoreoConfig;
-use crate::error::{ModelError, Result};
+use crate::error::{Result, ThesisError};
 use crate::model::DanceModel;
 use crate::normaliser::Normaliser;
 use crate::skeleton::SkeletonHeader;
@@ -46,7 +46,7 @@ impl Dance {
 
 /// A trained model with its normaliser and skeleton, ready to dance.
 #[derive(Debug)]
-pub struct Choreographer {
+pub struct ThesisNetwork {
     config: ChoreoConfig,
     normaliser: Normaliser,
     skeleton: SkeletonHeader,
@@ -54,18 +54,31 @@ pub struct Choreographer {
     device: Device,
 }
 
-impl Choreographer {
+impl ThesisNetwork {
     /// Loads the model of a model directory (the snapshot its `MODEL` file names), checking
     /// that config, weights, normaliser and skeleton belong together.
-    pub fn load(dir: &Path, device: &Device) -> Result<Self> {
+    pub fn load(dir: impl AsRef<Path>, device: &Device) -> Result<Self> {
+        let dir = dir.as_ref();
         let snapshot = load_snapshot(dir, Pointer::Model, device)?;
-        Ok(Self {
+        let weights = snapshot.path.join("weights.bpk");
+        let network = Self {
             config: snapshot.config,
             normaliser: snapshot.normaliser,
             skeleton: snapshot.skeleton,
             model: snapshot.model,
             device: device.clone(),
-        })
+        };
+        // One frame of silence through the network: a NaN or infinity anywhere in the weights
+        // reaches the output (every unit feeds every later one), and would otherwise give a
+        // motionless dance with exit 0.
+        let probe = network.predict(&vec![0.0; network.config.model.input_dim])?;
+        if probe.iter().any(|v| !v.is_finite()) {
+            return Err(ThesisError::Weights {
+                path: weights,
+                message: "the weights hold non-finite values (NaN or infinity)".into(),
+            });
+        }
+        Ok(network)
     }
 
     /// The configuration the model was trained with.
@@ -104,7 +117,7 @@ impl Choreographer {
     ) -> Result<Vec<f32>> {
         let dim = self.config.model.input_dim;
         if !features.len().is_multiple_of(dim) {
-            return Err(ModelError::shape(
+            return Err(ThesisError::shape(
                 "audio features",
                 format!("a multiple of the model's feature dimension {dim}"),
                 format!("{} values", features.len()),
@@ -124,7 +137,7 @@ impl Choreographer {
             let values =
                 out.into_data()
                     .try_into_vec::<f32>()
-                    .map_err(|e| ModelError::Weights {
+                    .map_err(|e| ThesisError::Weights {
                         path: "network output".into(),
                         message: format!("{e:?}"),
                     })?;

@@ -32,8 +32,8 @@ pub trait LstmBackend: Backend {
         hidden0: FloatTensor<Self>,
         cell0: FloatTensor<Self>,
     ) -> FloatTensor<Self> {
-        let inputs = Inputs::<Self>::read(projected, recurrent, hidden0, cell0);
-        inputs.run().2
+        let (inputs, forward) = Inputs::<Self>::read(projected, recurrent, hidden0, cell0).run();
+        inputs.states_tensor(forward.states)
     }
 }
 
@@ -62,7 +62,8 @@ impl<B: Backend, C: CheckpointStrategy> LstmBackend for Autodiff<B, C> {
             hidden0.into_primitive(),
             cell0.into_primitive(),
         );
-        let (inputs, forward, output) = inputs.run();
+        let (inputs, forward) = inputs.run();
+        let output = inputs.states_tensor(forward.states.clone());
         match LstmBackward.prepare::<C>(nodes).compute_bound().stateful() {
             OpsKind::Tracked(prep) => prep.finish(
                 LstmState {
@@ -106,7 +107,10 @@ impl<B: Backend> Backward<B, 4> for LstmBackward {
             hidden0,
             cell0,
         } = ops.state;
-        let g = lstm_kernel::backward(dims, &forward, &recurrent, &hidden0, &cell0, &d_states);
+        let threads = lstm_kernel::threads_for(dims);
+        let g = lstm_kernel::backward(
+            dims, &forward, &recurrent, &hidden0, &cell0, &d_states, threads,
+        );
         let (b, t, h) = (dims.batch, dims.time, dims.hidden);
         let [projected, recurrent, hidden0, cell0] = ops.parents;
         if let Some(node) = projected {
@@ -167,27 +171,29 @@ impl<B: Backend> Inputs<B> {
 }
 
 impl<B: Backend> Inputs<B> {
-    /// Runs the forward kernel: the inputs (kept for the backward pass), the kernel's results
-    /// and the `[B, T, 2H]` states as a tensor on the inputs' device.
-    fn run(self) -> (Self, Forward, FloatTensor<B>) {
+    /// Runs the forward kernel: the inputs it keeps for the backward pass (`projected` becomes
+    /// the activations) and the kernel's results.
+    fn run(mut self) -> (Self, Forward) {
+        let threads = lstm_kernel::threads_for(self.dims);
         let forward = lstm_kernel::forward(
             self.dims,
-            &self.projected,
+            std::mem::take(&mut self.projected),
             &self.recurrent,
             &self.hidden0,
             &self.cell0,
+            threads,
         );
+        (self, forward)
+    }
+
+    /// The kernel's `[B, T, 2H]` states as a tensor on the inputs' device.
+    fn states_tensor(&self, states: Vec<f32>) -> FloatTensor<B> {
         let Dims {
             batch,
             time,
             hidden,
         } = self.dims;
-        let output = to_tensor::<B, _>(
-            forward.states.clone(),
-            [batch, time, 2 * hidden],
-            &self.device,
-        );
-        (self, forward, output)
+        to_tensor::<B, _>(states, [batch, time, 2 * hidden], &self.device)
     }
 }
 

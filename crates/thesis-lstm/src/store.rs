@@ -24,8 +24,8 @@ use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 
 use crate::config::ChoreoConfig;
-use crate::error::{ModelError, Result};
-use crate::fsutil::{fingerprint, read_text, sync_dir, sync_file, write_atomic};
+use crate::error::{Result, ThesisError};
+use crate::fsutil::{fingerprint, read_bytes, read_text, sync_dir, sync_file, write_atomic};
 use crate::model::DanceModel;
 use crate::normaliser::Normaliser;
 use crate::skeleton::SkeletonHeader;
@@ -125,15 +125,15 @@ pub(crate) fn write_snapshot(
     parts: &SnapshotParts<'_>,
 ) -> Result<String> {
     let snapshots = dir.join(SNAPSHOTS);
-    fs::create_dir_all(&snapshots).map_err(|e| ModelError::io(&snapshots, e))?;
+    fs::create_dir_all(&snapshots).map_err(|e| ThesisError::io(&snapshots, e))?;
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos());
     let name = format!("step-{:09}-{nanos}", parts.state.step);
     let temp = snapshots.join(format!(".tmp-{name}"));
-    fs::create_dir_all(&temp).map_err(|e| ModelError::io(&temp, e))?;
+    fs::create_dir_all(&temp).map_err(|e| ThesisError::io(&temp, e))?;
 
-    let config_text = toml::to_string(parts.config).map_err(|e| ModelError::Format {
+    let config_text = toml::to_string(parts.config).map_err(|e| ThesisError::Format {
         path: temp.join(CONFIG),
         message: e.to_string(),
     })?;
@@ -141,7 +141,15 @@ pub(crate) fn write_snapshot(
     let state_text = serde_json::to_string(parts.state).map_err(json_error(&temp))?;
     write_atomic(&temp.join(CONFIG), config_text.as_bytes())?;
     write_atomic(&temp.join(NORMALISER), normaliser_text.as_bytes())?;
-    write_atomic(&temp.join(SKELETON), parts.skeleton.text().as_bytes())?;
+    let skeleton_text =
+        parts
+            .skeleton
+            .to_bvh_text(parts.config.fps)
+            .map_err(|e| ThesisError::Motion {
+                path: temp.join(SKELETON),
+                message: e.to_string(),
+            })?;
+    write_atomic(&temp.join(SKELETON), skeleton_text.as_bytes())?;
     write_atomic(&temp.join(PROGRESS), state_text.as_bytes())?;
     let weights = temp.join(WEIGHTS);
     model
@@ -169,7 +177,7 @@ pub(crate) fn write_snapshot(
     write_atomic(&temp.join(MANIFEST), manifest_text.as_bytes())?;
     sync_dir(&temp)?;
     let final_path = snapshots.join(&name);
-    fs::rename(&temp, &final_path).map_err(|e| ModelError::io(&final_path, e))?;
+    fs::rename(&temp, &final_path).map_err(|e| ThesisError::io(&final_path, e))?;
     sync_dir(&snapshots)?;
     Ok(name)
 }
@@ -185,10 +193,25 @@ pub(crate) fn set_pointer(dir: &Path, pointer: Pointer, name: &str) -> Result<()
 /// The snapshot `pointer` names, if the pointer exists.
 pub(crate) fn read_pointer(dir: &Path, pointer: Pointer) -> Result<Option<PathBuf>> {
     let path = dir.join(pointer.file_name());
-    match fs::read_to_string(&path) {
-        Ok(text) => Ok(Some(dir.join(SNAPSHOTS).join(text.trim()))),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(ModelError::io(path, e)),
+    match read_text(&path) {
+        Ok(text) => {
+            let name = text.trim();
+            if !is_plain_name(name) {
+                return Err(ThesisError::Format {
+                    path,
+                    message: format!(
+                        "names {:?}, not a snapshot of this directory (a plain name \
+                         inside snapshots/)",
+                        name.chars().take(64).collect::<String>()
+                    ),
+                });
+            }
+            Ok(Some(dir.join(SNAPSHOTS).join(name)))
+        }
+        Err(ThesisError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
+            Ok(None)
+        }
+        Err(e) => Err(e),
     }
 }
 
@@ -199,11 +222,11 @@ pub(crate) fn remove_unreferenced(dir: &Path) -> Result<()> {
         .filter_map(|p| read_pointer(dir, p).transpose())
         .collect::<Result<_>>()?;
     let snapshots = dir.join(SNAPSHOTS);
-    let entries = fs::read_dir(&snapshots).map_err(|e| ModelError::io(&snapshots, e))?;
+    let entries = fs::read_dir(&snapshots).map_err(|e| ThesisError::io(&snapshots, e))?;
     for entry in entries.flatten() {
         let path = entry.path();
         if !keep.contains(&path) {
-            fs::remove_dir_all(&path).map_err(|e| ModelError::io(&path, e))?;
+            fs::remove_dir_all(&path).map_err(|e| ThesisError::io(&path, e))?;
         }
     }
     Ok(())
@@ -215,7 +238,7 @@ pub(crate) fn load_snapshot(
     pointer: Pointer,
     device: &Device,
 ) -> Result<LoadedSnapshot> {
-    let path = read_pointer(dir, pointer)?.ok_or_else(|| ModelError::NoModel {
+    let path = read_pointer(dir, pointer)?.ok_or_else(|| ThesisError::NoModel {
         path: dir.to_path_buf(),
         reason: format!(
             "no {} file; train a model into this directory first",
@@ -224,16 +247,25 @@ pub(crate) fn load_snapshot(
     })?;
     let config_path = path.join(CONFIG);
     let config: ChoreoConfig =
-        toml::from_str(&read_text(&config_path)?).map_err(|e| ModelError::Format {
+        toml::from_str(&read_text(&config_path)?).map_err(|e| ThesisError::Format {
             path: config_path.clone(),
             message: e.to_string(),
         })?;
-    config.model.validate()?;
+    config.validate().map_err(|error| ThesisError::Format {
+        path: config_path.clone(),
+        message: error.to_string(),
+    })?;
     let normaliser_path = path.join(NORMALISER);
     let normaliser: Normaliser = serde_json::from_str(&read_text(&normaliser_path)?)
         .map_err(json_error(&normaliser_path))?;
+    normaliser
+        .validate()
+        .map_err(|message| ThesisError::Format {
+            path: normaliser_path.clone(),
+            message,
+        })?;
     if normaliser.dim() != config.model.input_dim || normaliser.std.len() != normaliser.dim() {
-        return Err(ModelError::Mismatch {
+        return Err(ThesisError::Mismatch {
             path: normaliser_path,
             what: "feature dimension of the normaliser vs input_dim of config.toml".into(),
             expected: config.model.input_dim.to_string(),
@@ -245,23 +277,29 @@ pub(crate) fn load_snapshot(
         });
     }
     let skeleton_path = path.join(SKELETON);
-    let skeleton = SkeletonHeader::new(read_text(&skeleton_path)?);
+    let skeleton =
+        SkeletonHeader::parse(&read_text(&skeleton_path)?).map_err(|e| ThesisError::Motion {
+            path: skeleton_path.clone(),
+            message: e.to_string(),
+        })?;
     if skeleton.joint_count() != config.model.joints {
-        return Err(ModelError::Mismatch {
+        return Err(ThesisError::Mismatch {
             path: skeleton_path,
             what: "joints of the skeleton vs joints of config.toml".into(),
             expected: config.model.joints.to_string(),
             found: skeleton.joint_count().to_string(),
         });
     }
+    let progress_path = path.join(PROGRESS);
+    let state: TrainState =
+        serde_json::from_str(&read_text(&progress_path)?).map_err(json_error(&progress_path))?;
+    // Before burn opens the weights by name: the manifest check reads every file it lists as a
+    // regular file of bounded size.
+    check_manifest(&path, &config, &state)?;
     let weights_path = path.join(WEIGHTS);
     let model = DanceModel::new(&config.model, device)
         .try_load_file(&weights_path)
         .map_err(|e| weights_error(&weights_path, e))?;
-    let progress_path = path.join(PROGRESS);
-    let state: TrainState =
-        serde_json::from_str(&read_text(&progress_path)?).map_err(json_error(&progress_path))?;
-    check_manifest(&path)?;
     Ok(LoadedSnapshot {
         path,
         config,
@@ -281,14 +319,59 @@ pub(crate) fn load_optimizer(
     optimizer.load(&path).map_err(|e| weights_error(&path, e))
 }
 
-/// Checks every file against the fingerprint the snapshot recorded when it was written.
-fn check_manifest(snapshot: &Path) -> Result<()> {
+/// The files a snapshot may hold: a manifest naming anything else (an absolute path, `../`, a
+/// device) is refused before anything is opened, since model directories are downloaded and
+/// shared.
+const SNAPSHOT_FILES: [&str; 6] = [CONFIG, NORMALISER, SKELETON, WEIGHTS, OPTIMIZER, PROGRESS];
+
+/// A file name without any path part: what a pointer or manifest may name.
+fn is_plain_name(name: &str) -> bool {
+    !name.is_empty() && name != "." && name != ".." && !name.contains(['/', '\\', '\0'])
+}
+
+/// Checks every file against the fingerprint the snapshot recorded when it was written, and the
+/// manifest's own record of the model against the config and progress actually loaded.
+fn check_manifest(snapshot: &Path, config: &ChoreoConfig, state: &TrainState) -> Result<()> {
     let path = snapshot.join(MANIFEST);
     let manifest: Manifest = serde_json::from_str(&read_text(&path)?).map_err(json_error(&path))?;
+    for (what, recorded, loaded) in [
+        ("input_dim", manifest.input_dim, config.model.input_dim),
+        ("joints", manifest.joints, config.model.joints),
+        ("step", manifest.step, state.step),
+    ] {
+        if recorded != loaded {
+            return Err(ThesisError::Mismatch {
+                path: path.clone(),
+                what: format!("{what} of manifest.json vs the snapshot's config and progress"),
+                expected: loaded.to_string(),
+                found: recorded.to_string(),
+            });
+        }
+    }
+    // The files loaded by name must all be vouched for (the optimizer's only when resuming).
+    if let Some(missing) = [CONFIG, NORMALISER, SKELETON, PROGRESS, WEIGHTS]
+        .into_iter()
+        .find(|file| !manifest.files.contains_key(*file))
+    {
+        return Err(ThesisError::Format {
+            path: path.clone(),
+            message: format!("lists no fingerprint for {missing}"),
+        });
+    }
     for (file, expected) in &manifest.files {
+        if !SNAPSHOT_FILES.contains(&file.as_str()) {
+            return Err(ThesisError::Format {
+                path: path.clone(),
+                message: format!(
+                    "names the file {:?}, not one of a snapshot's files ({})",
+                    file.chars().take(64).collect::<String>(),
+                    SNAPSHOT_FILES.join(", ")
+                ),
+            });
+        }
         let found = file_fingerprint(&snapshot.join(file))?;
         if &found != expected {
-            return Err(ModelError::Mismatch {
+            return Err(ThesisError::Mismatch {
                 path: snapshot.join(file),
                 what: "fingerprint recorded in manifest.json (the file was replaced)".into(),
                 expected: expected.clone(),
@@ -300,20 +383,18 @@ fn check_manifest(snapshot: &Path) -> Result<()> {
 }
 
 fn file_fingerprint(path: &Path) -> Result<String> {
-    fs::read(path)
-        .map(|bytes| fingerprint(&bytes))
-        .map_err(|e| ModelError::io(path, e))
+    read_bytes(path).map(|bytes| fingerprint(&bytes))
 }
 
-fn json_error(path: &Path) -> impl Fn(serde_json::Error) -> ModelError + '_ {
-    move |e| ModelError::Format {
+fn json_error(path: &Path) -> impl Fn(serde_json::Error) -> ThesisError + '_ {
+    move |e| ThesisError::Format {
         path: path.to_path_buf(),
         message: e.to_string(),
     }
 }
 
-fn weights_error(path: &Path, error: burn::store::RecordError) -> ModelError {
-    ModelError::Weights {
+fn weights_error(path: &Path, error: burn::store::RecordError) -> ThesisError {
+    ThesisError::Weights {
         path: path.to_path_buf(),
         message: error.to_string(),
     }

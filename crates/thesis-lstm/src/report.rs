@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::error::{ModelError, Result};
+use crate::error::{Result, ThesisError};
 use crate::fsutil::write_atomic;
 use crate::store::HistoryRow;
 
@@ -19,7 +19,7 @@ pub(crate) fn write_loss_history(dir: &Path, history: &[HistoryRow]) -> Result<(
     }
     write_atomic(&dir.join("loss_history.csv"), csv.as_bytes())?;
     let path = dir.join("loss_curve.png");
-    let png = loss_curve_png(history).map_err(|e| ModelError::Format {
+    let png = loss_curve_png(history).map_err(|e| ThesisError::Format {
         path: path.clone(),
         message: e.to_string(),
     })?;
@@ -28,12 +28,13 @@ pub(crate) fn write_loss_history(dir: &Path, history: &[HistoryRow]) -> Result<(
 
 /// Reads a `loss_history.csv` (as [`write_loss_history`] writes it: `step,epoch,train_loss,
 /// val_loss` with an empty validation loss on most rows).
-pub fn read_loss_history(path: &Path) -> Result<Vec<HistoryRow>> {
-    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Format {
+pub fn read_loss_history(path: impl AsRef<Path>) -> Result<Vec<HistoryRow>> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|e| ThesisError::Format {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    let bad = |line: usize, why: &str| ModelError::Format {
+    let bad = |line: usize, why: &str| ThesisError::Format {
         path: path.to_path_buf(),
         message: format!("line {line}: {why}"),
     };
@@ -68,10 +69,11 @@ pub fn read_loss_history(path: &Path) -> Result<Vec<HistoryRow>> {
 
 /// Writes `dir/loss_curve.png` (atomically) from `dir/loss_history.csv`, e.g. to redraw the
 /// curve of a model trained before the plot changed.
-pub fn redraw_loss_curve(dir: &Path) -> Result<()> {
-    let history = read_loss_history(&dir.join("loss_history.csv"))?;
+pub fn redraw_loss_curve(dir: impl AsRef<Path>) -> Result<()> {
+    let dir = dir.as_ref();
+    let history = read_loss_history(dir.join("loss_history.csv"))?;
     let path = dir.join("loss_curve.png");
-    let png = loss_curve_png(&history).map_err(|e| ModelError::Format {
+    let png = loss_curve_png(&history).map_err(|e| ThesisError::Format {
         path: path.clone(),
         message: e.to_string(),
     })?;
@@ -165,12 +167,12 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("choreo-report-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         write_loss_history(&dir, &history()).unwrap();
-        let read = read_loss_history(&dir.join("loss_history.csv")).unwrap();
+        let read = read_loss_history(dir.join("loss_history.csv")).unwrap();
         assert_eq!(read, history());
         std::fs::remove_dir_all(&dir).unwrap();
 
         // The committed curve of the built-in model is the one this code draws from its CSV
-        // (`cargo run --release -p choreo-model --example redraw_loss_curve models/builtin`).
+        // (`cargo run --release -p choreo-thesis-lstm --example redraw_loss_curve models/builtin`).
         let builtin = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/builtin");
         let committed = std::fs::read(builtin.join("loss_curve.png")).unwrap();
         let pixmap = render::tiny_skia::Pixmap::decode_png(&committed).unwrap();
@@ -179,7 +181,7 @@ mod tests {
         assert!(dark_pixels(image, width, 4, [0, 40, 36, height - 60]) > 150);
         assert!(dark_pixels(image, width, 4, [100, height - 35, width - 40, height]) > 150);
         assert!(dark_pixels(image, width, 4, [200, 0, width - 200, 30]) > 60);
-        let history = read_loss_history(&builtin.join("loss_history.csv")).unwrap();
+        let history = read_loss_history(builtin.join("loss_history.csv")).unwrap();
         assert_eq!(committed, loss_curve_png(&history).unwrap());
     }
 }

@@ -2,9 +2,9 @@
 
 mod common;
 
-use choreo_model::data::{Window, make_batch, masked_mse};
-use choreo_model::{
-    Choreographer, DanceModel, ModelError, TrainOptions, default_device, metrics, train,
+use thesis_lstm::data::{Window, make_batch, masked_mse};
+use thesis_lstm::{
+    DanceModel, ThesisError, ThesisNetwork, TrainOptions, default_device, metrics, train,
 };
 
 #[test]
@@ -100,7 +100,7 @@ fn save_then_load_gives_identical_outputs_and_reports_progress() {
     })
     .unwrap();
     assert_eq!(summary.epochs, config.training.epochs);
-    assert!(events.contains(&choreo_model::TrainEvent::EpochEnd));
+    assert!(events.contains(&thesis_lstm::TrainEvent::EpochEnd));
     assert!(dir.join("loss_history.csv").exists());
     let png = std::fs::read(dir.join("loss_curve.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
@@ -108,8 +108,8 @@ fn save_then_load_gives_identical_outputs_and_reports_progress() {
     assert_eq!(csv.lines().count(), summary.steps + 1);
 
     let device = default_device();
-    let a = Choreographer::load(&dir, &device).unwrap();
-    let b = Choreographer::load(&dir, &device).unwrap();
+    let a = ThesisNetwork::load(&dir, &device).unwrap();
+    let b = ThesisNetwork::load(&dir, &device).unwrap();
     let features = &data.validation[0].features;
     let pa = a.predict(features).unwrap();
     assert_eq!(pa, b.predict(features).unwrap());
@@ -143,9 +143,9 @@ fn wrong_feature_dimension_fails_clearly() {
     let mut config = common::config();
     config.training.epochs = 1;
     common::train_to_end(&dir, &data, &config).unwrap();
-    let model = Choreographer::load(&dir, &default_device()).unwrap();
+    let model = ThesisNetwork::load(&dir, &default_device()).unwrap();
     let err = model.predict(&[0.0; 7]).unwrap_err();
-    assert!(matches!(err, ModelError::Shape { .. }), "{err}");
+    assert!(matches!(err, ThesisError::Shape { .. }), "{err}");
     assert!(err.to_string().contains("feature dimension 6"), "{err}");
 
     // Training data whose features have another dimension than the config.
@@ -167,7 +167,7 @@ fn wrong_feature_dimension_fails_clearly() {
         .join(snapshot.trim())
         .join("normaliser.json");
     std::fs::write(&normaliser, r#"{"mean":[0,0,0],"std":[1,1,1]}"#).unwrap();
-    let err = Choreographer::load(&dir, &default_device()).unwrap_err();
+    let err = ThesisNetwork::load(&dir, &default_device()).unwrap_err();
     assert!(err.to_string().contains("normaliser.json"), "{err}");
     assert!(err.to_string().contains("expected 6, found 3"), "{err}");
     std::fs::remove_dir_all(dir).unwrap();
@@ -179,9 +179,10 @@ fn mismatched_skeleton_fails_clearly() {
     let mut data = common::data();
     let config = common::config();
     // A skeleton with one joint for a two-joint model.
-    data.skeleton = choreo_model::SkeletonHeader::new(
+    data.skeleton = thesis_lstm::SkeletonHeader::parse(
         "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n}\n",
-    );
+    )
+    .unwrap();
     let dir = common::temp_dir("skel");
     let err = common::train_to_end(&dir, &data, &config).unwrap_err();
     assert!(err.to_string().contains("joints of the skeleton"), "{err}");
@@ -199,10 +200,13 @@ fn mismatched_skeleton_fails_clearly() {
         .join("skeleton.bvh");
     std::fs::write(
         &skeleton,
-        common::SKELETON.replace("JOINT Spine", "JOINT Spine\n  {\n  }\n  JOINT Neck"),
+        common::SKELETON.replace(
+            "JOINT Spine",
+            "JOINT Spine\n  {\n    OFFSET 0 1 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n  }\n  JOINT Neck",
+        ),
     )
     .unwrap();
-    let err = Choreographer::load(&dir, &default_device()).unwrap_err();
+    let err = ThesisNetwork::load(&dir, &default_device()).unwrap_err();
     assert!(err.to_string().contains("skeleton.bvh"), "{err}");
     assert!(err.to_string().contains("expected 2, found 3"), "{err}");
     std::fs::remove_dir_all(dir).unwrap();
@@ -262,7 +266,7 @@ fn a_callback_that_breaks_saves_that_step_and_resuming_continues_exactly() {
         .unwrap();
         assert!(stopped.interrupted);
         assert_eq!((stopped.steps, last_step), (stop, stop));
-        Choreographer::load(&dir, &default_device()).unwrap();
+        ThesisNetwork::load(&dir, &default_device()).unwrap();
 
         let mut first_step = None;
         let options = TrainOptions {

@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
-use choreo_model::{ChoreoConfig, Choreographer, ModelError, TrainOptions, default_device, train};
+use thesis_lstm::{ChoreoConfig, ThesisError, ThesisNetwork, TrainOptions, default_device, train};
 
 const DIR_VAR: &str = "CHOREO_MODEL_KILL_DIR";
 const TOTAL_STEPS: usize = 120;
@@ -71,10 +71,10 @@ fn killed_training_loads_and_resumes_where_it_stopped() {
         child.kill().unwrap(); // SIGKILL on Unix
         child.wait().unwrap();
 
-        match Choreographer::load(&dir, &default_device()) {
+        match ThesisNetwork::load(&dir, &default_device()) {
             Ok(_) => {}
             // Killed before the first snapshot: nothing was claimed yet.
-            Err(ModelError::NoModel { .. }) => assert!(!dir.join("CHECKPOINT").exists()),
+            Err(ThesisError::NoModel { .. }) => assert!(!dir.join("CHECKPOINT").exists()),
             Err(e) => panic!("a killed run left a directory that fails to load: {e}"),
         }
         if !dir.join("CHECKPOINT").exists() {

@@ -17,7 +17,7 @@ use burn::tensor::Device;
 
 use crate::config::ChoreoConfig;
 use crate::data::{Sequence, Shuffler, Window, make_batch, masked_mse, plan_windows};
-use crate::error::{ModelError, Result};
+use crate::error::{Result, ThesisError};
 use crate::model::DanceModel;
 use crate::normaliser::Normaliser;
 use crate::report::write_loss_history;
@@ -137,7 +137,7 @@ pub fn train(
     options: &TrainOptions,
     mut on_progress: impl FnMut(&TrainProgress) -> ControlFlow<()>,
 ) -> Result<TrainSummary> {
-    std::fs::create_dir_all(dir).map_err(|e| ModelError::io(dir, e))?;
+    std::fs::create_dir_all(dir).map_err(|e| ThesisError::io(dir, e))?;
     let device = options.device.clone().autodiff();
     let resumed = if options.resume {
         Some(load_snapshot(dir, Pointer::Checkpoint, &device)?)
@@ -277,7 +277,7 @@ pub fn train(
         if interrupted || state.next_batch < batches.len() {
             break;
         }
-        let val_loss = validation_loss(&model.valid(), &val_set, &config, &options.device);
+        let val_loss = validation_loss(&model, &val_set, &config, &options.device);
         if let (Some(val), Some(last)) = (val_loss, state.history.last_mut()) {
             last.val_loss = Some(val);
         }
@@ -351,13 +351,13 @@ fn adam(config: &ChoreoConfig) -> ModuleOptimizer {
 
 fn check_data(data: &TrainingData, config: &ChoreoConfig) -> Result<()> {
     if data.train.is_empty() {
-        return Err(ModelError::NoData(
+        return Err(ThesisError::NoData(
             "the training split holds no sequence".into(),
         ));
     }
     let joints = data.skeleton.joint_count();
     if joints != config.model.joints {
-        return Err(ModelError::Mismatch {
+        return Err(ThesisError::Mismatch {
             path: "training data".into(),
             what: "joints of the skeleton vs joints of the model config".into(),
             expected: config.model.joints.to_string(),
@@ -389,7 +389,8 @@ fn epoch_order(windows: &[Window], seed: u64, epoch: usize) -> Vec<Window> {
     order
 }
 
-/// Frame-weighted MSE over whole validation sequences, one at a time.
+/// Frame-weighted MSE over whole validation sequences, one at a time, by the training model
+/// without autodiff (and without dropout).
 fn validation_loss(
     model: &DanceModel,
     sequences: &[Sequence],
@@ -399,6 +400,7 @@ fn validation_loss(
     if sequences.is_empty() {
         return None;
     }
+    let model = model.valid();
     let mut squared = 0.0;
     let mut counted = 0;
     for (index, sequence) in sequences.iter().enumerate() {

@@ -1,0 +1,104 @@
+//! The one error type of the thesis network's crate.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong while building, training, saving, loading or running the thesis
+/// network.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ThesisError {
+    /// A file of a model directory could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or directory concerned.
+        path: PathBuf,
+        /// The operating-system error.
+        source: std::io::Error,
+    },
+    /// A text file of a model directory (TOML or JSON) is malformed.
+    #[error("{path}: {message}")]
+    Format {
+        /// The file concerned.
+        path: PathBuf,
+        /// What the parser said, with line and column where it gave them.
+        message: String,
+    },
+    /// A burnpack weights or optimizer file could not be saved or applied.
+    #[error("{path}: {message}")]
+    Weights {
+        /// The file concerned.
+        path: PathBuf,
+        /// What burn said (missing tensors, shape mismatch, ...).
+        message: String,
+    },
+    /// The files of a model directory do not belong together.
+    #[error("{path}: {what} does not match: expected {expected}, found {found}")]
+    Mismatch {
+        /// The model directory or file concerned.
+        path: PathBuf,
+        /// What was compared, e.g. "feature dimension of normaliser.json".
+        what: String,
+        /// The value the configuration requires.
+        expected: String,
+        /// The value found.
+        found: String,
+    },
+    /// A model directory holds no trained model yet.
+    #[error("{path}: no model here ({reason})")]
+    NoModel {
+        /// The directory concerned.
+        path: PathBuf,
+        /// Why it holds none.
+        reason: String,
+    },
+    /// An array handed to the crate has the wrong length or shape.
+    #[error("{what}: expected {expected}, found {found}")]
+    Shape {
+        /// The argument concerned.
+        what: String,
+        /// The shape or length expected.
+        expected: String,
+        /// The shape or length found.
+        found: String,
+    },
+    /// A configuration value is out of its range.
+    #[error("invalid configuration: {0}")]
+    InvalidConfig(String),
+    /// Training needs at least one sequence.
+    #[error("no training data: {0}")]
+    NoData(String),
+    /// A data set could not be opened or loaded (the error names the file).
+    #[error(transparent)]
+    Dataset(#[from] dataset::DatasetError),
+    /// A song could not be decoded or its features computed (the error names the file).
+    #[error(transparent)]
+    Audio(#[from] audio_features::AudioError),
+    /// A BVH skeleton or motion could not be read, built or written.
+    #[error("{path}: {message}")]
+    Motion {
+        /// The file (or, for generated motion, what was being built).
+        path: PathBuf,
+        /// What the `bvh` crate said.
+        message: String,
+    },
+}
+
+impl ThesisError {
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        ThesisError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    pub(crate) fn shape(what: &str, expected: impl ToString, found: impl ToString) -> Self {
+        ThesisError::Shape {
+            what: what.to_string(),
+            expected: expected.to_string(),
+            found: found.to_string(),
+        }
+    }
+}
+
+/// The crate's result type.
+pub type Result<T> = std::result::Result<T, ThesisError>;

@@ -1,0 +1,1153 @@
+//! The LSTM recurrence over a whole sequence, forward and backward, on plain `f32` buffers.
+//!
+//! Composed from burn's tensor ops, one LSTM step is about fifteen small autodiff nodes, and
+//! the backward of the recurrent matmul adds a `[H, 4H]` gradient per step; at batch 16 and
+//! 256 frames that bookkeeping, not arithmetic, dominated a training step (3.7 s against
+//! TensorFlow's 1.5 s). Here a step is one `[B, H] x [H, 4H]` matrix product for the whole
+//! batch (the `gemm` crate, which burn's Flex backend also uses) and a vectorised pass over the
+//! gates; the backward keeps the gate activations of the forward pass and computes the
+//! recurrent weight gradient as one large product after the loop over time.
+//!
+//! Threads: the hidden units are cut into one contiguous range per thread. Each thread
+//! multiplies the whole previous hidden state by the columns of its own units' four gates and
+//! runs the gate pass of those units, then waits for the others at a barrier (the next step
+//! needs every unit of `h_t`). The backward pass splits the same way. With one thread there is
+//! no barrier to pay; [`threads_for`] picks by shape, [`set_threads`] forces a count.
+//!
+//! Layout (Keras): gates `i, f, c, o` side by side in the last dimension, pre-activations
+//! `projected [B, T, 4H]` (input projection plus bias, computed outside), recurrent kernel
+//! `[H, 4H]`, row-major everywhere.
+
+use std::marker::PhantomData;
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Sizes of one recurrence.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Dims {
+    /// Batch rows.
+    pub batch: usize,
+    /// Time steps.
+    pub time: usize,
+    /// Hidden width `H`.
+    pub hidden: usize,
+}
+
+impl Dims {
+    fn gates(&self) -> usize {
+        4 * self.hidden
+    }
+}
+
+/// What the forward pass returns and the backward pass needs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Forward {
+    /// `[B, T, 2H]`: the hidden state `h_t` then the cell state `c_t` of every step.
+    pub states: Vec<f32>,
+    /// `[B, T, 4H]`: the gate activations `sigmoid(i), sigmoid(f), tanh(c~), sigmoid(o)`.
+    pub activations: Vec<f32>,
+}
+
+/// Gradients of a recurrence's inputs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gradients {
+    /// `[B, T, 4H]`: of the pre-activations `projected`.
+    pub projected: Vec<f32>,
+    /// `[H, 4H]`: of the recurrent kernel.
+    pub recurrent: Vec<f32>,
+    /// `[B, H]`: of the initial hidden state.
+    pub hidden0: Vec<f32>,
+    /// `[B, H]`: of the initial cell state.
+    pub cell0: Vec<f32>,
+}
+
+/// The thread count [`set_threads`] forced; 0 lets [`threads_for`] choose.
+static FORCED_THREADS: AtomicUsize = AtomicUsize::new(0);
+
+/// Makes every recurrence from now on run on `threads` threads (capped at the hidden width);
+/// `0` (the default) lets [`threads_for`] choose by shape. For benchmarks and tests.
+pub fn set_threads(threads: usize) {
+    FORCED_THREADS.store(threads, Ordering::Relaxed);
+}
+
+/// How many threads a recurrence of `dims` runs on: the count [`set_threads`] forced, or one
+/// per core up to one per batch row. A single row stays on one thread: its steps are short
+/// (a matrix-vector product), and meeting another thread after each of them cost more than
+/// it saved on a 2-core machine (see `examples/bench_model.rs --threads`).
+pub fn threads_for(dims: Dims) -> usize {
+    match FORCED_THREADS.load(Ordering::Relaxed) {
+        0 => {
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            cores.min(dims.batch).max(1)
+        }
+        forced => forced,
+    }
+}
+
+/// Runs the recurrence from the initial states `hidden0`, `cell0` (`[B, H]` each) on
+/// `threads` threads. `projected [B, T, 4H]` is taken by value: its memory becomes the
+/// activations.
+pub fn forward(
+    dims: Dims,
+    projected: Vec<f32>,
+    recurrent: &[f32],
+    hidden0: &[f32],
+    cell0: &[f32],
+    threads: usize,
+) -> Forward {
+    let Dims {
+        batch,
+        time,
+        hidden,
+    } = dims;
+    let g = dims.gates();
+    assert_eq!(projected.len(), batch * time * g, "projected [B, T, 4H]");
+    assert_eq!(recurrent.len(), hidden * g, "recurrent kernel [H, 4H]");
+    assert_eq!(hidden0.len(), batch * hidden, "hidden0 [B, H]");
+    assert_eq!(cell0.len(), batch * hidden, "cell0 [B, H]");
+
+    // Each step turns its pre-activations into activations in place.
+    let mut activations = projected;
+    let mut states = vec![0.0f32; batch * time * 2 * hidden];
+    let (parts, parties) = plan(dims, threads);
+    let shared = (Shared::new(&mut activations), Shared::new(&mut states));
+    let inputs = Initial {
+        recurrent,
+        hidden0,
+        cell0,
+    };
+    run_parts(&parts, parties, |part, barrier| {
+        forward_part(dims, part, &inputs, shared.0, shared.1, barrier)
+    });
+    Forward {
+        states,
+        activations,
+    }
+}
+
+/// The recurrent kernel and the initial state, as both passes read them.
+struct Initial<'a> {
+    recurrent: &'a [f32],
+    hidden0: &'a [f32],
+    cell0: &'a [f32],
+}
+
+/// One thread's share of the forward pass: its batch rows and hidden units of every step.
+fn forward_part(
+    dims: Dims,
+    part: &Part,
+    inputs: &Initial<'_>,
+    activations: Shared,
+    states: Shared,
+    barrier: &SpinBarrier,
+) {
+    let Dims {
+        batch: _,
+        time,
+        hidden,
+    } = dims;
+    let Part { rows, units } = part;
+    let (g, s, u) = (dims.gates(), 2 * hidden, units.len());
+    let weights = gate_columns(inputs.recurrent, hidden, units.clone());
+    let mut product = vec![0.0f32; rows.len() * 4 * u];
+    for t in 0..time {
+        // product = h_{t-1} · W for this part's rows and units.
+        let h_prev = if t == 0 {
+            Shared::reading(inputs.hidden0).view(rows.start * hidden, rows.len(), hidden, hidden)
+        } else {
+            states.view(
+                (rows.start * time + t - 1) * s,
+                rows.len(),
+                hidden,
+                time * s,
+            )
+        };
+        // SAFETY: `product` is this thread's own; every thread finished step t - 1 (the
+        // barrier below, or its rows are its own) and none writes it any more.
+        unsafe { product_into(&mut product, h_prev, &weights, 4 * u) };
+        for (r, b) in rows.clone().enumerate() {
+            let row = b * time + t;
+            let own = |start: usize| start + units.start..start + units.end;
+            // SAFETY: only this thread touches its units of step t in its rows, and step t - 1
+            // is read only.
+            let (gates, cell_prev, hidden_out, cell_out) = unsafe {
+                let gate = |k: usize| activations.slice_mut(row * g + k * hidden + units.start, u);
+                let cell_prev = if t == 0 {
+                    &inputs.cell0[own(b * hidden)]
+                } else {
+                    states.slice((row - 1) * s + hidden + units.start, u)
+                };
+                (
+                    [gate(0), gate(1), gate(2), gate(3)],
+                    cell_prev,
+                    states.slice_mut(row * s + units.start, u),
+                    states.slice_mut(row * s + hidden + units.start, u),
+                )
+            };
+            let recurrent = &product[r * 4 * u..(r + 1) * 4 * u];
+            cell_forward(gates, recurrent, cell_prev, hidden_out, cell_out);
+        }
+        barrier.wait();
+    }
+}
+
+/// Back-propagates `d_states [B, T, 2H]` (the loss gradient of every step's `h_t` and `c_t`)
+/// through the recurrence that [`forward`] ran, on `threads` threads.
+pub fn backward(
+    dims: Dims,
+    forward: &Forward,
+    recurrent: &[f32],
+    hidden0: &[f32],
+    cell0: &[f32],
+    d_states: &[f32],
+    threads: usize,
+) -> Gradients {
+    let Dims {
+        batch,
+        time,
+        hidden,
+    } = dims;
+    let g = dims.gates();
+    assert_eq!(
+        d_states.len(),
+        batch * time * 2 * hidden,
+        "d_states [B, T, 2H]"
+    );
+    assert_eq!(forward.states.len(), d_states.len(), "forward states");
+    assert_eq!(forward.activations.len(), batch * time * g, "activations");
+    assert_eq!(recurrent.len(), hidden * g, "recurrent kernel [H, 4H]");
+    assert_eq!(cell0.len(), batch * hidden, "cell0 [B, H]");
+
+    let mut d_projected = vec![0.0f32; batch * time * g];
+    let (parts, parties) = plan(dims, threads);
+    let shared = Shared::new(&mut d_projected);
+    let inputs = Initial {
+        recurrent,
+        hidden0,
+        cell0,
+    };
+    let carried = run_parts(&parts, parties, |part, barrier| {
+        backward_part(dims, part, &inputs, forward, d_states, shared, barrier)
+    });
+    let mut d_hidden0 = vec![0.0f32; batch * hidden];
+    let mut d_cell0 = vec![0.0f32; batch * hidden];
+    for (Part { rows, units }, (dh, dc)) in parts.iter().zip(carried) {
+        let u = units.len();
+        for (r, b) in rows.clone().enumerate() {
+            let own = b * hidden + units.start..b * hidden + units.end;
+            d_hidden0[own.clone()].copy_from_slice(&dh[r * u..(r + 1) * u]);
+            d_cell0[own].copy_from_slice(&dc[r * u..(r + 1) * u]);
+        }
+    }
+    let d_recurrent = recurrent_gradient(dims, forward, hidden0, &d_projected, threads);
+    Gradients {
+        projected: d_projected,
+        recurrent: d_recurrent,
+        hidden0: d_hidden0,
+        cell0: d_cell0,
+    }
+}
+
+/// One thread's share of the backward pass: the gate gradients of its batch rows and hidden
+/// units at every step. Returns the gradients of those rows' and units' initial hidden and
+/// cell states, `[rows, units]` each.
+fn backward_part(
+    dims: Dims,
+    part: &Part,
+    inputs: &Initial<'_>,
+    forward: &Forward,
+    d_states: &[f32],
+    d_projected: Shared,
+    barrier: &SpinBarrier,
+) -> (Vec<f32>, Vec<f32>) {
+    let Dims {
+        batch: _,
+        time,
+        hidden,
+    } = dims;
+    let Part { rows, units } = part;
+    let (g, s, u) = (dims.gates(), 2 * hidden, units.len());
+    let weights = gate_columns_transposed(inputs.recurrent, hidden, units.clone());
+    // dL/dh and dL/dc carried from step t + 1 to step t, for this part.
+    let mut dh = vec![0.0f32; rows.len() * u];
+    let mut dc = vec![0.0f32; rows.len() * u];
+    for t in (0..time).rev() {
+        for (r, b) in rows.clone().enumerate() {
+            let row = b * time + t;
+            let own = |start: usize| start + units.start..start + units.end;
+            let act = &forward.activations;
+            let step = CellStep {
+                gates: [
+                    &act[own(row * g)],
+                    &act[own(row * g + hidden)],
+                    &act[own(row * g + 2 * hidden)],
+                    &act[own(row * g + 3 * hidden)],
+                ],
+                cell: &forward.states[own(row * s + hidden)],
+                cell_prev: if t == 0 {
+                    &inputs.cell0[own(b * hidden)]
+                } else {
+                    &forward.states[own((row - 1) * s + hidden)]
+                },
+                d_hidden: &d_states[own(row * s)],
+                d_cell: &d_states[own(row * s + hidden)],
+            };
+            // SAFETY: only this thread writes its units of step t in its rows.
+            let d_gates = unsafe {
+                let gate = |k: usize| d_projected.slice_mut(row * g + k * hidden + units.start, u);
+                [gate(0), gate(1), gate(2), gate(3)]
+            };
+            let carry = (&mut dh[r * u..(r + 1) * u], &mut dc[r * u..(r + 1) * u]);
+            cell_backward(&step, carry, d_gates);
+        }
+        barrier.wait();
+        // dh_{t-1} = dG_t · Wᵀ for this part.
+        let d_gates = d_projected.view((rows.start * time + t) * g, rows.len(), g, time * g);
+        // SAFETY: `dh` is this thread's own; step t of `d_projected` is complete (the barrier,
+        // or its rows are this thread's) and nobody writes it any more.
+        unsafe { product_into(&mut dh, d_gates, &weights, u) };
+    }
+    (dh, dc)
+}
+
+/// `dW = Σ_t h_{t-1}ᵀ dG_t`, as one product over all (batch, step) rows.
+fn recurrent_gradient(
+    dims: Dims,
+    forward: &Forward,
+    hidden0: &[f32],
+    d_projected: &[f32],
+    threads: usize,
+) -> Vec<f32> {
+    let Dims {
+        batch,
+        time,
+        hidden,
+    } = dims;
+    let (g, s) = (dims.gates(), 2 * hidden);
+    let mut hidden_prev = vec![0.0f32; batch * time * hidden];
+    for b in 0..batch {
+        for t in 0..time {
+            let dst = &mut hidden_prev[(b * time + t) * hidden..(b * time + t + 1) * hidden];
+            if t == 0 {
+                dst.copy_from_slice(&hidden0[b * hidden..(b + 1) * hidden]);
+            } else {
+                let p = (b * time + t - 1) * s;
+                dst.copy_from_slice(&forward.states[p..p + hidden]);
+            }
+        }
+    }
+    let mut d_recurrent = vec![0.0f32; hidden * g];
+    matmul_add(
+        &mut d_recurrent,
+        View::rows(&hidden_prev, batch * time, hidden).transposed(),
+        View::rows(d_projected, batch * time, g),
+        threads,
+    );
+    d_recurrent
+}
+
+/// The share of one thread: some batch rows and some hidden units of every step.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct Part {
+    rows: Range<usize>,
+    units: Range<usize>,
+}
+
+/// How `threads` threads share a recurrence, and how many of them meet at each step's
+/// barrier. Batch rows are independent, so several rows are cut between the threads, which
+/// then never wait for each other (nor lose time when the machine deschedules one); a single
+/// row has its hidden units cut, and its threads meet after every step.
+fn plan(dims: Dims, threads: usize) -> (Vec<Part>, usize) {
+    let Dims { batch, hidden, .. } = dims;
+    if batch > 1 {
+        let rows = split(batch, threads);
+        let parts = rows.into_iter().map(|rows| Part {
+            rows,
+            units: 0..hidden,
+        });
+        (parts.collect(), 1)
+    } else {
+        let units = split(hidden, threads);
+        let parties = units.len();
+        let parts = units.into_iter().map(|units| Part {
+            rows: 0..batch,
+            units,
+        });
+        (parts.collect(), parties)
+    }
+}
+
+/// `0..n` cut into at most `parts` contiguous, near-equal, non-empty ranges.
+fn split(n: usize, parts: usize) -> Vec<Range<usize>> {
+    let parts = parts.clamp(1, n.max(1));
+    (0..parts)
+        .map(|p| n * p / parts..n * (p + 1) / parts)
+        .collect()
+}
+
+/// The columns of the four gates of `units` from the recurrent kernel `[H, 4H]`, as a
+/// row-major `[H, 4u]` matrix (gates side by side): one product per step gives a thread all
+/// it needs, and `gemm` reads it without packing.
+fn gate_columns(recurrent: &[f32], hidden: usize, units: Range<usize>) -> Vec<f32> {
+    let mut columns = Vec::with_capacity(hidden * 4 * units.len());
+    for row in recurrent.chunks_exact(4 * hidden) {
+        for k in 0..4 {
+            columns.extend_from_slice(&row[k * hidden + units.start..k * hidden + units.end]);
+        }
+    }
+    columns
+}
+
+/// The rows of `units` of the recurrent kernel `[H, 4H]`, transposed to a row-major
+/// `[4H, u]` matrix: the layout `gemm` reads without packing for `dG_t · Wᵀ`.
+fn gate_columns_transposed(recurrent: &[f32], hidden: usize, units: Range<usize>) -> Vec<f32> {
+    let (g, u) = (4 * hidden, units.len());
+    let mut transposed = vec![0.0f32; g * u];
+    for (jj, j) in units.enumerate() {
+        for (n, &w) in recurrent[j * g..(j + 1) * g].iter().enumerate() {
+            transposed[n * u + jj] = w;
+        }
+    }
+    transposed
+}
+
+/// Runs `work` once per part, the first on this thread and the others on scoped threads, with
+/// a barrier for `parties` of them; returns the results in the order of `parts`.
+fn run_parts<R: Send>(
+    parts: &[Part],
+    parties: usize,
+    work: impl Fn(&Part, &SpinBarrier) -> R + Sync,
+) -> Vec<R> {
+    let barrier = SpinBarrier::new(parties);
+    let guarded = |part: &Part| {
+        // A panicking thread releases the others from the barrier instead of leaving them
+        // waiting for it forever.
+        let _guard = AbandonOnPanic(&barrier);
+        work(part, &barrier)
+    };
+    std::thread::scope(|scope| {
+        let others: Vec<_> = parts[1..]
+            .iter()
+            .map(|part| scope.spawn(|| guarded(part)))
+            .collect();
+        let first = guarded(&parts[0]);
+        std::iter::once(first)
+            .chain(
+                others
+                    .into_iter()
+                    .map(|h| h.join().expect("an LSTM thread panicked")),
+            )
+            .collect()
+    })
+}
+
+/// The barrier between the steps of one recurrence. A step takes tens of microseconds, about
+/// what a sleeping thread needs to wake, so waiting threads spin, and yield their core only
+/// after a while (for machines with more busy threads than cores).
+struct SpinBarrier {
+    parties: usize,
+    arrived: AtomicUsize,
+    generation: AtomicUsize,
+    abandoned: AtomicBool,
+}
+
+impl SpinBarrier {
+    fn new(parties: usize) -> Self {
+        Self {
+            parties,
+            arrived: AtomicUsize::new(0),
+            generation: AtomicUsize::new(0),
+            abandoned: AtomicBool::new(false),
+        }
+    }
+
+    /// Returns once all parties have called `wait` as often as this one.
+    fn wait(&self) {
+        if self.parties == 1 {
+            return;
+        }
+        let generation = self.generation.load(Ordering::Acquire);
+        if self.arrived.fetch_add(1, Ordering::AcqRel) + 1 == self.parties {
+            self.arrived.store(0, Ordering::Relaxed);
+            self.generation.fetch_add(1, Ordering::Release);
+            return;
+        }
+        let mut spins = 0u32;
+        while self.generation.load(Ordering::Acquire) == generation {
+            assert!(
+                !self.abandoned.load(Ordering::Relaxed),
+                "another LSTM thread panicked"
+            );
+            if spins < 20_000 {
+                spins += 1;
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
+            }
+        }
+    }
+}
+
+/// Marks its barrier abandoned when dropped by a panicking thread.
+struct AbandonOnPanic<'a>(&'a SpinBarrier);
+
+impl Drop for AbandonOnPanic<'_> {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            self.0.abandoned.store(true, Ordering::Relaxed);
+        }
+    }
+}
+
+/// A buffer the threads of one recurrence share. Each thread writes only its own hidden units
+/// of the current step; all read a step only after the barrier that ends it.
+#[derive(Clone, Copy)]
+struct Shared {
+    ptr: *mut f32,
+    len: usize,
+}
+
+// SAFETY: the buffer outlives the scoped threads (see `run_parts`), and the accessors' contracts
+// keep the threads' accesses apart.
+unsafe impl Send for Shared {}
+unsafe impl Sync for Shared {}
+
+impl Shared {
+    fn new(data: &mut [f32]) -> Self {
+        Self {
+            ptr: data.as_mut_ptr(),
+            len: data.len(),
+        }
+    }
+
+    /// A buffer nobody writes, for [`Shared::view`]: the `slice*` methods must not be used.
+    fn reading(data: &[f32]) -> Self {
+        Self {
+            ptr: data.as_ptr().cast_mut(),
+            len: data.len(),
+        }
+    }
+
+    /// # Safety
+    /// No other thread may access `start..start + len` while the slice lives.
+    unsafe fn slice_mut<'a>(self, start: usize, len: usize) -> &'a mut [f32] {
+        assert!(start + len <= self.len, "shared slice out of bounds");
+        // SAFETY: in bounds (checked), and exclusive by the caller's contract.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.add(start), len) }
+    }
+
+    /// # Safety
+    /// No thread may write `start..start + len` while the slice lives.
+    unsafe fn slice<'a>(self, start: usize, len: usize) -> &'a [f32] {
+        assert!(start + len <= self.len, "shared slice out of bounds");
+        // SAFETY: in bounds (checked), and not written by the caller's contract.
+        unsafe { std::slice::from_raw_parts(self.ptr.add(start), len) }
+    }
+
+    /// The `rows x cols` matrix whose first element is at `start` and whose rows lie
+    /// `row_stride` apart (other threads may write the elements between them).
+    fn view<'a>(self, start: usize, rows: usize, cols: usize, row_stride: usize) -> View<'a> {
+        View::strided(self.ptr, self.len, start, rows, cols, row_stride)
+    }
+}
+
+/// A read-only matrix view with element `(r, c)` at `ptr + r * row_stride + c * col_stride`.
+/// A raw pointer rather than a slice: a view into a shared buffer must not claim the elements
+/// between its rows, which other threads write.
+#[derive(Clone, Copy)]
+struct View<'a> {
+    ptr: *const f32,
+    rows: usize,
+    cols: usize,
+    row_stride: usize,
+    col_stride: usize,
+    data: PhantomData<&'a [f32]>,
+}
+
+impl<'a> View<'a> {
+    /// A row-major `rows x cols` matrix filling `data`.
+    fn rows(data: &'a [f32], rows: usize, cols: usize) -> Self {
+        assert_eq!(data.len(), rows * cols, "matrix of {rows} x {cols}");
+        Self::strided(data.as_ptr(), data.len(), 0, rows, cols, cols)
+    }
+
+    /// Rows of `cols` elements `row_stride` apart from `start` in a buffer of `len` elements.
+    fn strided(
+        ptr: *const f32,
+        len: usize,
+        start: usize,
+        rows: usize,
+        cols: usize,
+        row_stride: usize,
+    ) -> Self {
+        if rows > 0 && cols > 0 {
+            assert!(
+                start + (rows - 1) * row_stride + cols <= len,
+                "matrix view out of bounds"
+            );
+        }
+        Self {
+            // SAFETY: `start` is within the buffer (checked above) or the view is empty.
+            ptr: ptr.wrapping_add(start),
+            rows,
+            cols,
+            row_stride,
+            col_stride: 1,
+            data: PhantomData,
+        }
+    }
+
+    fn transposed(self) -> Self {
+        Self {
+            rows: self.cols,
+            cols: self.rows,
+            row_stride: self.col_stride,
+            col_stride: self.row_stride,
+            ..self
+        }
+    }
+}
+
+/// `dst [m, n] = lhs [m, k] · weights [k, n]` (`dst` and `weights` row-major) on this
+/// thread: the per-step product of the recurrence. One row (batch 1) is a matrix-vector
+/// product, which [`gemv`] does at the speed the weights stream from cache.
+///
+/// # Safety
+/// No thread may write `lhs`'s elements meanwhile.
+unsafe fn product_into(dst: &mut [f32], lhs: View<'_>, weights: &[f32], n: usize) {
+    let k = lhs.cols;
+    assert_eq!(dst.len(), lhs.rows * n, "product [m, n]");
+    #[cfg(target_arch = "x86_64")]
+    if lhs.rows == 1
+        && std::is_x86_feature_detected!("avx2")
+        && std::is_x86_feature_detected!("fma")
+    {
+        // SAFETY: the view addresses `k` contiguous elements (column stride 1, checked when it
+        // was made), which nobody writes (the caller's contract).
+        let x = unsafe { std::slice::from_raw_parts(lhs.ptr, k) };
+        // SAFETY: the CPU has the features the function is compiled for.
+        return unsafe { gemv_avx2(x, weights, dst) };
+    }
+    // SAFETY: `dst` is exclusively borrowed and exactly m x n; the view is the caller's.
+    unsafe {
+        matmul(
+            dst.as_mut_ptr(),
+            n,
+            lhs,
+            View::rows(weights, k, n),
+            false,
+            1,
+        )
+    };
+}
+
+/// `out [n] = x [k] · w [k, n]` (row-major), 64 columns at a time: their sums stay in eight
+/// registers while the rows of `w` stream past, so `w` is read once and nothing else is.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn gemv_avx2(x: &[f32], w: &[f32], out: &mut [f32]) {
+    const BLOCK: usize = 64;
+    let n = out.len();
+    assert_eq!(w.len(), x.len() * n, "w [k, n]");
+    let mut start = 0;
+    while start < n {
+        let width = BLOCK.min(n - start);
+        let mut sums = [0.0f32; BLOCK];
+        if width == BLOCK {
+            for (k, &xk) in x.iter().enumerate() {
+                let row = &w[k * n + start..k * n + start + BLOCK];
+                for j in 0..BLOCK {
+                    sums[j] = xk.mul_add(row[j], sums[j]);
+                }
+            }
+        } else {
+            for (k, &xk) in x.iter().enumerate() {
+                let row = &w[k * n + start..k * n + start + width];
+                for (sum, &wkj) in sums.iter_mut().zip(row) {
+                    *sum = xk.mul_add(wkj, *sum);
+                }
+            }
+        }
+        out[start..start + width].copy_from_slice(&sums[..width]);
+        start += width;
+    }
+}
+
+/// `dst [m, n] (row-major) += lhs [m, k] · rhs [k, n]`, on `threads` threads.
+fn matmul_add(dst: &mut [f32], lhs: View<'_>, rhs: View<'_>, threads: usize) {
+    assert_eq!(dst.len(), lhs.rows * rhs.cols, "destination [m, n]");
+    // SAFETY: `dst` is exactly m x n and exclusively borrowed, so it aliases neither view.
+    unsafe { matmul(dst.as_mut_ptr(), rhs.cols, lhs, rhs, true, threads) };
+}
+
+/// `dst [m, n]` (rows `dst_row_stride` apart) `= lhs [m, k] · rhs [k, n]`, plus the old `dst`
+/// when `accumulate`, on `threads` threads (`gemm`'s pool for more than one).
+///
+/// # Safety
+/// `dst` must be valid for writes of the `m x n` elements it addresses, which no other thread
+/// may access meanwhile; no thread may write the views' elements meanwhile.
+unsafe fn matmul(
+    dst: *mut f32,
+    dst_row_stride: usize,
+    lhs: View<'_>,
+    rhs: View<'_>,
+    accumulate: bool,
+    threads: usize,
+) {
+    let (m, k, n) = (lhs.rows, lhs.cols, rhs.cols);
+    assert_eq!(rhs.rows, k, "inner dimensions");
+    if m == 0 || n == 0 {
+        return;
+    }
+    let parallelism = if threads > 1 {
+        gemm::Parallelism::Rayon(threads)
+    } else {
+        gemm::Parallelism::None
+    };
+    // SAFETY: the views were bounds-checked when made, `dst` is the caller's contract.
+    unsafe {
+        gemm::gemm(
+            m,
+            n,
+            k,
+            dst,
+            1,
+            dst_row_stride as isize,
+            accumulate,
+            lhs.ptr,
+            lhs.col_stride as isize,
+            lhs.row_stride as isize,
+            rhs.ptr,
+            rhs.col_stride as isize,
+            rhs.row_stride as isize,
+            1.0,
+            1.0,
+            false,
+            false,
+            false,
+            parallelism,
+        );
+    }
+}
+
+/// One step of the LSTM equations for some hidden units of one batch row. `gates` hold the
+/// pre-activations without the recurrent term, which `recurrent` holds (`[i | f | c | o]`,
+/// `u` each), and are overwritten with the activations; writes `h_t` and `c_t`.
+fn cell_forward(
+    gates: [&mut [f32]; 4],
+    recurrent: &[f32],
+    cell_prev: &[f32],
+    hidden: &mut [f32],
+    cell: &mut [f32],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has the features the function is compiled for.
+        return unsafe { cell_forward_avx2(gates, recurrent, cell_prev, hidden, cell) };
+    }
+    cell_forward_body(gates, recurrent, cell_prev, hidden, cell)
+}
+
+/// [`cell_forward_body`] compiled for AVX2: eight units per instruction.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn cell_forward_avx2(
+    gates: [&mut [f32]; 4],
+    recurrent: &[f32],
+    cell_prev: &[f32],
+    hidden: &mut [f32],
+    cell: &mut [f32],
+) {
+    cell_forward_body(gates, recurrent, cell_prev, hidden, cell)
+}
+
+#[inline(always)]
+fn cell_forward_body(
+    gates: [&mut [f32]; 4],
+    recurrent: &[f32],
+    cell_prev: &[f32],
+    hidden: &mut [f32],
+    cell: &mut [f32],
+) {
+    let u = hidden.len();
+    let [i, f, c, o] = gates;
+    assert!(i.len() == u && f.len() == u && c.len() == u && o.len() == u);
+    assert!(recurrent.len() == 4 * u && cell_prev.len() == u && cell.len() == u);
+    let (ri, rest) = recurrent.split_at(u);
+    let (rf, rest) = rest.split_at(u);
+    let (rc, ro) = rest.split_at(u);
+    for j in 0..u {
+        let ig = sigmoid(i[j] + ri[j]);
+        let fg = sigmoid(f[j] + rf[j]);
+        let cand = tanh(c[j] + rc[j]);
+        let og = sigmoid(o[j] + ro[j]);
+        let new_cell = fg * cell_prev[j] + ig * cand;
+        i[j] = ig;
+        f[j] = fg;
+        c[j] = cand;
+        o[j] = og;
+        cell[j] = new_cell;
+        hidden[j] = og * tanh(new_cell);
+    }
+}
+
+/// What the backward pass of one step reads for some hidden units of one batch row.
+struct CellStep<'a> {
+    /// The activations `i, f, c~, o`.
+    gates: [&'a [f32]; 4],
+    /// `c_t`.
+    cell: &'a [f32],
+    /// `c_{t-1}`.
+    cell_prev: &'a [f32],
+    /// The loss gradient of `h_t` itself (not through later steps).
+    d_hidden: &'a [f32],
+    /// The loss gradient of `c_t` itself.
+    d_cell: &'a [f32],
+}
+
+/// The backward pass of one step for some hidden units of one batch row: from the gradients
+/// `carry = (dh, dc)` that later steps pass back to `h_t` and `c_t`, writes the gate
+/// pre-activation gradients `d_gates` and leaves in `dc` the gradient passed on to `c_{t-1}`
+/// (`dh` is then free for the product that gives `h_{t-1}`'s).
+fn cell_backward(step: &CellStep<'_>, carry: (&mut [f32], &mut [f32]), d_gates: [&mut [f32]; 4]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has the features the function is compiled for.
+        return unsafe { cell_backward_avx2(step, carry, d_gates) };
+    }
+    cell_backward_body(step, carry, d_gates)
+}
+
+/// [`cell_backward_body`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn cell_backward_avx2(
+    step: &CellStep<'_>,
+    carry: (&mut [f32], &mut [f32]),
+    d_gates: [&mut [f32]; 4],
+) {
+    cell_backward_body(step, carry, d_gates)
+}
+
+#[inline(always)]
+fn cell_backward_body(
+    step: &CellStep<'_>,
+    (dh, dc): (&mut [f32], &mut [f32]),
+    d_gates: [&mut [f32]; 4],
+) {
+    let u = dh.len();
+    let [i, f, c, o] = step.gates;
+    let [di, df, dcand, dout] = d_gates;
+    assert!(i.len() == u && f.len() == u && c.len() == u && o.len() == u && dc.len() == u);
+    assert!(di.len() == u && df.len() == u && dcand.len() == u && dout.len() == u);
+    assert!(step.cell.len() == u && step.cell_prev.len() == u);
+    assert!(step.d_hidden.len() == u && step.d_cell.len() == u);
+    for j in 0..u {
+        let tanh_c = tanh(step.cell[j]);
+        let d_h = step.d_hidden[j] + dh[j];
+        let d_c = step.d_cell[j] + dc[j] + d_h * o[j] * (1.0 - tanh_c * tanh_c);
+        dc[j] = d_c * f[j];
+        di[j] = d_c * c[j] * i[j] * (1.0 - i[j]);
+        df[j] = d_c * step.cell_prev[j] * f[j] * (1.0 - f[j]);
+        dcand[j] = d_c * i[j] * (1.0 - c[j] * c[j]);
+        dout[j] = d_h * tanh_c * o[j] * (1.0 - o[j]);
+    }
+}
+
+/// `e^x` to about 2 ulp for `x` in `[-87, 88]` (clamped outside), in plain arithmetic that
+/// the compiler vectorises, where `f32::exp` is a call per element: 2^n times a degree-6
+/// polynomial on `[-ln 2 / 2, ln 2 / 2]` (Cephes' `expf`).
+#[inline(always)]
+fn exp(x: f32) -> f32 {
+    const LOG2_E: f32 = std::f32::consts::LOG2_E;
+    // ln 2 in two parts, so that n * LN2_HI is exact.
+    const LN2_HI: f32 = 0.693_359_4;
+    const LN2_LO: f32 = -2.121_944_4e-4;
+    let x = x.clamp(-87.0, 88.0);
+    let n = (x * LOG2_E + 0.5).floor();
+    let r = x - n * LN2_HI - n * LN2_LO;
+    let mut p = 1.987_569_1e-4;
+    p = p * r + 1.398_199_9e-3;
+    p = p * r + 8.333_452e-3;
+    p = p * r + 4.166_579_6e-2;
+    p = p * r + 1.666_666_5e-1;
+    p = p * r + 5.000_000_1e-1;
+    let e_r = p * r * r + r + 1.0;
+    e_r * f32::from_bits(((n as i32 + 127) as u32) << 23)
+}
+
+#[inline(always)]
+fn sigmoid(x: f32) -> f32 {
+    1.0 / (1.0 + exp(-x))
+}
+
+/// `tanh(x) = 1 - 2 / (1 + e^{2x})`: absolute error about 1e-7, which is what the LSTM's
+/// sums see.
+#[inline(always)]
+fn tanh(x: f32) -> f32 {
+    1.0 - 2.0 / (1.0 + exp(2.0 * x))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pseudo_random(n: usize, seed: u32, scale: f32) -> Vec<f32> {
+        let mut x = seed.wrapping_mul(2_654_435_761).max(1);
+        (0..n)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                (x as f32 / u32::MAX as f32 - 0.5) * 2.0 * scale
+            })
+            .collect()
+    }
+
+    fn setup(dims: Dims) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>) {
+        let g = 4 * dims.hidden;
+        (
+            pseudo_random(dims.batch * dims.time * g, 1, 1.0),
+            pseudo_random(dims.hidden * g, 2, 0.5),
+            pseudo_random(dims.batch * dims.hidden, 3, 0.5),
+            pseudo_random(dims.batch * dims.hidden, 4, 0.5),
+        )
+    }
+
+    /// A scalar loss of the states with known, varied weights: sum(w * states).
+    #[allow(clippy::too_many_arguments)]
+    fn loss(
+        dims: Dims,
+        p: &[f32],
+        w: &[f32],
+        h0: &[f32],
+        c0: &[f32],
+        weights: &[f32],
+        threads: usize,
+    ) -> f64 {
+        let out = forward(dims, p.to_vec(), w, h0, c0, threads);
+        out.states
+            .iter()
+            .zip(weights)
+            .map(|(&s, &k)| f64::from(s) * f64::from(k))
+            .sum()
+    }
+
+    fn matmul_add_1(dst: &mut [f32], lhs: View<'_>, rhs: View<'_>) {
+        matmul_add(dst, lhs, rhs, 1);
+    }
+
+    #[test]
+    fn matmul_add_matches_a_naive_product_with_transposes() {
+        let a = pseudo_random(3 * 5, 7, 1.0);
+        let b = pseudo_random(5 * 4, 8, 1.0);
+        let mut dst = vec![1.0f32; 3 * 4];
+        matmul_add_1(&mut dst, View::rows(&a, 3, 5), View::rows(&b, 5, 4));
+        for r in 0..3 {
+            for c in 0..4 {
+                let want: f32 = 1.0 + (0..5).map(|k| a[r * 5 + k] * b[k * 4 + c]).sum::<f32>();
+                assert!((dst[r * 4 + c] - want).abs() < 1e-5);
+            }
+        }
+        // aᵀ [5, 3] · a [3, 5], on one and on two threads.
+        for threads in [1, 2] {
+            let mut gram = vec![0.0f32; 25];
+            matmul_add(
+                &mut gram,
+                View::rows(&a, 3, 5).transposed(),
+                View::rows(&a, 3, 5),
+                threads,
+            );
+            for r in 0..5 {
+                for c in 0..5 {
+                    let want: f32 = (0..3).map(|k| a[k * 5 + r] * a[k * 5 + c]).sum();
+                    assert!((gram[r * 5 + c] - want).abs() < 1e-5);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn products_agree_in_both_layouts_of_the_right_factor() {
+        let w = pseudo_random(37 * 29, 5, 1.0);
+        for m in [1, 3, 4, 5, 9] {
+            let a = pseudo_random(m * 37, 6, 1.0);
+            // a [m, 37] · w [37, 29], and a · (wᵀ)ᵀ through the dot-product path.
+            let mut fast = vec![0.5f32; m * 29];
+            matmul_add_1(&mut fast, View::rows(&a, m, 37), View::rows(&w, 37, 29));
+            let wt: Vec<f32> = (0..29 * 37).map(|i| w[(i % 37) * 29 + i / 37]).collect();
+            let mut via_transpose = vec![0.5f32; m * 29];
+            matmul_add_1(
+                &mut via_transpose,
+                View::rows(&a, m, 37),
+                View::rows(&wt, 29, 37).transposed(),
+            );
+            for r in 0..m {
+                for c in 0..29 {
+                    let want: f32 =
+                        0.5 + (0..37).map(|k| a[r * 37 + k] * w[k * 29 + c]).sum::<f32>();
+                    assert!((fast[r * 29 + c] - want).abs() < 1e-4, "m {m}");
+                    assert!((via_transpose[r * 29 + c] - want).abs() < 1e-4, "m {m}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn strided_views_read_every_other_row_block() {
+        // Rows of 3 taken 5 apart from offset 1 of a 2 x 5 buffer: [[1, 2, 3], [6, 7, 8]].
+        let data: Vec<f32> = (0..10).map(|v| v as f32).collect();
+        let view = View::strided(data.as_ptr(), data.len(), 1, 2, 3, 5);
+        let ones = vec![1.0f32; 3];
+        let mut sums = vec![0.0f32; 2];
+        matmul_add_1(&mut sums, view, View::rows(&ones, 3, 1));
+        assert_eq!(sums, vec![6.0, 21.0]);
+    }
+
+    #[test]
+    fn fast_exp_sigmoid_and_tanh_match_the_standard_library() {
+        for k in -2000..=2000 {
+            let x = k as f32 * 0.05;
+            let e = f64::from(x).exp();
+            if x.abs() < 80.0 {
+                assert!(
+                    (f64::from(exp(x)) - e).abs() <= 3e-7 * e,
+                    "exp({x}) {} vs {e}",
+                    exp(x)
+                );
+            }
+            let s = 1.0 / (1.0 + (-f64::from(x)).exp());
+            assert!((f64::from(sigmoid(x)) - s).abs() < 2e-7, "sigmoid({x})");
+            let t = f64::from(x).tanh();
+            assert!((f64::from(tanh(x)) - t).abs() < 3e-7, "tanh({x})");
+        }
+        // Far outside the clamp the functions saturate instead of overflowing.
+        assert!(sigmoid(-1e4) < 1e-30 && sigmoid(1e4) == 1.0);
+        assert!(tanh(1e4) == 1.0 && tanh(-1e4) == -1.0);
+    }
+
+    #[test]
+    fn ranges_are_split_into_contiguous_near_equal_parts() {
+        assert_eq!(split(300, 2), vec![0..150, 150..300]);
+        assert_eq!(split(5, 2), vec![0..2, 2..5]);
+        assert_eq!(split(3, 8), vec![0..1, 1..2, 2..3]);
+        assert_eq!(split(7, 0), vec![0..7]);
+    }
+
+    #[test]
+    fn several_rows_are_split_by_rows_and_one_row_by_units() {
+        let dims = |batch| Dims {
+            batch,
+            time: 4,
+            hidden: 6,
+        };
+        let part = |rows, units| Part { rows, units };
+        assert_eq!(
+            plan(dims(16), 2),
+            (vec![part(0..8, 0..6), part(8..16, 0..6)], 1)
+        );
+        assert_eq!(
+            plan(dims(1), 2),
+            (vec![part(0..1, 0..3), part(0..1, 3..6)], 2)
+        );
+        assert_eq!(plan(dims(3), 1), (vec![part(0..3, 0..6)], 1));
+    }
+
+    #[test]
+    fn gate_columns_pick_each_gates_columns_of_the_units() {
+        let hidden = 3;
+        let w: Vec<f32> = (0..hidden * 4 * hidden).map(|v| v as f32).collect();
+        let columns = gate_columns(&w, hidden, 1..3);
+        // Row 0 of W is 0..12: units 1, 2 of gates i, f, c, o are 1 2, 4 5, 7 8, 10 11.
+        assert_eq!(&columns[..8], &[1.0, 2.0, 4.0, 5.0, 7.0, 8.0, 10.0, 11.0]);
+        let transposed = gate_columns_transposed(&w, hidden, 1..3);
+        // [4H, 2]: row n holds W[1, n], W[2, n].
+        for n in 0..4 * hidden {
+            assert_eq!(transposed[n * 2], w[4 * hidden + n]);
+            assert_eq!(transposed[n * 2 + 1], w[2 * 4 * hidden + n]);
+        }
+    }
+
+    /// Several threads give the one-thread results, for even and uneven splits of the units.
+    #[test]
+    fn every_thread_count_gives_the_same_forward_and_backward() {
+        // Batch 1 splits the units (with a barrier per step), larger batches the rows; a
+        // hidden width of 70 takes the 64-column blocks of the matrix-vector product.
+        for (batch, time, hidden) in [(3, 7, 5), (1, 9, 4), (1, 6, 70), (2, 4, 33)] {
+            let dims = Dims {
+                batch,
+                time,
+                hidden,
+            };
+            let (p, w, h0, c0) = setup(dims);
+            let d_states = pseudo_random(batch * time * 2 * hidden, 12, 1.0);
+            let one = forward(dims, p.clone(), &w, &h0, &c0, 1);
+            let one_grads = backward(dims, &one, &w, &h0, &c0, &d_states, 1);
+            for threads in [2, 3, 8] {
+                let many = forward(dims, p.clone(), &w, &h0, &c0, threads);
+                let grads = backward(dims, &many, &w, &h0, &c0, &d_states, threads);
+                let close = |name: &str, a: &[f32], b: &[f32]| {
+                    assert_eq!(a.len(), b.len(), "{name}");
+                    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+                        assert!(
+                            (x - y).abs() <= 1e-5 * (1.0 + y.abs()),
+                            "{name}[{k}] with {threads} threads, {dims:?}: {x} vs {y}"
+                        );
+                    }
+                };
+                close("states", &many.states, &one.states);
+                close("activations", &many.activations, &one.activations);
+                close("d projected", &grads.projected, &one_grads.projected);
+                close("d recurrent", &grads.recurrent, &one_grads.recurrent);
+                close("d hidden0", &grads.hidden0, &one_grads.hidden0);
+                close("d cell0", &grads.cell0, &one_grads.cell0);
+            }
+        }
+    }
+
+    /// Batch 2 (rows split between threads, matrix products) and batch 1 (units split,
+    /// matrix-vector products), each on one and two threads.
+    #[test]
+    fn backward_matches_finite_differences_on_one_and_two_threads() {
+        for (batch, threads) in [(2, 1), (2, 2), (1, 1), (1, 2)] {
+            let dims = Dims {
+                batch,
+                time: 5,
+                hidden: 3,
+            };
+            let (p, w, h0, c0) = setup(dims);
+            let weights = pseudo_random(dims.batch * dims.time * 2 * dims.hidden, 9, 1.0);
+            let fwd = forward(dims, p.clone(), &w, &h0, &c0, threads);
+            let grads = backward(dims, &fwd, &w, &h0, &c0, &weights, threads);
+
+            let eps = 1e-3f32;
+            let check = |name: &str, analytic: &[f32], perturb: &dyn Fn(usize, f32) -> f64| {
+                for (index, &a) in analytic.iter().enumerate() {
+                    let numeric =
+                        (perturb(index, eps) - perturb(index, -eps)) / (2.0 * f64::from(eps));
+                    assert!(
+                        (numeric - f64::from(a)).abs() < 2e-3 * (1.0 + numeric.abs()),
+                        "{name}[{index}] ({threads} threads): numeric {numeric}, analytic {a}"
+                    );
+                }
+            };
+            let bumped = |v: &[f32], i: usize, d: f32| {
+                let mut v = v.to_vec();
+                v[i] += d;
+                v
+            };
+            check("projected", &grads.projected, &|i, d| {
+                loss(dims, &bumped(&p, i, d), &w, &h0, &c0, &weights, threads)
+            });
+            check("recurrent", &grads.recurrent, &|i, d| {
+                loss(dims, &p, &bumped(&w, i, d), &h0, &c0, &weights, threads)
+            });
+            check("hidden0", &grads.hidden0, &|i, d| {
+                loss(dims, &p, &w, &bumped(&h0, i, d), &c0, &weights, threads)
+            });
+            check("cell0", &grads.cell0, &|i, d| {
+                loss(dims, &p, &w, &h0, &bumped(&c0, i, d), &weights, threads)
+            });
+        }
+    }
+}
