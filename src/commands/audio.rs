@@ -1,11 +1,13 @@
 //! `choreo features`, `choreo stretch`, `choreo beats`: the music side (crate `audio-features`).
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use audio_features::{
-    Audio, DecodeOptions, DecodeReport, FeatureConfig, beat_track, features_from_file, load_mono,
-    time_stretch,
+    Audio, DecodeOptions, DecodeReport, FeatureConfig, MAX_DURATION_SECONDS, MAX_HOP_LENGTH,
+    MAX_N_FFT, MAX_SAMPLE_RATE, MAX_STRETCH_RATE, MIN_N_FFT, MIN_SAMPLE_RATE, MIN_STRETCH_RATE,
+    beat_track, features_from_file, load_mono, time_stretch,
 };
 use clap::Args;
+use clap::builder::{RangedU64ValueParser, TypedValueParser, ValueParser};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -38,14 +40,14 @@ pub struct FeaturesArgs {
     /// Motion frames per second.
     #[arg(long, default_value_t = FeatureConfig::default().fps)]
     fps: u32,
-    /// Sample rate the song is resampled to, in Hz.
-    #[arg(long, default_value_t = FeatureConfig::default().sample_rate)]
+    /// Sample rate the song is resampled to, in Hz (4000 to 384000).
+    #[arg(long, default_value_t = FeatureConfig::default().sample_rate, value_parser = sample_rate_parser())]
     sr: u32,
-    /// FFT size of each slice's STFT, in samples.
-    #[arg(long, default_value_t = FeatureConfig::default().n_fft)]
+    /// FFT size of each slice's STFT, in samples (16 to 65536, any size).
+    #[arg(long, default_value_t = FeatureConfig::default().n_fft, value_parser = usize_parser(MIN_N_FFT, MAX_N_FFT))]
     n_fft: usize,
-    /// Hop of each slice's STFT, in samples.
-    #[arg(long, default_value_t = FeatureConfig::default().hop_length)]
+    /// Hop of each slice's STFT, in samples (1 to 65536).
+    #[arg(long, default_value_t = FeatureConfig::default().hop_length, value_parser = usize_parser(1, MAX_HOP_LENGTH))]
     hop_length: usize,
     #[command(flatten)]
     decode: DecodeArgs,
@@ -56,8 +58,8 @@ pub struct FeaturesArgs {
 pub struct StretchArgs {
     /// The song (WAV, MP3, FLAC or OGG/Vorbis).
     audio: PathBuf,
-    /// Speed factor: > 1 is faster (shorter), < 1 slower.
-    #[arg(long)]
+    /// Speed factor: > 1 is faster (shorter), < 1 slower (0.1 to 10).
+    #[arg(long, value_parser = ValueParser::new(parse_stretch_rate))]
     rate: f64,
     /// Where to write the stretched mono song (32-bit float WAV at the song's own rate).
     #[arg(short, long)]
@@ -76,6 +78,31 @@ pub struct BeatsArgs {
     json: bool,
     #[command(flatten)]
     decode: DecodeArgs,
+}
+
+/// `--sr`: the crate's sample-rate bounds, so that clap names the option.
+fn sample_rate_parser() -> impl TypedValueParser<Value = u32> {
+    RangedU64ValueParser::<u32>::new()
+        .range(u64::from(MIN_SAMPLE_RATE)..=u64::from(MAX_SAMPLE_RATE))
+}
+
+/// A `usize` option within `min..=max`.
+fn usize_parser(min: usize, max: usize) -> impl TypedValueParser<Value = usize> {
+    RangedU64ValueParser::<usize>::new().range(min as u64..=max as u64)
+}
+
+/// `--rate`: a number within the crate's stretch bounds.
+fn parse_stretch_rate(text: &str) -> Result<f64, String> {
+    let rate: f64 = text
+        .parse()
+        .map_err(|_| format!("{text:?} is not a number"))?;
+    if (MIN_STRETCH_RATE..=MAX_STRETCH_RATE).contains(&rate) {
+        Ok(rate)
+    } else {
+        Err(format!(
+            "{text} is not a speed factor between {MIN_STRETCH_RATE} and {MAX_STRETCH_RATE}"
+        ))
+    }
 }
 
 /// Sample rate of the beat tracker (librosa's default rate).
@@ -142,6 +169,19 @@ fn load(path: &Path, sample_rate: Option<u32>, decode: &DecodeArgs) -> Result<Au
 pub fn stretch(args: StretchArgs) -> Result<()> {
     super::refuse_overwriting_input(&args.audio, &args.output)?;
     let audio = load(&args.audio, None, &args.decode)?;
+    // The stretched song obeys the decoder's duration bound too (a slow rate multiplies the
+    // length, and the phase vocoder's memory with it).
+    let stretched_seconds = audio.duration_seconds() / args.rate;
+    if stretched_seconds > MAX_DURATION_SECONDS as f64 {
+        bail!(
+            "{}: stretching {:.0} s by --rate {} would give {:.0} s of audio, more than the \
+             {MAX_DURATION_SECONDS} s (2 hours) limit",
+            args.audio.display(),
+            audio.duration_seconds(),
+            args.rate,
+            stretched_seconds
+        );
+    }
     let stretched = Audio {
         samples: time_stretch(&audio.samples, args.rate)
             .with_context(|| format!("stretching {}", args.audio.display()))?,

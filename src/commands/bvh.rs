@@ -1,6 +1,7 @@
 //! `choreo bvh info` and `choreo bvh convert`.
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
+use bvh::limits::{MAX_FPS, MAX_PRECISION, MIN_FPS};
 use bvh::rotations::EulerOrder;
 use bvh::{Bvh, Channel, WriteOptions};
 use clap::Subcommand;
@@ -24,8 +25,8 @@ pub enum BvhCommand {
         input: PathBuf,
         /// The BVH file to write (written atomically; the input may be the same file).
         output: PathBuf,
-        /// Resample to this many frames per second (slerp for rotations).
-        #[arg(long)]
+        /// Resample to this many frames per second (slerp for rotations), 0.1 to 10000.
+        #[arg(long, value_parser = parse_fps)]
         fps: Option<f64>,
         /// Rewrite every joint's rotation channels in this order (the pose stays the same).
         #[arg(long, value_name = "ORDER")]
@@ -39,10 +40,32 @@ pub enum BvhCommand {
         /// Drop these joints (comma separated) with their subtrees.
         #[arg(long, value_delimiter = ',')]
         drop: Vec<String>,
-        /// Decimals written per value.
-        #[arg(long, default_value_t = WriteOptions::default().precision)]
+        /// Decimals written per value, 0 to 15.
+        #[arg(long, default_value_t = WriteOptions::default().precision, value_parser = parse_precision)]
         precision: usize,
     },
+}
+
+/// `--fps`: a number of frames per second that `Bvh::resample` takes, checked before any file
+/// is read. Clap prints the error after naming the option and the value.
+fn parse_fps(text: &str) -> Result<f64, String> {
+    let range = || format!("expected a number from {MIN_FPS} to {MAX_FPS} frames per second");
+    let fps: f64 = text.trim().parse().map_err(|_| range())?;
+    // NaN is in no range.
+    if !(MIN_FPS..=MAX_FPS).contains(&fps) {
+        return Err(range());
+    }
+    Ok(fps)
+}
+
+/// `--precision`: the decimals the BVH writer supports.
+fn parse_precision(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(precision) if precision <= MAX_PRECISION => Ok(precision),
+        _ => Err(format!(
+            "expected a whole number of decimals from 0 to {MAX_PRECISION}"
+        )),
+    }
 }
 
 /// Runs one `choreo bvh` subcommand.
@@ -132,14 +155,11 @@ fn info(file: &Path, json: bool) -> Result<()> {
         info.joints.len(),
         info.channels
     );
-    let depth = |mut index: usize| {
-        let mut depth = 0;
-        while let Some(parent) = bvh.skeleton.joints[index].parent {
-            depth += 1;
-            index = parent;
-        }
-        depth
-    };
+    // Parents come before their children, so one pass finds every depth (a root at 0).
+    let mut depths: Vec<usize> = Vec::with_capacity(bvh.skeleton.joints.len());
+    for joint in &bvh.skeleton.joints {
+        depths.push(joint.parent.map_or(0, |parent| depths[parent] + 1));
+    }
     for (index, joint) in bvh.skeleton.joints.iter().enumerate() {
         let rotations = joint
             .channels
@@ -156,7 +176,7 @@ fn info(file: &Path, json: bool) -> Result<()> {
             "  {:indent$}{}  [{kind}]",
             "",
             joint.name,
-            indent = 2 * depth(index)
+            indent = 2 * depths[index]
         );
     }
     Ok(())
@@ -190,9 +210,7 @@ fn apply(mut bvh: Bvh, edits: &Edits) -> Result<Bvh> {
         bvh = bvh.center();
     }
     if let Some(fps) = edits.fps {
-        if !(fps.is_finite() && fps > 0.0) {
-            bail!("--fps must be a positive number, got {fps}");
-        }
+        // `parse_fps` checked the range; `resample` refuses a result too large to hold.
         bvh = bvh.resample(fps)?;
     }
     if let Some(order) = edits.order {

@@ -79,13 +79,60 @@ pub enum AudioError {
         /// The offending value.
         value: f32,
     },
-    /// The header declares a sample rate of 0 Hz (or no rate at all).
-    #[error("{path}: invalid sample rate {rate} Hz in the header")]
+    /// The header declares a sample rate outside
+    /// [`MIN_SAMPLE_RATE`](crate::MIN_SAMPLE_RATE)..=[`MAX_SAMPLE_RATE`](crate::MAX_SAMPLE_RATE)
+    /// (0 Hz or no rate at all included).
+    #[error(
+        "{path}: invalid sample rate {rate} Hz in the header (supported: {min} to {max} Hz)",
+        min = crate::limits::MIN_SAMPLE_RATE,
+        max = crate::limits::MAX_SAMPLE_RATE
+    )]
     InvalidSampleRate {
         /// The file with the bad header.
         path: PathBuf,
         /// The declared rate.
         rate: u32,
+    },
+    /// A sample is finite but beyond ±[`MAX_SAMPLE_MAGNITUDE`](crate::MAX_SAMPLE_MAGNITUDE)
+    /// (a float WAV holding 1e18, or integer sample values stored as floats).
+    #[error(
+        "{path}: sample {index} (channel {channel}) is {value:e}, out of range: samples must lie \
+         within ±{limit} (full scale is ±1)",
+        limit = crate::limits::MAX_SAMPLE_MAGNITUDE
+    )]
+    SampleOutOfRange {
+        /// The file holding the sample.
+        path: PathBuf,
+        /// Frame index of the sample.
+        index: u64,
+        /// Channel of the sample.
+        channel: usize,
+        /// The offending value.
+        value: f32,
+    },
+    /// The audio is longer than [`MAX_DURATION_SECONDS`](crate::MAX_DURATION_SECONDS) (by
+    /// the length its header declares, or by what was decoded so far).
+    #[error(
+        "{path}: the audio is too long: {seconds:.0} s or more, the limit is {limit} s (2 hours)",
+        limit = crate::limits::MAX_DURATION_SECONDS
+    )]
+    TooLong {
+        /// The file that is too long.
+        path: PathBuf,
+        /// Its duration (or the duration decoded before giving up), in seconds.
+        seconds: f64,
+    },
+    /// A computed feature came out NaN or infinite (never returned as a feature).
+    #[error("{path}: feature {index} of motion frame {frame} is {value}, expected a finite number")]
+    NonFiniteFeature {
+        /// The file whose features were computed.
+        path: PathBuf,
+        /// The motion frame (row).
+        frame: usize,
+        /// The value's index within the row.
+        index: usize,
+        /// The offending value.
+        value: f32,
     },
     /// The header declares zero channels.
     #[error("{path}: the header declares no channels")]

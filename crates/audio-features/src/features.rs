@@ -8,7 +8,11 @@
 //! `np.abs(librosa.stft(slice, n_fft=300, hop_length=150)).reshape(-1)`.
 
 use crate::error::AudioError;
+use crate::limits::{
+    MAX_FEATURE_DIM, MAX_FEATURE_VALUES, MAX_HOP_LENGTH, MAX_N_FFT, MIN_N_FFT, check_sample_rate,
+};
 use crate::spectrum::StftPlan;
+use std::path::Path;
 
 /// Parameters of the `stft755` features. [`Default`] is the thesis's configuration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,18 +39,17 @@ impl Default for FeatureConfig {
 }
 
 impl FeatureConfig {
-    /// Checks that every parameter is usable.
+    /// Checks that every parameter is usable: `sample_rate` within
+    /// [`MIN_SAMPLE_RATE`](crate::MIN_SAMPLE_RATE)..=[`MAX_SAMPLE_RATE`](crate::MAX_SAMPLE_RATE),
+    /// `fps` between 1 and `sample_rate`, `n_fft` within
+    /// [`MIN_N_FFT`](crate::MIN_N_FFT)..=[`MAX_N_FFT`](crate::MAX_N_FFT) (any size, not only
+    /// powers of two), `hop_length` within 1..=[`MAX_HOP_LENGTH`](crate::MAX_HOP_LENGTH), and
+    /// at most [`MAX_FEATURE_DIM`](crate::MAX_FEATURE_DIM) values per motion frame.
     ///
     /// # Errors
     /// [`AudioError::InvalidParameter`] naming the first bad parameter.
     pub fn validate(&self) -> Result<(), AudioError> {
-        if self.sample_rate == 0 {
-            return Err(AudioError::invalid(
-                "sample_rate",
-                self.sample_rate,
-                "> 0 Hz",
-            ));
-        }
+        check_sample_rate("sample_rate", self.sample_rate)?;
         if self.fps == 0 || self.fps > self.sample_rate {
             return Err(AudioError::invalid(
                 "fps",
@@ -54,11 +57,32 @@ impl FeatureConfig {
                 "between 1 and sample_rate",
             ));
         }
-        if self.n_fft < 2 {
-            return Err(AudioError::invalid("n_fft", self.n_fft, ">= 2"));
+        if !(MIN_N_FFT..=MAX_N_FFT).contains(&self.n_fft) {
+            return Err(AudioError::invalid(
+                "n_fft",
+                self.n_fft,
+                "an FFT size between 16 and 65536 samples",
+            ));
         }
-        if self.hop_length == 0 {
-            return Err(AudioError::invalid("hop_length", self.hop_length, ">= 1"));
+        if !(1..=MAX_HOP_LENGTH).contains(&self.hop_length) {
+            return Err(AudioError::invalid(
+                "hop_length",
+                self.hop_length,
+                "a hop between 1 and 65536 samples",
+            ));
+        }
+        if self.dim() > MAX_FEATURE_DIM {
+            return Err(AudioError::invalid(
+                "hop_length",
+                format!(
+                    "{} ({} bins x {} STFT frames per motion frame)",
+                    self.hop_length,
+                    self.bins(),
+                    self.stft_frames()
+                ),
+                "at most 1048576 values per motion frame: a larger hop_length, a smaller \
+                 n_fft or a higher fps",
+            ));
         }
         Ok(())
     }
@@ -120,7 +144,11 @@ impl Features {
 /// [`FeatureConfig::frame_count`] frames.
 ///
 /// # Errors
-/// [`AudioError::InvalidParameter`] if the configuration is invalid.
+/// [`AudioError::InvalidParameter`] if the configuration is invalid, if the matrix would hold
+/// more than [`MAX_FEATURE_VALUES`](crate::MAX_FEATURE_VALUES) values (`frames`), or if a
+/// feature would be NaN or infinite (`samples`: NaNs, infinities or samples so large that
+/// the STFT overflows `f32`; samples within ±[`MAX_SAMPLE_MAGNITUDE`](crate::MAX_SAMPLE_MAGNITUDE)
+/// never do).
 ///
 /// # Example
 /// ```
@@ -134,7 +162,78 @@ impl Features {
 pub fn stft_features(samples: &[f32], config: &FeatureConfig) -> Result<Features, AudioError> {
     config.validate()?;
     let frames = config.frame_count(samples.len());
-    compute(samples, config, frames, |frame| config.slice_start(frame))
+    compute(
+        samples,
+        config,
+        frames,
+        |frame| config.slice_start(frame),
+        None,
+    )
+}
+
+/// [`stft_features`] of the decoded `path`: a non-finite feature is an
+/// [`AudioError::NonFiniteFeature`] naming the file.
+pub(crate) fn features_of_file(
+    samples: &[f32],
+    config: &FeatureConfig,
+    path: &Path,
+) -> Result<Features, AudioError> {
+    config.validate()?;
+    let frames = config.frame_count(samples.len());
+    compute(
+        samples,
+        config,
+        frames,
+        |frame| config.slice_start(frame),
+        Some(path),
+    )
+}
+
+/// A `frames x dim` matrix is within [`MAX_FEATURE_VALUES`].
+pub(crate) fn check_feature_count(frames: usize, dim: usize) -> Result<(), AudioError> {
+    match frames.checked_mul(dim) {
+        Some(values) if values <= MAX_FEATURE_VALUES => Ok(()),
+        _ => Err(AudioError::invalid(
+            "frames",
+            format!("{frames} motion frames x {dim} values"),
+            "at most 536870912 feature values in all (2 GiB of float32): a shorter song, \
+             a lower fps or fewer values per frame",
+        )),
+    }
+}
+
+/// Every value of the rows `data` (`dim` values each) is finite; otherwise the error for
+/// the first one that is not, naming `path` (the signal's file) when there is one.
+pub(crate) fn check_finite(
+    data: &[f32],
+    dim: usize,
+    path: Option<&Path>,
+) -> Result<(), AudioError> {
+    match data.iter().position(|value| !value.is_finite()) {
+        None => Ok(()),
+        Some(position) => Err(non_finite_feature(
+            position / dim,
+            position % dim,
+            data[position],
+            path,
+        )),
+    }
+}
+
+fn non_finite_feature(frame: usize, index: usize, value: f32, path: Option<&Path>) -> AudioError {
+    match path {
+        Some(path) => AudioError::NonFiniteFeature {
+            path: path.to_owned(),
+            frame,
+            index,
+            value,
+        },
+        None => AudioError::invalid(
+            "samples",
+            format!("a signal whose feature {index} of motion frame {frame} is {value}"),
+            "finite samples small enough for float32 STFTs (within ±1000 always are)",
+        ),
+    }
 }
 
 /// Features of `frames` motion frames of a window starting `offset_seconds` into `samples`
@@ -144,8 +243,8 @@ pub fn stft_features(samples: &[f32], config: &FeatureConfig) -> Result<Features
 /// of [`stft_features`]. Samples past the end of the signal are zeros.
 ///
 /// # Errors
-/// [`AudioError::InvalidParameter`] if the configuration is invalid or the offset is negative
-/// or not finite.
+/// [`AudioError::InvalidParameter`] if the configuration is invalid, the offset is negative
+/// or not finite, or for the matrix size and non-finite features as in [`stft_features`].
 ///
 /// # Example
 /// ```
@@ -174,10 +273,16 @@ pub fn features_from(
     }
     let fps = f64::from(config.fps);
     let rate = f64::from(config.sample_rate);
-    compute(samples, config, frames, |frame| {
-        // (offset * fps + i) * sr / fps: exact for offset 0, so it agrees with slice_start.
-        ((offset_seconds * fps + frame as f64) * rate / fps).floor() as usize
-    })
+    compute(
+        samples,
+        config,
+        frames,
+        |frame| {
+            // (offset * fps + i) * sr / fps: exact for offset 0, so it agrees with slice_start.
+            ((offset_seconds * fps + frame as f64) * rate / fps).floor() as usize
+        },
+        None,
+    )
 }
 
 /// Fewest motion frames worth a thread of their own (about 10 s of audio).
@@ -187,35 +292,54 @@ const MIN_FRAMES_PER_PART: usize = 256;
 const MAX_PARTS: usize = 8;
 
 /// The rows of `frames` motion frames, in consecutive parts on separate threads when there
-/// are many (each row depends only on its own slice).
+/// are many (each row depends only on its own slice). The size is checked before the matrix
+/// is allocated, every value afterwards (a non-finite one is an error naming `path`, or the
+/// samples when there is no file).
 fn compute(
     samples: &[f32],
     config: &FeatureConfig,
     frames: usize,
     slice_start: impl Fn(usize) -> usize + Sync,
+    path: Option<&Path>,
 ) -> Result<Features, AudioError> {
     let dim = config.dim();
+    check_feature_count(frames, dim)?;
     let mut data = vec![0.0f32; frames * dim];
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let parts = (frames / MIN_FRAMES_PER_PART).clamp(1, threads.min(MAX_PARTS));
     let frames_per_part = frames.div_ceil(parts).max(1);
     let slice_start = &slice_start;
-    let fill = move |first_frame: usize, rows: &mut [f32]| {
+    // Each part checks its own rows while they are in cache: the first non-finite value as
+    // (frame, index, value).
+    let fill = move |first_frame: usize, rows: &mut [f32]| -> Option<(usize, usize, f32)> {
         let mut extractor = FrameExtractor::new(config);
         for (offset, row) in rows.chunks_exact_mut(dim).enumerate() {
             extractor.row(samples, slice_start(first_frame + offset), row);
+            if let Some(index) = row.iter().position(|value| !value.is_finite()) {
+                return Some((first_frame + offset, index, row[index]));
+            }
         }
+        None
     };
-    std::thread::scope(|scope| {
+    let bad = std::thread::scope(|scope| {
         let mut parts = data.chunks_mut(frames_per_part * dim).enumerate();
         let head = parts.next();
-        for (index, rows) in parts {
-            scope.spawn(move || fill(index * frames_per_part, rows));
+        let others: Vec<_> = parts
+            .map(|(index, rows)| scope.spawn(move || fill(index * frames_per_part, rows)))
+            .collect();
+        let mut bad = head.and_then(|(_, rows)| fill(0, rows));
+        for part in others {
+            let part_bad = part
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            // The earliest frame's value, as a single pass would find it.
+            bad = bad.or(part_bad);
         }
-        if let Some((_, rows)) = head {
-            fill(0, rows);
-        }
+        bad
     });
+    if let Some((frame, index, value)) = bad {
+        return Err(non_finite_feature(frame, index, value, path));
+    }
     Ok(Features { frames, dim, data })
 }
 

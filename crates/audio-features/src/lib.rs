@@ -31,6 +31,11 @@
 //! a single pass), the rows of a long feature matrix are computed in parts, and a compressed
 //! file is decoded on its own thread while the calling thread resamples and computes rows.
 //!
+//! Every input is bounded (see the constants, e.g. [`MIN_SAMPLE_RATE`], [`MAX_DURATION_SECONDS`],
+//! [`MAX_SAMPLE_MAGNITUDE`], [`MAX_N_FFT`], [`MIN_STRETCH_RATE`]): a file or a parameter
+//! outside the bounds is an [`AudioError`] naming it, checked before anything large is
+//! allocated, and no feature is ever NaN or infinite.
+//!
 //! Decoding a file returns a [`DecodeReport`] beside the signal: the source rate and channel
 //! count, and the corrupt packets that were skipped (lenient mode, the default) — with
 //! [`DecodeOptions::strict`] they are errors instead.
@@ -40,6 +45,7 @@ mod beat;
 mod decode;
 mod error;
 mod features;
+mod limits;
 mod load;
 mod median;
 mod metre;
@@ -53,6 +59,11 @@ pub use beat::{Beats, beat_track, beat_track_envelope, estimate_tempo, track_bea
 pub use decode::{DecodeOptions, DecodeReport, DecodeWarning, StreamInfo, decode_mono_chunks};
 pub use error::AudioError;
 pub use features::{FeatureConfig, Features, features_from, stft_features};
+pub use limits::{
+    MAX_DURATION_SECONDS, MAX_FEATURE_DIM, MAX_FEATURE_VALUES, MAX_HOP_LENGTH, MAX_N_FFT,
+    MAX_SAMPLE_MAGNITUDE, MAX_SAMPLE_RATE, MAX_STRETCH_RATE, MIN_N_FFT, MIN_SAMPLE_RATE,
+    MIN_STRETCH_RATE,
+};
 pub use load::{Audio, features_from_file, load_mono};
 pub use metre::{Metre, estimate_metre};
 pub use onset::{Aggregate, ONSET_HOP, ONSET_MELS, ONSET_N_FFT, onset_strength};

@@ -8,8 +8,11 @@ use crate::decode::{
     DecodeOptions, DecodeReport, StreamInfo, decode_mono_chunks, open_random_access,
 };
 use crate::error::AudioError;
-use crate::features::{FeatureConfig, Features, FrameExtractor, stft_features};
-use crate::resample::{StreamResampler, resample_source};
+use crate::features::{
+    FeatureConfig, Features, FrameExtractor, check_feature_count, check_finite, features_of_file,
+};
+use crate::limits::check_sample_rate;
+use crate::resample::{MonoSource, StreamResampler, output_len, resample_source};
 use std::path::Path;
 use std::sync::mpsc;
 
@@ -44,15 +47,22 @@ enum Message {
 /// Decodes `path`, mixes it to mono and resamples it to `sample_rate` Hz (the file's own
 /// rate when `None`), like `librosa.load(path, sr=sample_rate)`.
 ///
+/// The source rate must be within [`MIN_SAMPLE_RATE`](crate::MIN_SAMPLE_RATE)..=
+/// [`MAX_SAMPLE_RATE`](crate::MAX_SAMPLE_RATE), the duration at most
+/// [`MAX_DURATION_SECONDS`](crate::MAX_DURATION_SECONDS) (checked on the header before the
+/// output is allocated), the samples finite and within
+/// ±[`MAX_SAMPLE_MAGNITUDE`](crate::MAX_SAMPLE_MAGNITUDE).
+///
 /// # Errors
-/// See [`AudioError`]; [`AudioError::InvalidParameter`] for `Some(0)`.
+/// See [`AudioError`]; [`AudioError::InvalidParameter`] (`sample_rate`) for a target rate
+/// outside the bounds above.
 pub fn load_mono(
     path: &Path,
     sample_rate: Option<u32>,
     options: &DecodeOptions,
 ) -> Result<(Audio, DecodeReport), AudioError> {
-    if sample_rate == Some(0) {
-        return Err(AudioError::invalid("sample_rate", 0, "> 0 Hz"));
+    if let Some(rate) = sample_rate {
+        check_sample_rate("sample_rate", rate)?;
     }
     if let Some(source) = open_random_access(path)? {
         let rate = sample_rate.unwrap_or(source.sample_rate());
@@ -72,8 +82,8 @@ fn stream_mono(
     options: &DecodeOptions,
     mut on_progress: impl FnMut(&[f32]),
 ) -> Result<(Audio, DecodeReport), AudioError> {
-    if sample_rate == Some(0) {
-        return Err(AudioError::invalid("sample_rate", 0, "> 0 Hz"));
+    if let Some(rate) = sample_rate {
+        check_sample_rate("sample_rate", rate)?;
     }
     let (sender, receiver) = mpsc::sync_channel::<Message>(CHANNEL_CHUNKS);
     std::thread::scope(|scope| {
@@ -148,6 +158,10 @@ fn stream_mono(
 /// on its own thread while resampling and the features of every slice whose samples have
 /// arrived run on the calling thread.
 ///
+/// The bounds of [`load_mono`] apply; the matrix holds at most
+/// [`MAX_FEATURE_VALUES`](crate::MAX_FEATURE_VALUES) values (checked before it is allocated)
+/// and every value is finite.
+///
 /// # Errors
 /// See [`AudioError`].
 pub fn features_from_file(
@@ -157,15 +171,27 @@ pub fn features_from_file(
 ) -> Result<(Features, DecodeReport), AudioError> {
     config.validate()?;
     if let Some(source) = open_random_access(path)? {
+        let expected = output_len(source.frames(), source.sample_rate(), config.sample_rate);
+        check_feature_count(config.frame_count(expected), config.dim())?;
         let signal = resample_source(&source, source.sample_rate(), config.sample_rate)?;
-        return Ok((stft_features(signal.samples(), config)?, source.report()));
+        return Ok((
+            features_of_file(signal.samples(), config, path)?,
+            source.report(),
+        ));
     }
     let mut extractor = FrameExtractor::new(config);
     let dim = config.dim();
     let mut data: Vec<f32> = Vec::new();
     let mut next_frame = 0usize;
+    // Rows stop being computed once the matrix would outgrow its bound; the error comes after
+    // the stream ends (the decoder's duration bound stops it).
+    let mut too_many = false;
     let (audio, report) = stream_mono(path, Some(config.sample_rate), options, |signal| {
-        while config.slice_start(next_frame) + config.slice_len() <= signal.len() {
+        while !too_many && config.slice_start(next_frame) + config.slice_len() <= signal.len() {
+            if check_feature_count(next_frame + 1, dim).is_err() {
+                too_many = true;
+                break;
+            }
             data.resize((next_frame + 1) * dim, 0.0);
             extractor.row(
                 signal,
@@ -177,6 +203,7 @@ pub fn features_from_file(
     })?;
     // The last slices reach past the end of the signal: zero-padded.
     let frames = config.frame_count(audio.samples.len());
+    check_feature_count(frames, dim)?;
     data.resize(frames * dim, 0.0);
     for frame in next_frame..frames {
         extractor.row(
@@ -186,5 +213,6 @@ pub fn features_from_file(
         );
     }
     data.truncate(frames * dim);
+    check_finite(&data, dim, Some(path))?;
     Ok((Features { frames, dim, data }, report))
 }

@@ -59,26 +59,15 @@ impl Audio {
     }
 }
 
-/// Runs `write` on a buffered temporary file next to `path`, then renames it to `path`.
+/// Runs `write` on a buffered temporary file next to `path`, then renames it to `path` (the
+/// workspace's `atomic_file`: fsynced, the replaced file's mode or the umask's, removed on any
+/// error).
 pub(crate) fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> Result<(), AudioError> {
-    let failed = |error: std::io::Error| AudioError::Write {
+    atomic_file::write_atomic_with(path, write).map_err(|error| AudioError::Write {
         path: path.to_owned(),
         detail: error.to_string(),
-    };
-    let folder = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent,
-        _ => Path::new("."),
-    };
-    let temporary = tempfile::NamedTempFile::new_in(folder).map_err(failed)?;
-    let mut writer = BufWriter::new(temporary.reopen().map_err(failed)?);
-    write(&mut writer).map_err(failed)?;
-    writer.flush().map_err(failed)?;
-    drop(writer);
-    temporary
-        .persist(path)
-        .map_err(|error| failed(error.error))?;
-    Ok(())
+    })
 }

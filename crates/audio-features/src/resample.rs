@@ -11,6 +11,7 @@
 //! pass (the same arithmetic on the same blocks).
 
 use crate::error::AudioError;
+use crate::limits::check_sample_rate;
 use rubato::audioadapter_buffers::direct::InterleavedSlice;
 use rubato::{Fft, FixedSync, Resampler, WindowFunction};
 
@@ -48,18 +49,22 @@ fn greatest_common_divisor(mut a: u32, mut b: u32) -> u32 {
     a
 }
 
+/// Both rates within [`MIN_SAMPLE_RATE`](crate::MIN_SAMPLE_RATE)..=
+/// [`MAX_SAMPLE_RATE`](crate::MAX_SAMPLE_RATE): the FFT blocks grow with the rates (and
+/// with how far from a simple ratio they are), the output with `to`.
 fn check_rates(from: u32, to: u32) -> Result<(), AudioError> {
-    if from == 0 {
-        return Err(AudioError::invalid("from", from, "a sample rate > 0 Hz"));
-    }
-    if to == 0 {
-        return Err(AudioError::invalid("to", to, "a sample rate > 0 Hz"));
-    }
-    Ok(())
+    check_sample_rate("from", from)?;
+    check_sample_rate("to", to)
 }
 
+/// Largest input magnitude handed to rubato. Its FFTs (at most ~2^21 points for the most
+/// awkward rate pair) sum a block and the inverse sums again: 1e15 keeps that below `f32`
+/// overflow by a factor of 1e9. An infinity inside rubato makes its inverse FFT fail, which it
+/// unwraps (a panic), so no larger value may reach it.
+const RESAMPLER_MAX_MAGNITUDE: f32 = 1e15;
+
 /// `ceil(frames * to / from)`: librosa's output length.
-fn output_len(frames: u64, from: u32, to: u32) -> usize {
+pub(crate) fn output_len(frames: u64, from: u32, to: u32) -> usize {
     (frames * u64::from(to)).div_ceil(u64::from(from)) as usize
 }
 
@@ -99,11 +104,23 @@ impl ChunkResampler {
     }
 
     /// Resamples the next chunk (`input.len() <= chunk_in`, zeros after it) into `output`
-    /// (`chunk_out` samples).
+    /// (`chunk_out` samples). Samples beyond ±[`RESAMPLER_MAX_MAGNITUDE`] are clipped to it
+    /// and NaNs become 0, so that rubato never overflows (decoded files never hold such
+    /// values, and [`resample`] refuses them).
     fn process(&mut self, input: &[f32], output: &mut [f32]) {
-        let input = if input.len() < self.chunk_in {
+        let safe = input.iter().all(|x| x.abs() <= RESAMPLER_MAX_MAGNITUDE);
+        let input = if input.len() < self.chunk_in || !safe {
             self.padded[..input.len()].copy_from_slice(input);
             self.padded[input.len()..].fill(0.0);
+            if !safe {
+                for x in &mut self.padded[..input.len()] {
+                    *x = if x.is_nan() {
+                        0.0
+                    } else {
+                        x.clamp(-RESAMPLER_MAX_MAGNITUDE, RESAMPLER_MAX_MAGNITUDE)
+                    };
+                }
+            }
             &self.padded[..]
         } else {
             input
@@ -137,10 +154,12 @@ pub struct StreamResampler {
 }
 
 impl StreamResampler {
-    /// Prepares a resampler from `from` Hz to `to` Hz.
+    /// Prepares a resampler from `from` Hz to `to` Hz. Pushed samples beyond ±1e15 are
+    /// clipped (NaNs become 0) before they reach the FFTs, which would overflow.
     ///
     /// # Errors
-    /// [`AudioError::InvalidParameter`] if a rate is 0.
+    /// [`AudioError::InvalidParameter`] if a rate is outside
+    /// [`MIN_SAMPLE_RATE`](crate::MIN_SAMPLE_RATE)..=[`MAX_SAMPLE_RATE`](crate::MAX_SAMPLE_RATE).
     pub fn new(from: u32, to: u32) -> Result<Self, AudioError> {
         check_rates(from, to)?;
         let resampler = if from == to {
@@ -369,7 +388,9 @@ fn resample_part<S: MonoSource + ?Sized>(
 /// signal is resampled in parts on separate threads, with the same result.
 ///
 /// # Errors
-/// [`AudioError::InvalidParameter`] if a rate is 0.
+/// [`AudioError::InvalidParameter`] if a rate is outside
+/// [`MIN_SAMPLE_RATE`](crate::MIN_SAMPLE_RATE)..=[`MAX_SAMPLE_RATE`](crate::MAX_SAMPLE_RATE),
+/// or (`samples`) if a sample is NaN, infinite or beyond ±1e15 (the FFTs would overflow).
 ///
 /// # Example
 /// ```
@@ -382,6 +403,17 @@ fn resample_part<S: MonoSource + ?Sized>(
 /// # Ok::<(), audio_features::AudioError>(())
 /// ```
 pub fn resample(samples: &[f32], from: u32, to: u32) -> Result<Vec<f32>, AudioError> {
+    check_rates(from, to)?;
+    if let Some(index) = samples
+        .iter()
+        .position(|x| x.is_nan() || x.abs() > RESAMPLER_MAX_MAGNITUDE)
+    {
+        return Err(AudioError::invalid(
+            "samples",
+            format!("sample {index} = {}", samples[index]),
+            "finite samples within ±1e15",
+        ));
+    }
     resample_source(samples, from, to).map(Resampled::into_vec)
 }
 

@@ -3,6 +3,7 @@
 //! and accumulated phase; inverse STFT to `round(len / rate)` samples.
 
 use crate::error::AudioError;
+use crate::limits::{MAX_STRETCH_RATE, MIN_STRETCH_RATE};
 use crate::spectrum::{Spectrogram, istft, stft};
 use realfft::num_complex::Complex;
 use std::f64::consts::PI;
@@ -16,7 +17,10 @@ pub const STRETCH_HOP: usize = 512;
 /// faster (shorter), `rate < 1` slower. The output has `round(len / rate)` samples.
 ///
 /// # Errors
-/// [`AudioError::InvalidParameter`] unless `rate` is finite and > 0.
+/// [`AudioError::InvalidParameter`] unless `rate` is within
+/// [`MIN_STRETCH_RATE`](crate::MIN_STRETCH_RATE)..=[`MAX_STRETCH_RATE`](crate::MAX_STRETCH_RATE)
+/// (`rate`), or if the stretched signal would be empty (`samples`: no samples, or fewer than
+/// `rate / 2`).
 ///
 /// # Example
 /// ```
@@ -26,16 +30,21 @@ pub const STRETCH_HOP: usize = 512;
 /// # Ok::<(), audio_features::AudioError>(())
 /// ```
 pub fn time_stretch(samples: &[f32], rate: f64) -> Result<Vec<f32>, AudioError> {
-    if !rate.is_finite() || rate <= 0.0 {
+    // NaN is outside every range.
+    if !(MIN_STRETCH_RATE..=MAX_STRETCH_RATE).contains(&rate) {
         return Err(AudioError::invalid(
             "rate",
             rate,
-            "a finite speed factor > 0",
+            "a speed factor between 0.1 and 10",
         ));
     }
     let length = (samples.len() as f64 / rate).round() as usize;
-    if samples.is_empty() || length == 0 {
-        return Ok(vec![0.0; length]);
+    if length == 0 {
+        return Err(AudioError::invalid(
+            "samples",
+            format!("{} samples stretched by {rate}", samples.len()),
+            "enough samples that the stretched signal is not empty",
+        ));
     }
     let spectrogram = stft(samples, STRETCH_N_FFT, STRETCH_HOP);
     let stretched = phase_vocoder(&spectrogram, rate, STRETCH_HOP);

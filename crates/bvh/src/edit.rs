@@ -1,5 +1,6 @@
 //! Edits of the skeleton and its motion: centring, keeping or dropping joints, renaming.
 
+use crate::error::shown;
 use crate::{Bvh, Channel, Motion, Skeleton};
 use std::collections::{HashMap, HashSet};
 
@@ -32,6 +33,41 @@ pub enum EditError {
     InvalidFrameRate {
         /// The frame rate given.
         fps: f64,
+    },
+    /// A positive frame rate outside [`crate::limits::MIN_FPS`] ..= [`crate::limits::MAX_FPS`]:
+    /// its frame time could not be written or read back.
+    #[error(
+        "frame rate {} is out of range: expected {} to {} frames per second",
+        shown(*fps), shown(*min), shown(*max)
+    )]
+    FrameRateOutOfRange {
+        /// The frame rate given.
+        fps: f64,
+        /// The lowest frame rate allowed.
+        min: f64,
+        /// The highest frame rate allowed.
+        max: f64,
+    },
+    /// Resampling would make more frames than [`crate::limits::MAX_RESAMPLED_FRAMES`] or more
+    /// values than [`crate::limits::MAX_RESAMPLED_VALUES`].
+    #[error(
+        "resampling {} s of motion to {} fps would make {frames} frames of {channels} channels, \
+         more than the limit of {max_frames} frames or {max_values} values",
+        shown(*duration), shown(*fps)
+    )]
+    ResampleTooLarge {
+        /// The duration of the motion in seconds.
+        duration: f64,
+        /// The frame rate asked for.
+        fps: f64,
+        /// The number of frames it would make.
+        frames: u64,
+        /// Channels per frame.
+        channels: usize,
+        /// The most frames allowed.
+        max_frames: usize,
+        /// The most values (frames x channels) allowed.
+        max_values: usize,
     },
     /// The skeleton has no joint with rotation channels, so quaternions cannot describe it.
     #[error("the skeleton has no joint with rotation channels")]

@@ -178,6 +178,55 @@ pub enum BvhErrorKind {
         /// The frame time given.
         frame_time: f64,
     },
+    /// `Frame Time:` outside [`crate::limits::MIN_FRAME_TIME`] ..=
+    /// [`crate::limits::MAX_FRAME_TIME`], when reading or writing.
+    #[error(
+        "frame time {} s is out of range: expected {} to {} seconds ({} to {} frames per second)",
+        shown(*frame_time), shown(*min), shown(*max), shown(1.0 / *max), shown(1.0 / *min)
+    )]
+    FrameTimeOutOfRange {
+        /// The frame time given.
+        frame_time: f64,
+        /// The shortest frame time allowed.
+        min: f64,
+        /// The longest frame time allowed.
+        max: f64,
+    },
+    /// A joint nested deeper than [`crate::limits::MAX_DEPTH`] (a root is at depth 1), when
+    /// reading or writing.
+    #[error(
+        "joint \"{joint}\" is nested {depth} joints deep, deeper than the limit of {limit} \
+         (real skeletons are under 30 deep)"
+    )]
+    TooDeep {
+        /// The first joint past the limit.
+        joint: String,
+        /// Its depth.
+        depth: usize,
+        /// The deepest nesting allowed.
+        limit: usize,
+    },
+    /// More joints than [`crate::limits::MAX_JOINTS`], when reading or writing.
+    #[error(
+        "joint \"{joint}\" is joint number {count}, more than the limit of {limit} joints per \
+         skeleton"
+    )]
+    TooManyJoints {
+        /// The first joint past the limit.
+        joint: String,
+        /// Its number, counting from 1.
+        count: usize,
+        /// The most joints allowed.
+        limit: usize,
+    },
+    /// Writing: [`crate::WriteOptions::precision`] above [`crate::limits::MAX_PRECISION`].
+    #[error("cannot write: precision {precision} is more than the limit of {limit} decimals")]
+    PrecisionTooLarge {
+        /// The precision asked for.
+        precision: usize,
+        /// The most decimals allowed.
+        limit: usize,
+    },
     /// The number of channel values differs from `Frames:` x channels per frame.
     #[error(
         "`Frames: {frames}` on line {frames_line} needs {} values ({frames} frames x {channels} channels), found {values}",
@@ -247,5 +296,16 @@ pub enum BvhErrorKind {
 impl From<std::io::Error> for BvhError {
     fn from(error: std::io::Error) -> BvhError {
         BvhError::new(BvhErrorKind::Io(error))
+    }
+}
+
+/// `value` as an error message shows it: as `Display` writes it for everyday magnitudes, in
+/// exponent form (`1e308`, `1e-300`) for huge or tiny ones rather than hundreds of digits.
+pub(crate) fn shown(value: f64) -> String {
+    let magnitude = value.abs();
+    if magnitude == 0.0 || (1e-6..1e16).contains(&magnitude) || !magnitude.is_finite() {
+        format!("{value}")
+    } else {
+        format!("{value:e}")
     }
 }

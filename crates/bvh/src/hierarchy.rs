@@ -1,13 +1,15 @@
 //! The `HIERARCHY` section: joints, their offsets, channels and end sites.
 //!
 //! Joints nest with braces; open joints live on an explicit stack, so deeply nested files
-//! cannot overflow the call stack.
+//! cannot overflow the call stack, and a file may nest at most [`MAX_DEPTH`] joints and hold
+//! at most [`MAX_JOINTS`], so that no later step (writing, above all) grows out of bounds.
 
 use std::collections::HashMap;
 
 use rotations::DVec3;
 
 use crate::error::{BvhError, BvhErrorKind};
+use crate::limits::{MAX_DEPTH, MAX_JOINTS};
 use crate::words::{Cursor, Word, quote};
 use crate::{Channel, Joint, Skeleton};
 
@@ -35,7 +37,7 @@ pub(crate) fn parse_hierarchy(cursor: &mut Cursor<'_>) -> Result<Skeleton, BvhEr
             match word {
                 Some(root) if root.text.eq_ignore_ascii_case("ROOT") => {
                     cursor.next();
-                    open.push(joints.open(cursor, root, "ROOT", None)?);
+                    open.push(joints.open(cursor, root, "ROOT", None, 1)?);
                     continue;
                 }
                 _ if joints.list.is_empty() => return Err(cursor.unexpected(word, "ROOT")),
@@ -66,7 +68,8 @@ pub(crate) fn parse_hierarchy(cursor: &mut Cursor<'_>) -> Result<Skeleton, BvhEr
             joints.list[current].channels = parse_channel_list(cursor)?;
         } else if keyword.eq_ignore_ascii_case("JOINT") {
             cursor.next();
-            open.push(joints.open(cursor, word, "JOINT", Some(current))?);
+            let depth = open.len() + 1;
+            open.push(joints.open(cursor, word, "JOINT", Some(current), depth)?);
         } else if keyword.eq_ignore_ascii_case("End") {
             cursor.next();
             cursor.expect("Site", "Site after End")?;
@@ -119,13 +122,15 @@ struct Joints {
 }
 
 impl Joints {
-    /// Reads the name and `{` after a `ROOT`/`JOINT` keyword and adds the joint.
+    /// Reads the name and `{` after a `ROOT`/`JOINT` keyword and adds the joint, which is
+    /// nested `depth` deep (a root at 1).
     fn open(
         &mut self,
         cursor: &mut Cursor<'_>,
         keyword_word: Word<'_>,
         keyword: &'static str,
         parent: Option<usize>,
+        depth: usize,
     ) -> Result<OpenJoint, BvhError> {
         let (name, brace) = cursor.name_on_line();
         if name.is_empty() {
@@ -138,6 +143,22 @@ impl Joints {
                 keyword_word,
                 BvhErrorKind::MissingJointName { keyword, found },
             ));
+        }
+        if depth > MAX_DEPTH {
+            let kind = BvhErrorKind::TooDeep {
+                joint: name.to_string(),
+                depth,
+                limit: MAX_DEPTH,
+            };
+            return Err(cursor.error(keyword_word, kind));
+        }
+        if self.list.len() >= MAX_JOINTS {
+            let kind = BvhErrorKind::TooManyJoints {
+                joint: name.to_string(),
+                count: self.list.len() + 1,
+                limit: MAX_JOINTS,
+            };
+            return Err(cursor.error(keyword_word, kind));
         }
         if let Some(&first) = self.offset_of_name.get(name) {
             let kind = BvhErrorKind::DuplicateJointName {

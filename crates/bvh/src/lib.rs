@@ -70,6 +70,7 @@ mod fixed;
 pub mod from_positions;
 mod hierarchy;
 mod kinematics;
+pub mod limits;
 mod motion;
 mod parse;
 mod resample;

@@ -9,6 +9,7 @@ use std::path::Path;
 use crate::decimal::parse_decimal;
 use crate::error::{BvhError, BvhErrorKind};
 use crate::hierarchy::parse_hierarchy;
+use crate::limits::{MAX_FRAME_TIME, MIN_FRAME_TIME};
 use crate::words::{Cursor, Word, count_while, line_at, parse_number};
 use crate::{Bvh, Motion};
 
@@ -19,6 +20,10 @@ impl Bvh {
     /// number of) channels, tabs or spaces, CRLF line endings, a UTF-8 byte order mark, names
     /// such as `mixamorig:Hips`, numbers such as `.0083333` or `5.1072e-06`, and several
     /// `ROOT`s. Keywords are matched ignoring ASCII case.
+    ///
+    /// A file is refused when it nests joints deeper than [`crate::limits::MAX_DEPTH`], holds
+    /// more than [`crate::limits::MAX_JOINTS`] joints, or has a frame time outside
+    /// [`crate::limits::MIN_FRAME_TIME`] ..= [`crate::limits::MAX_FRAME_TIME`].
     ///
     /// # Errors
     /// A [`BvhError`] with the line and what was expected, see [`BvhErrorKind`].
@@ -90,6 +95,14 @@ fn parse_motion_header(cursor: &mut Cursor<'_>) -> Result<MotionHeader, BvhError
     let (frame_time, frame_time_word) = cursor.number("the frame time")?;
     if frame_time <= 0.0 {
         let kind = BvhErrorKind::InvalidFrameTime { frame_time };
+        return Err(cursor.error(frame_time_word, kind));
+    }
+    if !(MIN_FRAME_TIME..=MAX_FRAME_TIME).contains(&frame_time) {
+        let kind = BvhErrorKind::FrameTimeOutOfRange {
+            frame_time,
+            min: MIN_FRAME_TIME,
+            max: MAX_FRAME_TIME,
+        };
         return Err(cursor.error(frame_time_word, kind));
     }
     Ok(MotionHeader {

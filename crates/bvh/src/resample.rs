@@ -1,6 +1,7 @@
 //! Changing the frame rate: slerp for rotations, linear interpolation for positions.
 
 use crate::kinematics::{JointSlots, RotationSlots};
+use crate::limits::{MAX_FPS, MAX_RESAMPLED_FRAMES, MAX_RESAMPLED_VALUES, MIN_FPS};
 use crate::{Bvh, EditError, Motion};
 use rotations::{quat_to_euler_near, slerp};
 
@@ -25,14 +26,43 @@ impl Bvh {
     /// The source rate is `1 / frame_time`, rounded to a whole number when within 0.01 % of one,
     /// because files round the frame time (`.0083333` is 120 fps, and without rounding frame 13
     /// at 26 fps would fall 0.0002 frames past source frame 60).
+    ///
+    /// # Errors
+    /// [`EditError::InvalidFrameRate`] for a rate that is not positive and finite,
+    /// [`EditError::FrameRateOutOfRange`] for one outside [`MIN_FPS`] ..= [`MAX_FPS`] (its
+    /// frame time would not read back), and, before anything is allocated,
+    /// [`EditError::ResampleTooLarge`] when the result would have more than
+    /// [`MAX_RESAMPLED_FRAMES`] frames or [`MAX_RESAMPLED_VALUES`] values.
     pub fn resample(&self, fps: f64) -> Result<Bvh, EditError> {
         if !(fps.is_finite() && fps > 0.0) {
             return Err(EditError::InvalidFrameRate { fps });
         }
+        if !(MIN_FPS..=MAX_FPS).contains(&fps) {
+            return Err(EditError::FrameRateOutOfRange {
+                fps,
+                min: MIN_FPS,
+                max: MAX_FPS,
+            });
+        }
         let source_rate = nominal_rate(self.motion.fps());
         let source_frames = self.motion.frame_count();
-        let frame_count = (source_frames as f64 / source_rate * fps).round() as usize;
         let channels = self.motion.channels;
+        // Computed in f64 and checked before the cast: a long motion at a high rate must give
+        // an error, not a huge (or saturated) allocation.
+        let frames = (source_frames as f64 / source_rate * fps).round();
+        if frames > MAX_RESAMPLED_FRAMES as f64
+            || frames * channels as f64 > MAX_RESAMPLED_VALUES as f64
+        {
+            return Err(EditError::ResampleTooLarge {
+                duration: self.motion.duration(),
+                fps,
+                frames: frames as u64,
+                channels,
+                max_frames: MAX_RESAMPLED_FRAMES,
+                max_values: MAX_RESAMPLED_VALUES,
+            });
+        }
+        let frame_count = frames as usize;
         let slots = JointSlots::of(&self.skeleton);
         let mut values = Vec::with_capacity(frame_count * channels);
         for frame in 0..frame_count {

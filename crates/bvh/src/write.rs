@@ -1,22 +1,21 @@
 //! Writing BVH text in the standard layout that Blender's importer and three.js's `BVHLoader`
 //! read: tab indentation, `End Site` blocks, one frame per line.
 
-use std::fs::{File, OpenOptions};
 use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::path::Path;
 
 use rotations::DVec3;
 
 use crate::error::{BvhError, BvhErrorKind};
 use crate::fixed::push_fixed;
+use crate::limits::{MAX_DEPTH, MAX_FRAME_TIME, MAX_JOINTS, MAX_PRECISION, MIN_FRAME_TIME};
 use crate::{Bvh, Skeleton};
 
 /// How [`Bvh::write`] formats numbers.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct WriteOptions {
-    /// Decimals of every `OFFSET` and channel value (default 6). The frame time is always
-    /// written with as many digits as it needs to read back exactly.
+    /// Decimals of every `OFFSET` and channel value (default 6, at most [`MAX_PRECISION`]).
+    /// The frame time is always written with as many digits as it needs to read back exactly.
     pub precision: usize,
 }
 
@@ -30,16 +29,19 @@ impl Default for WriteOptions {
 const CHUNK_BYTES: usize = 1 << 16;
 
 impl Bvh {
-    /// Writes the file as BVH text to `writer`, in pieces of 64 KiB: a [`File`] needs no
-    /// `BufWriter`.
+    /// Writes the file as BVH text to `writer`, in pieces of 64 KiB: a [`File`](std::fs::File)
+    /// needs no `BufWriter`.
     ///
     /// # Errors
-    /// [`BvhErrorKind::Io`] from the writer, and before anything is written, data no reader
-    /// could read back: a motion that does not fit the skeleton
-    /// ([`BvhErrorKind::InconsistentMotion`]), a non-finite value or offset, a frame time that
-    /// is not positive, a parent that does not come before its child, or a joint name that is
-    /// empty, repeated or holds a line break or brace.
+    /// [`BvhErrorKind::Io`] from the writer, and before anything is written, a precision above
+    /// [`MAX_PRECISION`] ([`BvhErrorKind::PrecisionTooLarge`]) and data no reader could read
+    /// back: a motion that does not fit the skeleton ([`BvhErrorKind::InconsistentMotion`]), a
+    /// non-finite value or offset, a frame time that is not positive or is outside the range
+    /// [`Bvh::parse`] reads, a parent that does not come before its child, a joint name that is
+    /// empty, repeated or holds a line break or brace, joints nested deeper than [`MAX_DEPTH`]
+    /// or more than [`MAX_JOINTS`] joints.
     pub fn write(&self, mut writer: impl Write, options: &WriteOptions) -> Result<(), BvhError> {
+        check_precision(options)?;
         let order = self.check_writable()?;
         let mut text = Vec::with_capacity(CHUNK_BYTES + 4096);
         self.push_hierarchy(&mut text, &order, options.precision);
@@ -86,18 +88,12 @@ impl Bvh {
 
     fn save_atomically(&self, path: &Path, options: &WriteOptions) -> Result<(), BvhError> {
         self.check_writable()?;
-        let (temp_path, file) = create_temp_beside(path)?;
-        let written = (|| {
-            self.write(&file, options)?;
-            file.sync_all()?;
-            std::fs::rename(&temp_path, path)?;
-            Ok(())
-        })();
-        if written.is_err() {
-            // The original error matters more than a failure to clean up.
-            let _ = std::fs::remove_file(&temp_path);
-        }
-        written
+        // The workspace's atomic write: fsynced, the replaced file's mode or the umask's, and
+        // the temporary file removed on any error.
+        let mut file = atomic_file::AtomicFile::create(path)?;
+        self.write(file.writer(), options)?;
+        file.commit()?;
+        Ok(())
     }
 
     /// Checks that the file would read back, and returns the joints in the order they are
@@ -128,7 +124,23 @@ impl Bvh {
                 frame_time: motion.frame_time,
             }));
         }
+        if !(MIN_FRAME_TIME..=MAX_FRAME_TIME).contains(&motion.frame_time) {
+            return Err(BvhError::new(BvhErrorKind::FrameTimeOutOfRange {
+                frame_time: motion.frame_time,
+                min: MIN_FRAME_TIME,
+                max: MAX_FRAME_TIME,
+            }));
+        }
+        if let Some(joint) = skeleton.joints.get(MAX_JOINTS) {
+            return Err(BvhError::new(BvhErrorKind::TooManyJoints {
+                joint: joint.name.clone(),
+                count: MAX_JOINTS + 1,
+                limit: MAX_JOINTS,
+            }));
+        }
         let mut names = std::collections::HashSet::new();
+        // Depth of each joint, a root at 1; parents come first (checked below before use).
+        let mut depths: Vec<usize> = Vec::with_capacity(skeleton.joints.len());
         for (index, joint) in skeleton.joints.iter().enumerate() {
             let name = &joint.name;
             if name.trim() != name
@@ -151,6 +163,15 @@ impl Bvh {
                     joint: name.clone(),
                 }));
             }
+            let depth = joint.parent.map_or(1, |parent| depths[parent] + 1);
+            if depth > MAX_DEPTH {
+                return Err(BvhError::new(BvhErrorKind::TooDeep {
+                    joint: name.clone(),
+                    depth,
+                    limit: MAX_DEPTH,
+                }));
+            }
+            depths.push(depth);
         }
         Ok(depth_first_order(skeleton))
     }
@@ -213,6 +234,19 @@ fn close_to(out: &mut Vec<u8>, open_depths: &mut Vec<usize>, depth: usize) {
     }
 }
 
+/// Refuses a precision the writer does not support, before anything is written.
+fn check_precision(options: &WriteOptions) -> Result<(), BvhError> {
+    if options.precision > MAX_PRECISION {
+        return Err(BvhError::new(BvhErrorKind::PrecisionTooLarge {
+            precision: options.precision,
+            limit: MAX_PRECISION,
+        }));
+    }
+    Ok(())
+}
+
+/// Appends `line` indented by `depth` tabs. The writable depth is bounded ([`MAX_DEPTH`]), so a
+/// line has at most `MAX_DEPTH + 1` tabs and the hierarchy's text is linear in its joints.
 fn push_line(out: &mut Vec<u8>, depth: usize, line: &str) {
     out.resize(out.len() + depth, b'\t');
     out.extend_from_slice(line.as_bytes());
@@ -280,28 +314,4 @@ fn written_channel_order(skeleton: &Skeleton, order: &[usize]) -> Option<Vec<usi
             .flat_map(|&joint| starts[joint]..starts[joint] + skeleton.joints[joint].channels.len())
             .collect(),
     )
-}
-
-/// Creates a new, empty file beside `path` with a name no other writer uses.
-fn create_temp_beside(path: &Path) -> Result<(PathBuf, File), BvhError> {
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-    let directory = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent,
-        _ => Path::new("."),
-    };
-    let file_name = path.file_name().unwrap_or_default().to_string_lossy();
-    loop {
-        let attempt = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let temp_path =
-            directory.join(format!(".{file_name}.{}.{attempt}.tmp", std::process::id()));
-        match OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&temp_path)
-        {
-            Ok(file) => return Ok((temp_path, file)),
-            Err(error) if error.kind() == std::io::ErrorKind::AlreadyExists => continue,
-            Err(error) => return Err(error.into()),
-        }
-    }
 }

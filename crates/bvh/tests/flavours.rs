@@ -105,15 +105,15 @@ fn chain(depth: usize) -> String {
 
 #[test]
 fn deep_nesting_does_not_overflow_the_stack() {
-    let depth = 100_000;
+    // The deepest chain allowed parses, writes and reads back; a far deeper one is refused
+    // (see tests/bounds.rs) without recursing.
+    let depth = bvh::limits::MAX_DEPTH;
     let bvh = Bvh::parse(&chain(depth)).unwrap();
     assert_eq!(bvh.skeleton.joints.len(), depth);
     assert_eq!(bvh.skeleton.joints[depth - 1].parent, Some(depth - 2));
-
-    // Indentation makes a written chain quadratic in size: write a shorter one.
-    let bvh = Bvh::parse(&chain(1000)).unwrap();
     let written = bvh
         .to_bvh_string(&bvh::WriteOptions { precision: 0 })
         .unwrap();
     assert_eq!(Bvh::parse(&written).unwrap(), bvh);
+    assert!(Bvh::parse(&chain(100_000)).is_err());
 }

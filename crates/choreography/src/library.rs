@@ -225,39 +225,15 @@ impl Library {
             .filter(|p| !p.as_os_str().is_empty())
             .unwrap_or(Path::new("."));
         std::fs::create_dir_all(parent).map_err(|e| ChoreographyError::io(parent, e))?;
-        let unique = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_nanos());
-        let name = dir
-            .file_name()
-            .map_or("library".into(), |n| n.to_string_lossy().to_string());
-        let temp = parent.join(format!(".{name}.tmp-{}-{unique}", std::process::id()));
-        let written = (|| {
-            std::fs::create_dir(&temp).map_err(|e| ChoreographyError::io(&temp, e))?;
-            for (file, bytes) in &files {
-                let path = temp.join(file);
-                std::fs::write(&path, bytes).map_err(|e| ChoreographyError::io(&path, e))?;
-                let handle =
-                    std::fs::File::open(&path).map_err(|e| ChoreographyError::io(&path, e))?;
-                handle
-                    .sync_all()
-                    .map_err(|e| ChoreographyError::io(&path, e))?;
-            }
-            let old = parent.join(format!(".{name}.old-{}-{unique}", std::process::id()));
-            let had_old = dir.exists();
-            if had_old {
-                std::fs::rename(dir, &old).map_err(|e| ChoreographyError::io(dir, e))?;
-            }
-            std::fs::rename(&temp, dir).map_err(|e| ChoreographyError::io(dir, e))?;
-            if had_old {
-                let _ = std::fs::remove_dir_all(&old);
-            }
-            Ok(())
-        })();
-        if written.is_err() {
-            let _ = std::fs::remove_dir_all(&temp);
+        // Dropped uncommitted (an error), the temporary folder is removed.
+        let folder =
+            atomic_file::AtomicDir::create(dir).map_err(|e| ChoreographyError::io(dir, e))?;
+        for (file, bytes) in &files {
+            folder
+                .write_file(file, bytes)
+                .map_err(|e| ChoreographyError::io(&dir.join(file), e))?;
         }
-        written
+        folder.commit().map_err(|e| ChoreographyError::io(dir, e))
     }
 
     /// The files of the library folder: name and bytes.

@@ -3,6 +3,7 @@
 
 use crate::DatasetError;
 use crate::atomic::write_atomically;
+use crate::source::{FileKind, capped, open_file, read_file};
 use audio_features::{FeatureConfig, Features};
 use sha2::{Digest, Sha256};
 use std::io::Read;
@@ -14,9 +15,10 @@ const MAGIC: &[u8; 8] = b"CHOREOF1";
 /// Magic, frames, dim (u64 each), then the audio duration after the offset (f64).
 const HEADER_BYTES: usize = 8 + 8 + 8 + 8;
 
-/// SHA-256 of a file's content, as hex.
+/// SHA-256 of a song's content, as hex (a regular file of at most
+/// [`crate::MAX_AUDIO_BYTES`]; reading stops there).
 pub(crate) fn content_hash(path: &Path) -> Result<String, DatasetError> {
-    let mut file = std::fs::File::open(path).map_err(|error| DatasetError::io(path, error))?;
+    let mut file = capped(open_file(path, FileKind::Audio)?, FileKind::Audio);
     let mut hasher = Sha256::new();
     let mut buffer = vec![0u8; 1 << 20];
     loop {
@@ -61,9 +63,10 @@ pub(crate) struct CachedFeatures {
     pub audio_seconds: f64,
 }
 
-/// Reads an entry; `None` when it is missing or unreadable (it is then recomputed).
+/// Reads an entry; `None` when it is missing, unreadable or not a regular file within
+/// [`crate::MAX_CACHE_BYTES`] (it is then recomputed).
 pub(crate) fn read_entry(path: &Path) -> Option<CachedFeatures> {
-    let bytes = std::fs::read(path).ok()?;
+    let bytes = read_file(path, FileKind::Cache).ok()?;
     if bytes.len() < HEADER_BYTES || &bytes[..8] != MAGIC {
         return None;
     }

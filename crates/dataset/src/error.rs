@@ -44,13 +44,24 @@ pub enum DatasetError {
         source: bvh::EditError,
     },
     /// Decoding audio or computing its features failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", audio_message(path, source))]
     Audio {
         /// The audio file.
         path: PathBuf,
         /// Why.
         source: audio_features::AudioError,
     },
+}
+
+/// The audio error's own message, which already names the file, or `path: message` for the
+/// one kind that does not (a parameter out of range).
+fn audio_message(path: &Path, source: &audio_features::AudioError) -> String {
+    match source {
+        audio_features::AudioError::InvalidParameter { .. } => {
+            format!("{}: {source}", path.display())
+        }
+        _ => source.to_string(),
+    }
 }
 
 impl DatasetError {

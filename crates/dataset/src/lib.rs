@@ -33,11 +33,16 @@ mod error;
 mod loader;
 mod manifest;
 mod parallel;
+mod source;
 mod split;
 mod subset;
 
 pub use error::DatasetError;
 pub use loader::{DataSet, LENGTH_MISMATCH_S, LoadOptions, LoadedPair, PairSource, load_pair};
 pub use manifest::{MANIFEST_FILE, Manifest, ManifestPair};
+pub use source::{
+    FileKind, MAX_AUDIO_BYTES, MAX_BVH_BYTES, MAX_CACHE_BYTES, MAX_JSON_BYTES, MAX_MANIFEST_BYTES,
+    check_file, read_motion,
+};
 pub use split::{Split, split_by_style};
 pub use subset::write_subset;

@@ -3,6 +3,7 @@
 
 use crate::cache::{CachedFeatures, content_hash, entry_path, read_entry, write_entry};
 use crate::parallel::{default_threads, parallel_map};
+use crate::source::{FileKind, check_file, check_if_present, read_motion};
 use crate::{DatasetError, MANIFEST_FILE, Manifest, Split};
 use audio_features::{DecodeOptions, FeatureConfig, Features, features_from, load_mono};
 use bvh::{Bvh, Quaternions};
@@ -41,6 +42,11 @@ pub struct DataSet {
 impl DataSet {
     /// Opens `root`: its `dataset.toml` if there is one, else every `name.bvh` that has a
     /// `name.{wav,flac,ogg,mp3}` beside it (offset 0).
+    ///
+    /// Every motion and song that exists must be a regular file within its size cap
+    /// ([`crate::MAX_BVH_BYTES`], [`crate::MAX_AUDIO_BYTES`]): a manifest naming `/dev/zero`
+    /// or a FIFO is an error here, before anything opens it. Missing files are reported when
+    /// they are loaded.
     pub fn open(root: &Path) -> Result<DataSet, DatasetError> {
         let manifest_path = root.join(MANIFEST_FILE);
         let pairs = if manifest_path.is_file() {
@@ -61,6 +67,10 @@ impl DataSet {
         };
         if pairs.is_empty() {
             return Err(DatasetError::Empty(root.to_path_buf()));
+        }
+        for pair in &pairs {
+            check_if_present(&pair.motion, FileKind::Motion)?;
+            check_if_present(&pair.audio, FileKind::Audio)?;
         }
         Ok(DataSet {
             root: root.to_path_buf(),
@@ -191,7 +201,7 @@ fn load_pair_cached(
 ) -> Result<LoadedPair, DatasetError> {
     let config = &options.features;
     let fps = f64::from(config.fps);
-    let motion = Bvh::from_path(&pair.motion)?
+    let motion = read_motion(&pair.motion)?
         .resample(fps)
         .map_err(|source| DatasetError::Edit {
             path: pair.motion.clone(),
@@ -201,6 +211,7 @@ fn load_pair_cached(
     let motion_frames = motion.motion.frame_count();
     let motion_seconds = motion_frames as f64 / fps;
 
+    check_file(&pair.audio, FileKind::Audio)?;
     let entry = entry_path(
         cache_dir,
         &content_hash(&pair.audio)?,

@@ -1,6 +1,7 @@
 //! `dataset.toml`: the manifest layout of a data set (design §5), a list of motion + audio
 //! pairs with the offset at which each motion starts in its song.
 
+use crate::source::{FileKind, read_text, shortened};
 use crate::{DatasetError, Split, atomic::write_atomically};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -61,9 +62,12 @@ impl Manifest {
                 expected: match line {
                     Some(line) => format!(
                         "a dataset.toml of [[pair]] tables (line {line}: {})",
-                        error.message()
+                        shortened(error.message())
                     ),
-                    None => format!("a dataset.toml of [[pair]] tables ({})", error.message()),
+                    None => format!(
+                        "a dataset.toml of [[pair]] tables ({})",
+                        shortened(error.message())
+                    ),
                 },
             }
         })?;
@@ -80,9 +84,9 @@ impl Manifest {
         Ok(manifest)
     }
 
-    /// Reads `path`.
+    /// Reads `path`: a regular file of at most [`crate::MAX_MANIFEST_BYTES`].
     pub fn read(path: &Path) -> Result<Manifest, DatasetError> {
-        let text = std::fs::read_to_string(path).map_err(|error| DatasetError::io(path, error))?;
+        let text = read_text(path, FileKind::Manifest)?;
         Manifest::from_toml(&text, path)
     }
 

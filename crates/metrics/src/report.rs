@@ -7,7 +7,6 @@ use crate::signal::mean_speed;
 use crate::table::{EvalInput, EvalSong, EvalTable, RowSummary, STRETCH_RATES, Scores, TOLERANCE};
 use render::{LinePlot, MarkerStyle, Markers, Series};
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
 
 /// One column of a table: a header, a legend line, and where the value comes from.
@@ -561,26 +560,10 @@ fn write_plots(dir: &Path, input: &EvalInput) -> Result<Vec<(String, String)>, M
 
 /// Writes `bytes` to `path` through a temporary file beside it, renamed over `path`.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), MetricsError> {
-    let io = |e: std::io::Error| MetricsError::Io {
+    atomic_file::write_atomic(path, bytes).map_err(|e| MetricsError::Io {
         path: path.display().to_string(),
         message: e.to_string(),
-    };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
-    let temporary = path.with_file_name(format!(
-        ".{}.{}.tmp",
-        name.unwrap_or_default(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut file = std::fs::File::create(&temporary)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&temporary, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temporary);
-    }
-    result.map_err(io)
+    })
 }
 
 fn report_markdown(

@@ -1,10 +1,10 @@
 //! MP4 output: frames piped as raw RGBA into `ffmpeg` (H.264), the song muxed in.
 
-use crate::atomic::Staged;
 use crate::audio::AudioClip;
 use crate::draw::{FrameRenderer, RenderOptions};
 use crate::error::{RenderError, Result};
 use crate::scene::{Scene, frame_times};
+use atomic_file::AtomicFile;
 use std::ffi::OsStr;
 use std::io::{Read, Write};
 use std::path::Path;
@@ -43,14 +43,20 @@ fn write_mp4_with(
     }
     let times: Vec<f64> = frame_times(scene.duration(), frames_per_second).collect();
     let duration = times.len() as f64 / frames_per_second;
-    let output = Staged::beside(path);
-    // ffmpeg reads the sound from a file; the clip's own extension tells it the format.
+    // ffmpeg writes the temporary file in place (`-y`); `-f mp4` names the format.
+    let output = AtomicFile::create_keeping_extension(path)
+        .map_err(|source| RenderError::io(path, source))?;
+    // ffmpeg reads the sound from a file; the clip's own extension tells it the format. The
+    // file is never committed: dropping it removes it.
     let sound = match audio {
         Some(clip) => {
-            let staged =
-                Staged::beside(&path.with_extension(format!("audio.{}", clip.extension())));
-            std::fs::write(staged.path(), clip.bytes())
-                .map_err(|source| RenderError::io(staged.path(), source))?;
+            let sound_path = path.with_extension(format!("audio.{}", clip.extension()));
+            let mut staged = AtomicFile::create_keeping_extension(&sound_path)
+                .map_err(|source| RenderError::io(&sound_path, source))?;
+            staged
+                .write_all(clip.bytes())
+                .and_then(|()| staged.flush())
+                .map_err(|source| RenderError::io(staged.temp_path(), source))?;
             Some((staged, clip.start_seconds()))
         }
         None => None,
@@ -63,7 +69,7 @@ fn write_mp4_with(
     command.args(["-framerate", &frames_per_second.to_string(), "-i", "-"]);
     if let Some((file, start)) = &sound {
         command.args(["-ss", &start.to_string(), "-t", &duration.to_string(), "-i"]);
-        command.arg(file.path());
+        command.arg(file.temp_path());
         command.args([
             "-map", "0:v:0", "-map", "1:a:0", "-c:a", "aac", "-b:a", "160k",
         ]);
@@ -79,7 +85,7 @@ fn write_mp4_with(
         "-f",
         "mp4",
     ]);
-    command.arg(output.path());
+    command.arg(output.temp_path());
     command
         .stdin(Stdio::piped())
         .stdout(Stdio::null())
@@ -122,7 +128,9 @@ fn write_mp4_with(
         });
     }
     drop(sound);
-    output.commit()
+    output
+        .commit()
+        .map_err(|source| RenderError::io(path, source))
 }
 
 #[cfg(test)]

@@ -2,8 +2,12 @@
 //! each packet is decoded. Corrupt packets are replaced by silence (lenient mode) or are
 //! errors (strict mode).
 
-use super::{DecodeOptions, DecodeReport, DecodeWarning, StreamInfo, open_checked};
+use super::{
+    DecodeOptions, DecodeReport, DecodeWarning, StreamInfo, check_duration, check_source_rate,
+    open_checked, sample_error,
+};
 use crate::error::AudioError;
+use crate::limits::sample_in_range;
 use std::path::Path;
 use symphonia::core::audio::{Audio, GenericAudioBufferRef};
 use symphonia::core::codecs::audio::AudioDecoderOptions;
@@ -60,11 +64,11 @@ pub(super) fn decode_compressed(
         })?
         .clone();
     let sample_rate = params.sample_rate.unwrap_or(0);
-    if sample_rate == 0 {
-        return Err(AudioError::InvalidSampleRate {
-            path: path.to_owned(),
-            rate: sample_rate,
-        });
+    check_source_rate(path, sample_rate)?;
+    // The declared length, when there is one, before decoding anything; what is decoded is
+    // checked as it arrives.
+    if let Some(declared) = declared_frames {
+        check_duration(path, declared, sample_rate)?;
     }
     let mut decoder = symphonia::default::get_codecs()
         .make_audio_decoder(&params, &AudioDecoderOptions::default())
@@ -136,6 +140,7 @@ pub(super) fn decode_compressed(
                 mono.resize(last_packet_frames, 0.0);
                 if !mono.is_empty() {
                     report.source_frames += mono.len() as u64;
+                    check_duration(path, report.source_frames, sample_rate)?;
                     on_chunk(&mono);
                 }
                 continue;
@@ -159,7 +164,9 @@ pub(super) fn decode_compressed(
             continue;
         }
         last_packet_frames = decoded.frames();
-        mix_to_mono(&decoded, &mut planes, &mut mono);
+        mix_to_mono(&decoded, &mut planes, &mut mono).map_err(|(offset, channel, value)| {
+            sample_error(path, report.source_frames + offset as u64, channel, value)
+        })?;
         if let Some(start) = on_start.take() {
             channels = decoded.num_planes();
             report.channels = channels;
@@ -169,6 +176,7 @@ pub(super) fn decode_compressed(
             });
         }
         report.source_frames += mono.len() as u64;
+        check_duration(path, report.source_frames, sample_rate)?;
         on_chunk(&mono);
     }
     if report.source_frames == 0 {
@@ -199,26 +207,35 @@ pub(super) fn decode_compressed(
     Ok(report)
 }
 
-/// Averages the planes of a decoded buffer into `mono` (replacing its contents).
+/// Averages the planes of a decoded buffer into `mono` (replacing its contents); a sample
+/// that is not finite or lies beyond ±[`MAX_SAMPLE_MAGNITUDE`](crate::MAX_SAMPLE_MAGNITUDE)
+/// (a float codec fed garbage) is an error `(frame, channel, value)`.
 fn mix_to_mono(
     decoded: &GenericAudioBufferRef<'_>,
     planes: &mut Vec<Vec<f32>>,
     mono: &mut Vec<f32>,
-) {
+) -> Result<(), (usize, usize, f32)> {
     mono.clear();
     if let GenericAudioBufferRef::F32(buffer) = decoded {
         // The MP3 and Vorbis decoders' native format: read the planes in place.
-        average_planes(buffer.iter_planes(), buffer.frames(), mono);
+        average_planes(buffer.iter_planes(), buffer.frames(), mono)
     } else {
         decoded.copy_to_vecs_planar::<f32>(planes);
-        average_planes(planes.iter().map(Vec::as_slice), decoded.frames(), mono);
+        average_planes(planes.iter().map(Vec::as_slice), decoded.frames(), mono)
     }
 }
 
-fn average_planes<'a>(planes: impl Iterator<Item = &'a [f32]>, frames: usize, mono: &mut Vec<f32>) {
+fn average_planes<'a>(
+    planes: impl Iterator<Item = &'a [f32]>,
+    frames: usize,
+    mono: &mut Vec<f32>,
+) -> Result<(), (usize, usize, f32)> {
     mono.resize(frames, 0.0);
     let mut count = 0usize;
-    for plane in planes {
+    for (channel, plane) in planes.enumerate() {
+        if let Some(offset) = plane.iter().position(|&sample| !sample_in_range(sample)) {
+            return Err((offset, channel, plane[offset]));
+        }
         for (sum, &sample) in mono.iter_mut().zip(plane) {
             *sum += sample;
         }
@@ -228,4 +245,5 @@ fn average_planes<'a>(planes: impl Iterator<Item = &'a [f32]>, frames: usize, mo
         let inverse = 1.0 / count as f32;
         mono.iter_mut().for_each(|sample| *sample *= inverse);
     }
+    Ok(())
 }

@@ -58,6 +58,11 @@ pub struct StreamInfo {
 /// Decodes `path` to mono, calling `on_start` once with the stream's format and then
 /// `on_chunk` with consecutive mono chunks (channel averages, in [-1, 1] for integer formats).
 ///
+/// Every sample is finite and within ±[`MAX_SAMPLE_MAGNITUDE`](crate::MAX_SAMPLE_MAGNITUDE),
+/// the source rate is within [`MIN_SAMPLE_RATE`](crate::MIN_SAMPLE_RATE)..=
+/// [`MAX_SAMPLE_RATE`](crate::MAX_SAMPLE_RATE), and decoding stops with
+/// [`AudioError::TooLong`] past [`MAX_DURATION_SECONDS`](crate::MAX_DURATION_SECONDS).
+///
 /// # Errors
 /// Every variant of [`AudioError`] that concerns reading a file; see its documentation.
 pub fn decode_mono_chunks(
@@ -110,6 +115,51 @@ fn open_checked(path: &Path) -> Result<File, AudioError> {
             io_error(path, source)
         }
     })
+}
+
+/// The error for a decoded sample that is not finite or lies beyond
+/// ±[`MAX_SAMPLE_MAGNITUDE`](crate::MAX_SAMPLE_MAGNITUDE).
+fn sample_error(path: &Path, index: u64, channel: usize, value: f32) -> AudioError {
+    let path = path.to_owned();
+    if value.is_finite() {
+        AudioError::SampleOutOfRange {
+            path,
+            index,
+            channel,
+            value,
+        }
+    } else {
+        AudioError::NonFiniteSample {
+            path,
+            index,
+            channel,
+            value,
+        }
+    }
+}
+
+/// The source sample rate of `path` is supported.
+fn check_source_rate(path: &Path, rate: u32) -> Result<(), AudioError> {
+    if (crate::limits::MIN_SAMPLE_RATE..=crate::limits::MAX_SAMPLE_RATE).contains(&rate) {
+        Ok(())
+    } else {
+        Err(AudioError::InvalidSampleRate {
+            path: path.to_owned(),
+            rate,
+        })
+    }
+}
+
+/// `frames` at `rate` Hz are within [`MAX_DURATION_SECONDS`](crate::MAX_DURATION_SECONDS).
+fn check_duration(path: &Path, frames: u64, rate: u32) -> Result<(), AudioError> {
+    if frames > crate::limits::max_frames(rate) {
+        Err(AudioError::TooLong {
+            path: path.to_owned(),
+            seconds: frames as f64 / f64::from(rate),
+        })
+    } else {
+        Ok(())
+    }
 }
 
 fn io_error(path: &Path, source: std::io::Error) -> AudioError {

@@ -3,8 +3,12 @@
 //! long file can be decoded on separate threads); the other sample formats (8/24/32-bit
 //! integer) go through hound's sample iterator.
 
-use super::{CHUNK_FRAMES, DecodeReport, StreamInfo, open_checked};
+use super::{
+    CHUNK_FRAMES, DecodeReport, StreamInfo, check_duration, check_source_rate, open_checked,
+    sample_error,
+};
 use crate::error::AudioError;
+use crate::limits::sample_in_range;
 use crate::resample::{MonoReader, MonoSource};
 use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
@@ -49,18 +53,14 @@ pub(super) fn decode_wav(
     }
 }
 
-/// Opens `path` and checks the header: a rate above 0, at least one channel and one frame.
+/// Opens `path` and checks the header: a supported rate, at least one channel, at least one
+/// frame and at most [`MAX_DURATION_SECONDS`](crate::MAX_DURATION_SECONDS) of them.
 fn open_header(path: &Path) -> Result<hound::WavReader<BufReader<File>>, AudioError> {
     let file = open_checked(path)?;
     let reader = hound::WavReader::new(BufReader::with_capacity(1 << 16, file))
         .map_err(|error| wav_error(path, error, 0, 1))?;
     let spec = reader.spec();
-    if spec.sample_rate == 0 {
-        return Err(AudioError::InvalidSampleRate {
-            path: path.to_owned(),
-            rate: 0,
-        });
-    }
+    check_source_rate(path, spec.sample_rate)?;
     if spec.channels == 0 {
         return Err(AudioError::NoChannels {
             path: path.to_owned(),
@@ -71,6 +71,7 @@ fn open_header(path: &Path) -> Result<hound::WavReader<BufReader<File>>, AudioEr
             path: path.to_owned(),
         });
     }
+    check_duration(path, u64::from(reader.duration()), spec.sample_rate)?;
     Ok(reader)
 }
 
@@ -128,16 +129,36 @@ impl WavSource {
     ) -> Result<Self, AudioError> {
         let spec = reader.spec();
         let frames = u64::from(reader.duration());
+        let channels = usize::from(spec.channels);
         // hound stops reading the header at the start of the data chunk.
-        let data_start = reader
-            .into_inner()
+        let mut file = reader.into_inner();
+        let data_start = file
             .stream_position()
             .map_err(|source| super::io_error(path, source))?;
+        // The whole output is allocated before the samples are read: a header that declares
+        // more data than the file holds is an error now, not after the allocation.
+        let file_len = file
+            .get_ref()
+            .metadata()
+            .map_err(|source| super::io_error(path, source))?
+            .len();
+        let frame_bytes = (channels * format.width()) as u64;
+        let present = file_len.saturating_sub(data_start) / frame_bytes;
+        if present < frames {
+            return Err(AudioError::Truncated {
+                path: path.to_owned(),
+                seconds_decoded: present as f64 / f64::from(spec.sample_rate),
+                detail: format!(
+                    "the data chunk is shorter than its header says ({present} of {frames} \
+                     sample frames)"
+                ),
+            });
+        }
         Ok(WavSource {
             path: path.to_owned(),
             data_start,
             frames,
-            channels: usize::from(spec.channels),
+            channels,
             sample_rate: spec.sample_rate,
             format,
         })
@@ -205,11 +226,8 @@ impl MonoReader for WavMonoReader<'_> {
             ));
         }
         mix_down(source.format, source.channels, &self.bytes, out).map_err(
-            |(offset, channel, value)| AudioError::NonFiniteSample {
-                path: source.path.clone(),
-                index: self.frame + offset as u64,
-                channel,
-                value,
+            |(offset, channel, value)| {
+                sample_error(&source.path, self.frame + offset as u64, channel, value)
             },
         )?;
         self.frame += out.len() as u64;
@@ -220,8 +238,8 @@ impl MonoReader for WavMonoReader<'_> {
 /// libsndfile's (and so librosa's) convention: full scale is 2^(bits - 1).
 const INT16_SCALE: f32 = 1.0 / 32_768.0;
 
-/// Averages the interleaved frames in `bytes` into `out`; a NaN or infinity is an error
-/// `(frame, channel, value)`.
+/// Averages the interleaved frames in `bytes` into `out`; a NaN, an infinity or a float beyond
+/// ±[`MAX_SAMPLE_MAGNITUDE`](crate::MAX_SAMPLE_MAGNITUDE) is an error `(frame, channel, value)`.
 fn mix_down(
     format: BulkFormat,
     channels: usize,
@@ -248,7 +266,7 @@ fn mix_down(
             for (offset, frame) in bytes.chunks_exact(channels * 4).enumerate() {
                 for (channel, sample) in frame.chunks_exact(4).enumerate() {
                     let value = float32(sample);
-                    if !value.is_finite() {
+                    if !sample_in_range(value) {
                         return Err((offset, channel, value));
                     }
                 }
@@ -297,13 +315,8 @@ fn iterate_mono(
                         Some(Err(error)) => {
                             return Err(wav_error(path, error, index, spec.sample_rate));
                         }
-                        Some(Ok(value)) if !value.is_finite() => {
-                            return Err(AudioError::NonFiniteSample {
-                                path: path.to_owned(),
-                                index,
-                                channel,
-                                value,
-                            });
+                        Some(Ok(value)) if !sample_in_range(value) => {
+                            return Err(sample_error(path, index, channel, value));
                         }
                         Some(Ok(value)) => *slot = value,
                     }

@@ -3,13 +3,21 @@
 
 use super::{FPS, Sequence, list_sequences, point_skeleton, read_sequence};
 use crate::parallel::{default_threads, parallel_map};
+use crate::source::{FileKind, check_file};
 use crate::{DatasetError, MANIFEST_FILE, Manifest, ManifestPair, Split, split_by_style};
+use audio_features::{AudioError, DecodeOptions, decode_mono_chunks};
 use bvh::from_positions::{BoneLengths, FitQuality, SolveReport, fit_quality, solve};
 use bvh::{Bvh, WriteOptions};
 use std::path::{Path, PathBuf};
 
 /// Sequences held out for validation.
 pub const VALIDATION_SEQUENCES: usize = 4;
+
+/// How far `end_position` may lie beyond the end of the song, in seconds: as much as the
+/// loader lets motion and audio lengths differ before it reports it
+/// ([`crate::LENGTH_MISMATCH_S`]). Decoders also differ by an MP3's encoder delay and padding
+/// (some 50 ms). In the data every sequence ends at least 6 s before its song does.
+pub const END_SLACK_S: f64 = crate::LENGTH_MISMATCH_S;
 
 /// Options of [`import`].
 #[derive(Debug, Clone, PartialEq)]
@@ -64,6 +72,11 @@ pub struct ImportedSequence<'a> {
 /// sequences, and `dataset.toml` pointing at the original songs with
 /// `audio_offset_s = start_position / 25`.
 ///
+/// Every source is checked before anything is written: `config.json` and `skeletons.json` as
+/// [`read_sequence`] does, and the song (`audio.mp3`) must be a non-empty regular file that
+/// decodes to a duration that `start_position` lies within (and `end_position` within
+/// [`END_SLACK_S`] of). Each error names the file at fault.
+///
 /// `on_sequence` is called (from worker threads) after each sequence is written. Returns the
 /// quality of every sequence, sorted by style and number.
 pub fn import(
@@ -73,12 +86,15 @@ pub fn import(
     on_sequence: impl Fn(&ImportedSequence) + Sync,
 ) -> Result<Vec<SequenceQuality>, DatasetError> {
     let folders = list_sequences(source)?;
-    std::fs::create_dir_all(destination).map_err(|error| DatasetError::io(destination, error))?;
     let spec = point_skeleton();
-    let sequences: Vec<Sequence> =
-        parallel_map(&folders, options.threads, |folder| read_sequence(folder))
-            .into_iter()
-            .collect::<Result<_, _>>()?;
+    let sequences: Vec<Sequence> = parallel_map(&folders, options.threads, |folder| {
+        let sequence = read_sequence(folder)?;
+        check_song(&sequence, folder)?;
+        Ok::<_, DatasetError>(sequence)
+    })
+    .into_iter()
+    .collect::<Result<_, _>>()?;
+    std::fs::create_dir_all(destination).map_err(|error| DatasetError::io(destination, error))?;
 
     let mut lengths = BoneLengths::default();
     for (sequence, folder) in sequences.iter().zip(&folders) {
@@ -149,4 +165,51 @@ pub fn import(
     };
     manifest.write(&destination.join(MANIFEST_FILE))?;
     Ok(qualities)
+}
+
+/// Checks the song of `sequence` (from `folder`): a non-empty regular file within
+/// [`crate::MAX_AUDIO_BYTES`] that decodes, and long enough for `config.json`'s start (and
+/// end) position.
+fn check_song(sequence: &Sequence, folder: &Path) -> Result<(), DatasetError> {
+    let audio = &sequence.audio;
+    check_file(audio, FileKind::Audio)?;
+    let duration = song_duration(audio).map_err(|source| DatasetError::Audio {
+        path: audio.clone(),
+        source,
+    })?;
+    let config_error = |expected: String| DatasetError::Format {
+        path: folder.join("config.json"),
+        expected,
+    };
+    let start_s = sequence.audio_offset_s();
+    if start_s >= duration {
+        return Err(config_error(format!(
+            "start_position {} ({start_s:.2} s) within the song {} ({duration:.2} s long)",
+            sequence.start_position,
+            audio.display()
+        )));
+    }
+    if let Some(end) = sequence.end_position {
+        let end_s = end as f64 / FPS;
+        if end_s > duration + END_SLACK_S {
+            return Err(config_error(format!(
+                "end_position {end} ({end_s:.2} s) at most {END_SLACK_S} s after the end of the \
+                 song {} ({duration:.2} s long)",
+                audio.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The duration of the song at `path` in seconds, decoding all of it (MP3 headers do not
+/// always tell it); a song without samples is an error.
+fn song_duration(path: &Path) -> Result<f64, AudioError> {
+    let report = decode_mono_chunks(path, &DecodeOptions::default(), |_| {}, |_| {})?;
+    if report.source_frames == 0 {
+        return Err(AudioError::NoSamples {
+            path: path.to_path_buf(),
+        });
+    }
+    Ok(report.source_frames as f64 / f64::from(report.source_sample_rate))
 }
