@@ -158,38 +158,21 @@ fn create_private_dir(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Writes the embedded model directory to `dir` (inside the private cache folder), built under
-/// a temporary name and renamed into place, replacing whatever is there.
+/// Writes the embedded model directory to `dir` (inside the private cache folder): built in a
+/// temporary sibling folder and swapped into place whole, replacing whatever is there (a
+/// planted or broken copy; a concurrent process's identical copy is fine either way).
 fn unpack(dir: &Path) -> Result<()> {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_nanos());
-    let temp = PathBuf::from(format!(
-        "{}.tmp-{}-{nanos}",
-        dir.display(),
-        std::process::id()
-    ));
-    let snapshot = temp.join("snapshots").join(SNAPSHOT);
-    create_private_dir(&snapshot)?;
-    let written = (|| {
-        for (name, bytes) in FILES {
-            let path = snapshot.join(name);
-            std::fs::write(&path, bytes).map_err(|e| ModelError::io(&path, e))?;
-        }
-        let pointer = temp.join("MODEL");
-        std::fs::write(&pointer, pointer_text()).map_err(|e| ModelError::io(&pointer, e))
-    })();
-    if let Err(error) = written {
-        let _ = std::fs::remove_dir_all(&temp);
-        return Err(error);
+    let folder = atomic_file::AtomicDir::create(dir).map_err(|e| ModelError::io(dir, e))?;
+    for (name, bytes) in FILES {
+        let relative = Path::new("snapshots").join(SNAPSHOT).join(name);
+        folder
+            .write_file(&relative, bytes)
+            .map_err(|e| ModelError::io(dir.join(&relative), e))?;
     }
-    // Whatever was there failed the check (another process may have just renamed a good copy
-    // here: fine either way, the copies are identical).
-    let _ = std::fs::remove_dir_all(dir);
-    if std::fs::rename(&temp, dir).is_err() {
-        let _ = std::fs::remove_dir_all(&temp);
-    }
-    Ok(())
+    folder
+        .write_file("MODEL", pointer_text())
+        .map_err(|e| ModelError::io(dir.join("MODEL"), e))?;
+    folder.commit().map_err(|e| ModelError::io(dir, e))
 }
 
 /// The built-in choreography library (`models/builtin/choreography/`, made by

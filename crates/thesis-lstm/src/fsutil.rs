@@ -1,42 +1,25 @@
-//! Crash-safe file writes: a temporary file in the same directory, fsync, rename, fsync the
-//! directory. A reader sees the old file or the new one, never a torn one.
+//! File access for model directories: crash-safe writes (through the `atomic-file` crate: a
+//! reader sees the old file or the new one, never a torn one) and bounded reads of regular
+//! files only.
 
 use std::fs::{self, File};
-use std::io::Write;
 use std::path::Path;
 
 use crate::error::{Result, ThesisError};
 
-/// Writes `bytes` to `path` atomically.
+/// Writes `bytes` to `path` atomically (the workspace's one atomic write).
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy())
-        .unwrap_or_default();
-    let temp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let write = || -> std::io::Result<()> {
-        let mut file = File::create(&temp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        fs::rename(&temp, path)
-    };
-    write().map_err(|e| ThesisError::io(path, e))?;
-    sync_dir(dir)
+    atomic_file::write_atomic(path, bytes).map_err(|e| ThesisError::io(path, e))
 }
 
 /// Makes a directory's entries (new files, renames) durable.
 pub(crate) fn sync_dir(dir: &Path) -> Result<()> {
-    File::open(dir)
-        .and_then(|d| d.sync_all())
-        .map_err(|e| ThesisError::io(dir, e))
+    atomic_file::sync_dir(dir).map_err(|e| ThesisError::io(dir, e))
 }
 
 /// Flushes a file written by someone else (burnpack) to disk.
 pub(crate) fn sync_file(path: &Path) -> Result<()> {
-    File::open(path)
-        .and_then(|f| f.sync_all())
-        .map_err(|e| ThesisError::io(path, e))
+    atomic_file::sync_file(path).map_err(|e| ThesisError::io(path, e))
 }
 
 /// The largest file a model directory may hold: the thesis network's weights are 9.4 MB and
