@@ -119,3 +119,24 @@ def test_a_panic_in_the_core_is_an_exception() -> None:
         choreo._choreo._panic_for_tests("deliberate")
     # The interpreter is still fine.
     assert choreo.audio_features(np.zeros(16_000)).shape == (26, 755)
+
+
+def test_a_broken_skeleton_in_a_model_directory_names_its_file_and_line(tmp_path: Path) -> None:
+    """The model's skeleton.bvh is parsed when the model loads: its BVH error reaches Python
+    with the real file and line, not an invented name."""
+    import shutil
+
+    builtin = Path(__file__).resolve().parents[3] / "models" / "builtin"
+    model = tmp_path / "model"
+    shutil.copytree(builtin / "snapshots" / "builtin", model / "snapshots" / "builtin")
+    shutil.copy(builtin / "MODEL", model / "MODEL")
+    skeleton = model / "snapshots" / "builtin" / "skeleton.bvh"
+    lines = skeleton.read_text().splitlines(keepends=True)
+    offset = next(i for i, line in enumerate(lines) if line.strip().startswith("OFFSET"))
+    lines[offset] = "\tOFFSET 0.0 zero 0.0\n"
+    skeleton.write_text("".join(lines))
+    with pytest.raises(choreo.ModelError) as raised:
+        choreo.Model.load(model, method="thesis")
+    message = str(raised.value)
+    assert str(skeleton) in message
+    assert f"line {offset + 1}" in message
