@@ -9,19 +9,11 @@ const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
 
 /// Writes `channels` copies of `samples` (in [-1, 1]) as a 16-bit WAV.
 fn write_wav(path: &Path, sample_rate: u32, channels: u16, samples: &[f32]) {
-    let spec = hound::WavSpec {
-        channels,
-        sample_rate,
-        bits_per_sample: 16,
-        sample_format: hound::SampleFormat::Int,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
-    for &value in samples {
-        for _ in 0..channels {
-            writer.write_sample((value * 32_767.0) as i16).unwrap();
-        }
-    }
-    writer.finalize().unwrap();
+    let interleaved: Vec<i16> = samples
+        .iter()
+        .flat_map(|&value| std::iter::repeat_n((value * 32_767.0) as i16, channels.into()))
+        .collect();
+    test_support::write_wav_i16(path, sample_rate, channels, &interleaved);
 }
 
 fn tone(frequency: f64, sample_rate: u32, len: usize) -> Vec<f32> {
@@ -216,4 +208,90 @@ fn features_of_a_missing_file_exit_1_naming_the_file() {
         "{stderr}"
     );
     assert!(!npy.exists(), "no output is written");
+}
+
+/// `choreo OUTPUT_COMMAND` run under `umask`, through the shell (umask is per process).
+#[cfg(unix)]
+fn choreo_under_umask(umask: &str, args: &[&str]) -> Output {
+    let mut command = std::process::Command::new("sh");
+    command
+        .arg("-c")
+        .arg(format!("umask {umask}; exec \"$0\" \"$@\""))
+        .arg(CHOREO)
+        .args(args);
+    command.output().unwrap()
+}
+
+#[cfg(unix)]
+fn mode_of(path: &Path) -> u32 {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::metadata(path).unwrap().permissions().mode() & 0o777
+}
+
+/// Issue 15 item 9: `.npy`, `.wav` and `.bvh` outputs follow the umask when new, keep the mode
+/// of a file they replace, and leave no temporary file behind, also when the command fails.
+#[cfg(unix)]
+#[test]
+fn outputs_follow_the_umask_keep_a_replaced_mode_and_leave_no_temporary_file() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let song = dir.path().join("tone.wav");
+    write_wav(&song, 22_050, 1, &tone(440.0, 22_050, 22_050 * 2));
+    let song = song.to_str().unwrap();
+    let npy = dir.path().join("feats.npy");
+    let wav = dir.path().join("fast.wav");
+    let bvh = dir.path().join("dance.bvh");
+    let runs: [(&Path, Vec<&str>); 3] = [
+        (&npy, vec!["features", song, "-o", npy.to_str().unwrap()]),
+        (
+            &wav,
+            vec![
+                "stretch",
+                song,
+                "--rate",
+                "1.25",
+                "-o",
+                wav.to_str().unwrap(),
+            ],
+        ),
+        (&bvh, vec!["dance", song, "-o", bvh.to_str().unwrap()]),
+    ];
+    for (output, args) in &runs {
+        assert_success(&choreo_under_umask("022", args));
+        assert_eq!(mode_of(output), 0o644, "{}", output.display());
+        std::fs::remove_file(output).unwrap();
+        assert_success(&choreo_under_umask("077", args));
+        assert_eq!(mode_of(output), 0o600, "{}", output.display());
+        // Replacing a 0640 file keeps 0640 whatever the umask.
+        std::fs::set_permissions(output, std::fs::Permissions::from_mode(0o640)).unwrap();
+        assert_success(&choreo_under_umask("000", args));
+        assert_eq!(mode_of(output), 0o640, "{}", output.display());
+    }
+    // A failing run (the song is not audio) leaves the outputs as they were and no temporary.
+    let not_audio = dir.path().join("notes.wav");
+    std::fs::write(&not_audio, b"these are not samples").unwrap();
+    let before = std::fs::read(&npy).unwrap();
+    let failed = choreo(&[
+        "features",
+        not_audio.to_str().unwrap(),
+        "-o",
+        npy.to_str().unwrap(),
+    ]);
+    assert_eq!(failed.status.code(), Some(1), "{failed:?}");
+    assert_eq!(std::fs::read(&npy).unwrap(), before);
+    let mut names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "dance.bvh",
+            "fast.wav",
+            "feats.npy",
+            "notes.wav",
+            "tone.wav"
+        ]
+    );
 }
