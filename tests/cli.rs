@@ -6,19 +6,14 @@ use std::process::Command;
 const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
 
 fn write_tone(path: &std::path::Path, seconds: f32) {
-    let spec = hound::WavSpec {
-        channels: 1,
-        sample_rate: 16_000,
-        bits_per_sample: 16,
-        sample_format: hound::SampleFormat::Int,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
-    for n in 0..(seconds * 16_000.0) as usize {
-        let t = n as f32 / 16_000.0;
-        let value = 0.4 * (2.0 * std::f32::consts::PI * 330.0 * t).sin();
-        writer.write_sample((value * 20_000.0) as i16).unwrap();
-    }
-    writer.finalize().unwrap();
+    let samples: Vec<i16> = (0..(seconds * 16_000.0) as usize)
+        .map(|n| {
+            let t = n as f32 / 16_000.0;
+            let value = 0.4 * (2.0 * std::f32::consts::PI * 330.0 * t).sin();
+            (value * 20_000.0) as i16
+        })
+        .collect();
+    test_support::write_wav_i16(path, 16_000, 1, &samples);
 }
 
 #[test]

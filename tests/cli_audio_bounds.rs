@@ -6,6 +6,7 @@
 
 use std::path::Path;
 use std::process::{Command, Output};
+use test_support::{write_wav_f32, write_wav_i16};
 
 const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
 
@@ -33,34 +34,6 @@ fn assert_error_exit(output: &Output, what: &str) -> String {
     stderr
 }
 
-fn write_int16(path: &Path, sample_rate: u32, samples: &[i16]) {
-    let spec = hound::WavSpec {
-        channels: 1,
-        sample_rate,
-        bits_per_sample: 16,
-        sample_format: hound::SampleFormat::Int,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
-    for &sample in samples {
-        writer.write_sample(sample).unwrap();
-    }
-    writer.finalize().unwrap();
-}
-
-fn write_float(path: &Path, sample_rate: u32, samples: &[f32]) {
-    let spec = hound::WavSpec {
-        channels: 1,
-        sample_rate,
-        bits_per_sample: 32,
-        sample_format: hound::SampleFormat::Float,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
-    for &sample in samples {
-        writer.write_sample(sample).unwrap();
-    }
-    writer.finalize().unwrap();
-}
-
 /// One second of a 440 Hz tone at 16 kHz, amplitude 0.5.
 fn tone() -> Vec<f32> {
     (0..16_000)
@@ -77,7 +50,7 @@ fn a_normal_song_still_works_under_the_same_limits() {
     // The control: the limits themselves do not make the commands fail.
     let dir = tempfile::tempdir().unwrap();
     let song = dir.path().join("tone.wav");
-    write_float(&song, 16_000, &tone());
+    write_wav_f32(&song, 16_000, 1, &tone());
     let npy = dir.path().join("feats.npy");
     let output = choreo_limited(&["features", str(&song), "-o", str(&npy)]);
     assert!(
@@ -111,7 +84,7 @@ fn a_one_hertz_header_is_refused_by_features_and_beats() {
     let dir = tempfile::tempdir().unwrap();
     // 32 KB of samples that the header says last 4.4 hours.
     let song = dir.path().join("one-hertz.wav");
-    write_int16(&song, 1, &vec![1_000i16; 16_000]);
+    write_wav_i16(&song, 1, 1, &vec![1_000i16; 16_000]);
     let npy = dir.path().join("feats.npy");
     let output = choreo_limited(&["features", str(&song), "-o", str(&npy)]);
     let stderr = assert_error_exit(&output, "features");
@@ -130,7 +103,7 @@ fn a_one_hertz_header_is_refused_by_features_and_beats() {
 fn stretch_rates_far_out_of_range_are_refused_naming_the_option() {
     let dir = tempfile::tempdir().unwrap();
     let song = dir.path().join("tone.wav");
-    write_float(&song, 16_000, &tone());
+    write_wav_f32(&song, 16_000, 1, &tone());
     for rate in ["1e-9", "1e9"] {
         let out = dir.path().join(format!("stretched-{rate}.wav"));
         let output = choreo_limited(&["stretch", str(&song), "--rate", rate, "-o", str(&out)]);
@@ -151,7 +124,7 @@ fn a_stretch_that_would_be_empty_is_an_error_not_an_empty_wav() {
     let dir = tempfile::tempdir().unwrap();
     // Four samples ten times faster: round(0.4) = 0 samples.
     let song = dir.path().join("four.wav");
-    write_float(&song, 16_000, &[0.1, 0.2, 0.3, 0.4]);
+    write_wav_f32(&song, 16_000, 1, &[0.1, 0.2, 0.3, 0.4]);
     let out = dir.path().join("empty.wav");
     let output = choreo_limited(&["stretch", str(&song), "--rate", "10", "-o", str(&out)]);
     let stderr = assert_error_exit(&output, "empty stretch");
@@ -164,7 +137,7 @@ fn a_stretch_that_would_be_empty_is_an_error_not_an_empty_wav() {
 fn absurd_fft_sizes_and_sample_rates_are_refused_naming_the_option() {
     let dir = tempfile::tempdir().unwrap();
     let song = dir.path().join("tone.wav");
-    write_float(&song, 16_000, &tone());
+    write_wav_f32(&song, 16_000, 1, &tone());
     let npy = dir.path().join("feats.npy");
     for (option, value) in [
         ("--n-fft", "100000000"),
@@ -188,7 +161,7 @@ fn huge_float_samples_are_refused_by_features_and_dance() {
         let song = dir.path().join(name);
         let mut samples = tone();
         samples[8_000] = value;
-        write_float(&song, 16_000, &samples);
+        write_wav_f32(&song, 16_000, 1, &samples);
 
         let npy = dir.path().join("feats.npy");
         let output = choreo_limited(&["features", str(&song), "-o", str(&npy)]);

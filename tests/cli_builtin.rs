@@ -9,20 +9,15 @@ const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
 
 /// Two seconds of a tone with clicks, 16 kHz mono.
 fn write_song(path: &Path) {
-    let spec = hound::WavSpec {
-        channels: 1,
-        sample_rate: 16_000,
-        bits_per_sample: 16,
-        sample_format: hound::SampleFormat::Int,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
-    for n in 0..32_000 {
-        let t = n as f32 / 16_000.0;
-        let click = if n % 8000 < 200 { 0.5 } else { 0.0 };
-        let value = 0.3 * (2.0 * std::f32::consts::PI * 440.0 * t).sin() + click;
-        writer.write_sample((value * 20_000.0) as i16).unwrap();
-    }
-    writer.finalize().unwrap();
+    let samples: Vec<i16> = (0..32_000)
+        .map(|n| {
+            let t = n as f32 / 16_000.0;
+            let click = if n % 8000 < 200 { 0.5 } else { 0.0 };
+            let value = 0.3 * (2.0 * std::f32::consts::PI * 440.0 * t).sin() + click;
+            (value * 20_000.0) as i16
+        })
+        .collect();
+    test_support::write_wav_i16(path, 16_000, 1, &samples);
 }
 
 /// `choreo dance --method thesis SONG -o OUT` with the cache under `cache`.

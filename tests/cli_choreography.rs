@@ -16,6 +16,7 @@ use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
+use test_support::skip;
 
 const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
 /// Frames per second of every generated dance.
@@ -24,41 +25,26 @@ const FPS: f64 = 26.0;
 const BPM: f64 = 100.0;
 const SONG_SECONDS: f64 = 12.0;
 
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|value| value == "true")
-}
-
-/// Prints "skipped: ..." (or fails under CI=true).
-fn skip(test: &str, why: &str) {
-    assert!(!in_ci(), "{test}: {why}, and CI=true");
-    eprintln!("skipped: {test}: {why}");
-}
-
 /// A click track: a short decaying 1.5 kHz burst (with a thump under it) on every beat at
 /// `bpm`, silence between, 22.05 kHz mono.
 fn write_clicks(path: &Path, bpm: f64, seconds: f64) {
     const RATE: u32 = 22_050;
-    let spec = hound::WavSpec {
-        channels: 1,
-        sample_rate: RATE,
-        bits_per_sample: 16,
-        sample_format: hound::SampleFormat::Int,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
     let beat = 60.0 / bpm;
-    for n in 0..(seconds * RATE as f64).round() as usize {
-        let t = n as f64 / RATE as f64;
-        let since = t % beat;
-        let value = if since < 0.06 {
-            let decay = (-since / 0.012).exp();
-            let tau = 2.0 * std::f64::consts::PI;
-            decay * (0.6 * (tau * 1500.0 * since).sin() + 0.3 * (tau * 110.0 * since).sin())
-        } else {
-            0.0
-        };
-        writer.write_sample((value * 30_000.0) as i16).unwrap();
-    }
-    writer.finalize().unwrap();
+    let samples: Vec<i16> = (0..(seconds * RATE as f64).round() as usize)
+        .map(|n| {
+            let t = n as f64 / RATE as f64;
+            let since = t % beat;
+            let value = if since < 0.06 {
+                let decay = (-since / 0.012).exp();
+                let tau = 2.0 * std::f64::consts::PI;
+                decay * (0.6 * (tau * 1500.0 * since).sin() + 0.3 * (tau * 110.0 * since).sin())
+            } else {
+                0.0
+            };
+            (value * 30_000.0) as i16
+        })
+        .collect();
+    test_support::write_wav_i16(path, RATE, 1, &samples);
 }
 
 /// Runs `choreo ARGS`.
@@ -284,19 +270,7 @@ fn an_unknown_method_fails_with_one_line_naming_the_accepted_values() {
 
 /// The shared Dance-with-Melody folder, or `None` after [`skip`].
 fn shared_dance_with_melody(test: &str) -> Option<PathBuf> {
-    let data = std::env::var_os("CHOREO_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("/work/shared/data"));
-    let folder = data.join("dance-with-melody");
-    if folder.is_dir() {
-        Some(folder)
-    } else {
-        skip(
-            test,
-            &format!("{} is missing (set CHOREO_DATA)", folder.display()),
-        );
-        None
-    }
+    test_support::shared_path(test, "dance-with-melody")
 }
 
 /// `choreo dataset import dance-with-melody SHARED DIR/data`: the imported data set.

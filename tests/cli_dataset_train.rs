@@ -11,20 +11,15 @@ const FPS: f64 = 26.0;
 
 /// A tone (with clicks) of `seconds` at 16 kHz.
 fn write_song(path: &Path, seconds: f32, pitch_hz: f32) {
-    let spec = hound::WavSpec {
-        channels: 1,
-        sample_rate: 16_000,
-        bits_per_sample: 16,
-        sample_format: hound::SampleFormat::Int,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
-    for n in 0..(seconds * 16_000.0) as usize {
-        let t = n as f32 / 16_000.0;
-        let click = if n % 8000 < 200 { 0.5 } else { 0.0 };
-        let value = 0.3 * (2.0 * std::f32::consts::PI * pitch_hz * t).sin() + click;
-        writer.write_sample((value * 20_000.0) as i16).unwrap();
-    }
-    writer.finalize().unwrap();
+    let samples: Vec<i16> = (0..(seconds * 16_000.0) as usize)
+        .map(|n| {
+            let t = n as f32 / 16_000.0;
+            let click = if n % 8000 < 200 { 0.5 } else { 0.0 };
+            let value = 0.3 * (2.0 * std::f32::consts::PI * pitch_hz * t).sin() + click;
+            (value * 20_000.0) as i16
+        })
+        .collect();
+    test_support::write_wav_i16(path, 16_000, 1, &samples);
 }
 
 /// A two-joint BVH of `frames` frames at 26 fps that swings its spine.

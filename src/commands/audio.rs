@@ -4,7 +4,7 @@ use anyhow::{Context, Result, bail};
 use choreo_model::audio_features::{
     Audio, DecodeOptions, DecodeReport, FeatureConfig, MAX_DURATION_SECONDS, MAX_HOP_LENGTH,
     MAX_N_FFT, MAX_SAMPLE_RATE, MAX_STRETCH_RATE, MIN_N_FFT, MIN_SAMPLE_RATE, MIN_STRETCH_RATE,
-    beat_track, features_from_file, load_mono, time_stretch,
+    beat_track, check_sample_rate, features_from_file, load_mono, time_stretch,
 };
 use clap::Args;
 use clap::builder::{RangedU64ValueParser, TypedValueParser, ValueParser};
@@ -41,7 +41,7 @@ pub struct FeaturesArgs {
     #[arg(long, default_value_t = FeatureConfig::default().fps)]
     fps: u32,
     /// Sample rate the song is resampled to, in Hz (4000 to 384000).
-    #[arg(long, default_value_t = FeatureConfig::default().sample_rate, value_parser = sample_rate_parser())]
+    #[arg(long, default_value_t = FeatureConfig::default().sample_rate, value_parser = ValueParser::new(parse_sample_rate))]
     sr: u32,
     /// FFT size of each slice's STFT, in samples (16 to 65536, any size).
     #[arg(long, default_value_t = FeatureConfig::default().n_fft, value_parser = usize_parser(MIN_N_FFT, MAX_N_FFT))]
@@ -80,10 +80,14 @@ pub struct BeatsArgs {
     decode: DecodeArgs,
 }
 
-/// `--sr`: the crate's sample-rate bounds, so that clap names the option.
-fn sample_rate_parser() -> impl TypedValueParser<Value = u32> {
-    RangedU64ValueParser::<u32>::new()
-        .range(u64::from(MIN_SAMPLE_RATE)..=u64::from(MAX_SAMPLE_RATE))
+/// `--sr`: a whole number of Hz that the crate's sample-rate check accepts (clap names the
+/// option and the value).
+fn parse_sample_rate(text: &str) -> Result<u32, String> {
+    let rate: u32 = text.trim().parse().map_err(|_| {
+        format!("expected a sample rate between {MIN_SAMPLE_RATE} and {MAX_SAMPLE_RATE} Hz")
+    })?;
+    check_sample_rate("--sr", rate).map_err(|error| error.to_string())?;
+    Ok(rate)
 }
 
 /// A `usize` option within `min..=max`.

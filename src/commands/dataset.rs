@@ -2,10 +2,13 @@
 
 use anyhow::{Context, Result};
 use choreo_model::bvh::rotations::DVec3;
+use choreo_model::dataset::Split;
 use choreo_model::dataset::dance_with_melody::{
-    ImportOptions, ImportedSequence, SequenceQuality, import,
+    DRAWING_PARENTS, DRAWING_POINT_COUNT, FPS, ImportOptions, ImportedSequence, POINT_COUNT,
+    SequenceQuality, drawing_points, import, list_sequences,
 };
 use choreo_model::render::{ContactSheet, Figure, RenderOptions, Scene};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -31,30 +34,16 @@ pub struct SubsetArgs {
     /// The folder to write the subset's dataset.toml to (created if missing).
     #[arg(short, long)]
     output: PathBuf,
-    /// Put every pair of the subset in this split instead of keeping DATA's.
-    #[arg(long, value_enum)]
-    split: Option<SplitArg>,
+    /// Put every pair of the subset in this split (train: fits the model; val: held out to
+    /// choose models and stop training; test: held out for the final evaluation) instead of
+    /// keeping DATA's.
+    #[arg(long, value_parser = split_parser())]
+    split: Option<Split>,
 }
 
-/// A split on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum SplitArg {
-    /// Used to fit the model.
-    Train,
-    /// Held out to choose models and stop training.
-    Val,
-    /// Held out for the final evaluation.
-    Test,
-}
-
-impl From<SplitArg> for choreo_model::dataset::Split {
-    fn from(split: SplitArg) -> Self {
-        match split {
-            SplitArg::Train => choreo_model::dataset::Split::Train,
-            SplitArg::Val => choreo_model::dataset::Split::Val,
-            SplitArg::Test => choreo_model::dataset::Split::Test,
-        }
-    }
+/// A split on the command line, by its name in dataset.toml.
+fn split_parser() -> impl TypedValueParser<Value = Split> {
+    PossibleValuesParser::new(Split::ALL.map(Split::name)).try_map(|name| name.parse::<Split>())
 }
 
 /// The data sets `choreo dataset import` knows.
@@ -91,13 +80,9 @@ pub fn run(command: DatasetCommand) -> Result<()> {
 }
 
 fn subset(args: &SubsetArgs) -> Result<()> {
-    let manifest = choreo_model::dataset::write_subset(
-        &args.data,
-        &args.pairs,
-        args.split.map(Into::into),
-        &args.output,
-    )
-    .with_context(|| format!("taking a subset of {}", args.data.display()))?;
+    let manifest =
+        choreo_model::dataset::write_subset(&args.data, &args.pairs, args.split, &args.output)
+            .with_context(|| format!("taking a subset of {}", args.data.display()))?;
     println!(
         "wrote {} with {} of the pairs of {}",
         args.output
@@ -111,7 +96,10 @@ fn subset(args: &SubsetArgs) -> Result<()> {
 
 fn import_dance_with_melody(args: &ImportArgs) -> Result<()> {
     let started = Instant::now();
-    let progress = ProgressBar::new(32).with_style(
+    let sequences = list_sequences(&args.src)
+        .with_context(|| format!("importing {}", args.src.display()))?
+        .len();
+    let progress = ProgressBar::new(sequences as u64).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} sequences {msg}")
             .expect("a valid template"),
     );
@@ -148,7 +136,7 @@ fn quality_line(q: &SequenceQuality) -> String {
          max Euler step {:.1} deg  fallbacks {}  gimbal hand-offs {}",
         q.name,
         q.frames,
-        format!("{:?}", q.split).to_lowercase(),
+        q.split,
         fit.mean_angle_deg,
         fit.p95_angle_deg,
         fit.mean_position_error,
@@ -173,7 +161,7 @@ fn print_summary(qualities: &[SequenceQuality], destination: &Path, seconds: f64
         "imported {} sequences ({} frames, {:.1} min) into {} in {:.1} s",
         qualities.len(),
         frames,
-        frames as f64 / 25.0 / 60.0,
+        frames as f64 / FPS / 60.0,
         destination.display(),
         seconds
     );
@@ -197,56 +185,32 @@ fn print_summary(qualities: &[SequenceQuality], destination: &Path, seconds: f64
     );
 }
 
-/// Parent of each source point in the drawing: the authors' lines, as a tree through two
-/// extra points, the neck (23, middle of the shoulders) and the head centre (24).
-const SOURCE_PARENTS: [Option<usize>; 25] = [
-    Some(24),
-    Some(0),
-    None,
-    Some(23),
-    Some(3),
-    Some(4),
-    Some(5),
-    Some(2),
-    Some(7),
-    Some(8),
-    Some(9),
-    Some(9),
-    Some(23),
-    Some(12),
-    Some(13),
-    Some(14),
-    Some(2),
-    Some(16),
-    Some(17),
-    Some(18),
-    Some(18),
-    Some(14),
-    Some(6),
-    Some(2),
-    Some(23),
-];
-
-/// The source points, moved by the same per-frame vector as the skeleton (minus the BVH's
-/// root translation), so that both stay in the middle of every picture.
+/// The source points (the dataset crate's drawing of them), moved by the same per-frame vector
+/// as the skeleton (minus the BVH's root translation), so that both stay in the middle of every
+/// picture. The points are named by number: no name says "head", so the renderer draws no head
+/// ball over the imported skeleton's.
 fn source_figure(done: &ImportedSequence) -> Result<Figure> {
     let points = &done.sequence.points;
-    let mut positions = Vec::with_capacity(done.sequence.frame_count() * SOURCE_PARENTS.len());
-    let frames = points.chunks_exact(choreo_model::dataset::dance_with_melody::POINT_COUNT);
-    for (frame, values) in frames.zip(done.bvh.motion.frames()) {
+    let mut positions = Vec::with_capacity(done.sequence.frame_count() * DRAWING_POINT_COUNT);
+    for (frame, values) in points
+        .chunks_exact(POINT_COUNT)
+        .zip(done.bvh.motion.frames())
+    {
         let root = DVec3::new(values[0], values[1], values[2]);
-        let moved = |point: DVec3| (point - root).as_vec3().to_array();
-        positions.extend(frame.iter().map(|&point| moved(point)));
-        positions.push(moved((frame[3] + frame[12]) / 2.0));
-        positions.push(moved((frame[0] + frame[1]) / 2.0));
+        let frame = frame.try_into().expect("chunks of POINT_COUNT points");
+        positions.extend(
+            drawing_points(frame)
+                .iter()
+                .map(|&point| (point - root).as_vec3().to_array()),
+        );
     }
-    let names = (0..SOURCE_PARENTS.len())
+    let names = (0..DRAWING_POINT_COUNT)
         .map(|n| format!("point {n}"))
         .collect();
     Ok(Figure::new(
-        25.0,
+        FPS,
         names,
-        SOURCE_PARENTS.to_vec(),
+        DRAWING_PARENTS.to_vec(),
         positions,
     )?)
 }

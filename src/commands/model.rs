@@ -3,7 +3,7 @@
 use anyhow::{Context, Result};
 use choreo_model::dataset::Split;
 use choreo_model::evaluation::{
-    DanceEvaluation, EvalOptions, evaluate_dances_with, evaluation_text, split_name,
+    DanceEvaluation, EvalOptions, evaluate_dances_with, evaluation_text,
 };
 use choreo_model::thesis::pipeline::{EvalReport, Scores};
 use choreo_model::thesis::{
@@ -11,6 +11,7 @@ use choreo_model::thesis::{
 };
 use choreo_model::{Choreographer, DanceOptions, Method, train_choreography};
 use clap::Args;
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -67,15 +68,21 @@ pub struct DanceArgs {
     seed: u64,
 }
 
-/// Which songs `choreo eval` dances and scores.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+/// Which songs `choreo eval` dances and scores: those of one split (`val`: new to every
+/// generator trained on this data set; `train`: the ones the generators learned from), or
+/// `all` (one table per split, train first).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum EvalSplit {
-    /// The validation songs: new to every generator trained on this data set.
-    Val,
-    /// The training songs: the ones the generators learned from.
-    Train,
+    /// The songs of one split.
+    One(Split),
     /// One table per split, train first.
     All,
+}
+
+/// `--split`: `val` or `train` (the dataset crate's names of the splits) or `all`.
+fn eval_split_parser() -> impl TypedValueParser<Value = EvalSplit> {
+    PossibleValuesParser::new([Split::Val.name(), Split::Train.name(), "all"])
+        .map(|name| name.parse::<Split>().map_or(EvalSplit::All, EvalSplit::One))
 }
 
 /// Arguments of `choreo eval`.
@@ -96,7 +103,7 @@ pub struct EvalArgs {
     /// another training dance than the song's own) or `all` (one table per split, train
     /// first; JSON `{"dance": {"train": ..., "val": ...}}`, --report writes DIR/train and
     /// DIR/val). The FID reference is all real dances either way.
-    #[arg(long, value_enum, default_value_t = EvalSplit::Val)]
+    #[arg(long, default_value = "val", value_parser = eval_split_parser())]
     split: EvalSplit,
     /// A model directory: its choreography library and/or thesis network replace the
     /// built-in ones in the table.
@@ -343,9 +350,8 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         }
         _ => None,
     };
-    let splits: &[Split] = match args.split {
-        EvalSplit::Val => &[Split::Val],
-        EvalSplit::Train => &[Split::Train],
+    let splits: &[Split] = match &args.split {
+        EvalSplit::One(split) => std::slice::from_ref(split),
         EvalSplit::All => &[Split::Train, Split::Val],
     };
     // The dance metrics need songs of the split; a data set without a validation split
@@ -371,7 +377,7 @@ pub fn eval(args: EvalArgs) -> Result<()> {
             continue;
         }
         let report = match (&args.report, args.split) {
-            (Some(dir), EvalSplit::All) => Some(dir.join(split_name(split))),
+            (Some(dir), EvalSplit::All) => Some(dir.join(split.name())),
             (dir, _) => dir.clone(),
         };
         let options = EvalOptions {
@@ -386,7 +392,7 @@ pub fn eval(args: EvalArgs) -> Result<()> {
         let evaluation = evaluate_dances_with(&args.data, &options, |progress| {
             bar.set_length(progress.total as u64);
             bar.set_position(progress.done as u64);
-            bar.set_message(format!("({}): {}", split_name(split), progress.what));
+            bar.set_message(format!("({}): {}", split.name(), progress.what));
             std::ops::ControlFlow::Continue(())
         })
         .with_context(|| format!("evaluating on {}", args.data.display()))?;
@@ -413,10 +419,7 @@ pub fn eval(args: EvalArgs) -> Result<()> {
                 evaluations
                     .iter()
                     .map(|(split, evaluation)| {
-                        Ok((
-                            split_name(*split).to_string(),
-                            serde_json::to_value(evaluation)?,
-                        ))
+                        Ok((split.name().to_string(), serde_json::to_value(evaluation)?))
                     })
                     .collect::<Result<_>>()?,
             ),
@@ -434,7 +437,7 @@ pub fn eval(args: EvalArgs) -> Result<()> {
                 Some(evaluation) => print!("{}", evaluation_text(evaluation)),
                 None => println!(
                     "no {} pairs in {}: the dance metrics need songs of that split",
-                    split_name(*split),
+                    split.name(),
                     args.data.display()
                 ),
             }
@@ -447,7 +450,7 @@ pub fn eval(args: EvalArgs) -> Result<()> {
             for (split, evaluation) in &evaluations {
                 if evaluation.is_some() {
                     let dir = match args.split {
-                        EvalSplit::All => dir.join(split_name(*split)),
+                        EvalSplit::All => dir.join(split.name()),
                         _ => dir.clone(),
                     };
                     println!("report: {}", dir.join("report.md").display());
@@ -492,10 +495,10 @@ fn eval_table(report: &EvalReport) -> String {
         row(&sequence.name, &sequence.split, &sequence.scores);
     }
     if let Some(train) = &report.train {
-        row("ALL", "train", train);
+        row("ALL", Split::Train.name(), train);
     }
     if let Some(validation) = &report.validation {
-        row("ALL", "val", validation);
+        row("ALL", Split::Val.name(), validation);
     }
     table
 }

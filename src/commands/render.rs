@@ -9,10 +9,6 @@ use clap::Args;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Sample rate of the song segment embedded in an HTML page: plenty for a preview, and half
-/// the size of CD rate.
-const PAGE_SAMPLE_RATE: u32 = 22_050;
-
 /// Arguments of `choreo render`.
 #[derive(Args)]
 pub struct RenderArgs {
@@ -102,16 +98,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
         let started = Instant::now();
         match kind {
             Output::Html => {
-                let clip = match &args.audio {
-                    Some(song) => Some(AudioClip::segment_of_song(
-                        song,
-                        song_start,
-                        figure.duration(),
-                        PAGE_SAMPLE_RATE,
-                    )?),
-                    None => None,
-                };
-                choreo_model::render::write_html_player(scene, clip.as_ref(), &options, path)?;
+                // The render crate's one player page, the same as Python's `Motion.to_html`.
+                choreo_model::render::write_player_page(
+                    scene,
+                    args.audio.as_deref(),
+                    song_start,
+                    &options,
+                    path,
+                )?;
             }
             Output::Gif => {
                 if args.audio.is_some() {

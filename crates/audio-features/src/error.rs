@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 /// Everything that can go wrong while decoding a song or computing its features.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum AudioError {
     /// The file does not exist.
     #[error("{path}: no such file")]

@@ -58,8 +58,18 @@ pub const MIN_STRETCH_RATE: f64 = 0.1;
 pub const MAX_STRETCH_RATE: f64 = 10.0;
 
 /// `rate` is within [`MIN_SAMPLE_RATE`]..=[`MAX_SAMPLE_RATE`]; otherwise an
-/// [`AudioError::InvalidParameter`] naming the parameter `name`.
-pub(crate) fn check_sample_rate(name: &'static str, rate: u32) -> Result<(), AudioError> {
+/// [`AudioError::InvalidParameter`] naming the parameter `name`. The one check of a sample
+/// rate given by a caller: the decoder's resampling target, the feature configuration, and the
+/// front ends' own parameters (the CLI's `--sr`, Python's `sr=`) all go through it.
+///
+/// ```
+/// use audio_features::check_sample_rate;
+///
+/// assert!(check_sample_rate("sr", 22_050).is_ok());
+/// let error = check_sample_rate("sr", 0).unwrap_err().to_string();
+/// assert!(error.contains("sr = 0") && error.contains("between 4000 and 384000 Hz"), "{error}");
+/// ```
+pub fn check_sample_rate(name: &'static str, rate: u32) -> Result<(), AudioError> {
     if (MIN_SAMPLE_RATE..=MAX_SAMPLE_RATE).contains(&rate) {
         Ok(())
     } else {

@@ -9,34 +9,7 @@ use audio_features::{
     stft_features, time_stretch,
 };
 use std::path::{Path, PathBuf};
-
-fn write_int16(path: &Path, sample_rate: u32, samples: &[i16]) {
-    let spec = hound::WavSpec {
-        channels: 1,
-        sample_rate,
-        bits_per_sample: 16,
-        sample_format: hound::SampleFormat::Int,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
-    for &sample in samples {
-        writer.write_sample(sample).unwrap();
-    }
-    writer.finalize().unwrap();
-}
-
-fn write_float(path: &Path, sample_rate: u32, channels: u16, samples: &[f32]) {
-    let spec = hound::WavSpec {
-        channels,
-        sample_rate,
-        bits_per_sample: 32,
-        sample_format: hound::SampleFormat::Float,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
-    for &sample in samples {
-        writer.write_sample(sample).unwrap();
-    }
-    writer.finalize().unwrap();
-}
+use test_support::{write_wav_f32, write_wav_i16};
 
 /// Overwrites the size of the data chunk of the WAV at `path` (the file keeps its samples).
 fn claim_data_bytes(path: &Path, bytes: u32) {
@@ -93,7 +66,7 @@ fn in_temp(name: &str) -> (tempfile::TempDir, PathBuf) {
 fn a_one_hz_header_is_an_invalid_sample_rate_naming_the_file() {
     // 32 KB of samples that the header says last 16 000 s (4.4 h) at 1 Hz.
     let (_dir, path) = in_temp("one-hertz.wav");
-    write_int16(&path, 1, &vec![1_000i16; 16_000]);
+    write_wav_i16(&path, 1, 1, &vec![1_000i16; 16_000]);
     let by_decode = decode(&path).unwrap_err();
     let by_features = features(&path).unwrap_err();
     let by_target = load_mono(&path, Some(22_050), &DecodeOptions::default()).unwrap_err();
@@ -115,7 +88,7 @@ fn source_rates_just_outside_the_bounds_are_rejected() {
     // (Not 4e9: the byte rate hound writes in the header would overflow its 32 bits.)
     for rate in [MIN_SAMPLE_RATE - 1, MAX_SAMPLE_RATE + 1, 1_000_000_000] {
         let path = dir.path().join(format!("rate-{rate}.wav"));
-        write_int16(&path, rate, &[1, 2, 3, 4]);
+        write_wav_i16(&path, rate, 1, &[1, 2, 3, 4]);
         let error = decode(&path).unwrap_err();
         assert!(
             matches!(error, AudioError::InvalidSampleRate { rate: r, .. } if r == rate),
@@ -132,7 +105,7 @@ fn source_rates_at_the_bounds_decode_resample_and_give_finite_features() {
         let path = dir.path().join(format!("rate-{rate}.wav"));
         // Half a second.
         let len = rate as usize / 2;
-        write_float(&path, rate, 1, &tone(len, 0.5));
+        write_wav_f32(&path, rate, 1, &tone(len, 0.5));
         let samples = decode(&path).unwrap();
         assert_eq!(samples.len(), len, "{rate} Hz");
         let (audio, report) = load_mono(&path, Some(16_000), &DecodeOptions::default()).unwrap();
@@ -148,7 +121,7 @@ fn source_rates_at_the_bounds_decode_resample_and_give_finite_features() {
 #[test]
 fn target_rates_outside_the_bounds_name_the_parameter() {
     let (_dir, path) = in_temp("ok.wav");
-    write_int16(&path, 16_000, &[1, 2, 3, 4]);
+    write_wav_i16(&path, 16_000, 1, &[1, 2, 3, 4]);
     for rate in [0, MIN_SAMPLE_RATE - 1, MAX_SAMPLE_RATE + 1, 4_000_000_000] {
         let message = assert_parameter(
             load_mono(&path, Some(rate), &DecodeOptions::default()),
@@ -179,7 +152,7 @@ fn target_rates_outside_the_bounds_name_the_parameter() {
 #[test]
 fn a_header_longer_than_two_hours_is_too_long_before_anything_is_read() {
     let (_dir, path) = in_temp("long.wav");
-    write_int16(&path, 4_000, &[1; 100]);
+    write_wav_i16(&path, 4_000, 1, &[1; 100]);
     // One frame more than 2 hours at 4 kHz (2 bytes per frame).
     let frames = MAX_DURATION_SECONDS as u32 * 4_000 + 1;
     claim_data_bytes(&path, frames * 2);
@@ -196,7 +169,7 @@ fn a_header_longer_than_two_hours_is_too_long_before_anything_is_read() {
     }
     // A header of 12 hours at 44.1 kHz (near the largest data chunk a WAV can declare).
     let (_dir, path) = in_temp("longer.wav");
-    write_int16(&path, 44_100, &[1; 100]);
+    write_wav_i16(&path, 44_100, 1, &[1; 100]);
     claim_data_bytes(&path, 44_100 * 3_600 * 12 * 2);
     assert!(matches!(decode(&path), Err(AudioError::TooLong { .. })));
 }
@@ -206,7 +179,7 @@ fn a_header_of_exactly_two_hours_passes_the_duration_bound_and_is_truncated() {
     // Exactly the limit is allowed; the file only holds 100 of its frames, which is found
     // from the file's size before the 2-hour output is allocated.
     let (_dir, path) = in_temp("two-hours.wav");
-    write_int16(&path, 4_000, &[1; 100]);
+    write_wav_i16(&path, 4_000, 1, &[1; 100]);
     claim_data_bytes(&path, MAX_DURATION_SECONDS as u32 * 4_000 * 2);
     for error in [decode(&path).unwrap_err(), features(&path).unwrap_err()] {
         match &error {
@@ -232,7 +205,7 @@ fn huge_finite_float_samples_are_out_of_range_naming_the_file() {
         // Stereo, the bad value in frame 3's right channel, after valid samples.
         let mut samples = tone(8_000, 0.5);
         samples[7] = bad;
-        write_float(&path, 8_000, 2, &samples);
+        write_wav_f32(&path, 8_000, 2, &samples);
         let by_target = load_mono(&path, Some(16_000), &DecodeOptions::default()).unwrap_err();
         for error in [
             decode(&path).unwrap_err(),
@@ -269,7 +242,7 @@ fn samples_at_full_scale_and_at_the_bound_give_finite_features() {
                 }
             })
             .collect();
-        write_float(&path, 44_100, 1, &samples);
+        write_wav_f32(&path, 44_100, 1, &samples);
         assert_eq!(decode(&path).unwrap(), samples);
         let features = features(&path).unwrap();
         assert_eq!(features.frames, 26);
@@ -300,7 +273,7 @@ fn non_finite_float_samples_are_still_non_finite_errors() {
     let (_dir, path) = in_temp("nan.wav");
     let mut samples = tone(100, 0.5);
     samples[10] = f32::NAN;
-    write_float(&path, 8_000, 1, &samples);
+    write_wav_f32(&path, 8_000, 1, &samples);
     let error = decode(&path).unwrap_err();
     assert!(
         matches!(error, AudioError::NonFiniteSample { index: 10, .. }),
@@ -312,7 +285,7 @@ fn non_finite_float_samples_are_still_non_finite_errors() {
 #[test]
 fn empty_audio_keeps_its_errors() {
     let (_dir, path) = in_temp("no-samples.wav");
-    write_int16(&path, 16_000, &[]);
+    write_wav_i16(&path, 16_000, 1, &[]);
     let error = features(&path).unwrap_err();
     assert!(matches!(error, AudioError::NoSamples { .. }), "{error:?}");
     assert_names(&error, &path);

@@ -8,14 +8,7 @@ use audio_features::{
     features_from_file, load_mono, stft_features,
 };
 use std::path::{Path, PathBuf};
-
-fn write_wav<S: hound::Sample + Copy>(path: &Path, spec: hound::WavSpec, samples: &[S]) {
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
-    for &sample in samples {
-        writer.write_sample(sample).unwrap();
-    }
-    writer.finalize().unwrap();
-}
+use test_support::write_wav;
 
 fn spec(channels: u16, bits: u16, format: hound::SampleFormat) -> hound::WavSpec {
     hound::WavSpec {

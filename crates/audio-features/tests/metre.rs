@@ -1,8 +1,6 @@
 //! Metre and downbeat estimation: synthetic click tracks with a known accent, degenerate input,
 //! and the 32 shared songs of Dance-with-Melody (3 for every waltz, 4 or 2 for the others).
 
-mod common;
-
 use audio_features::{Beats, DecodeOptions, Metre, beat_track, estimate_metre, load_mono};
 use std::path::PathBuf;
 
@@ -185,12 +183,13 @@ struct Row {
 /// for every waltz (`DANCE_W_*`), 4 or 2 for cha-cha, rumba and tango, on at least 90 %.
 #[test]
 fn shared_songs_waltzes_are_triple_and_the_others_are_not() {
-    let Some(data) = common::data_dir() else {
+    let test = "shared_songs_waltzes_are_triple_and_the_others_are_not";
+    let Some(data) = test_support::shared_data(test) else {
         return;
     };
     let folder = data.join("dance-with-melody");
     let Ok(entries) = std::fs::read_dir(&folder) else {
-        common::skip(&format!("no {}", folder.display()));
+        test_support::skip(test, &format!("no {}", folder.display()));
         return;
     };
     let mut songs: Vec<(String, PathBuf)> = entries
@@ -203,7 +202,7 @@ fn shared_songs_waltzes_are_triple_and_the_others_are_not() {
         .collect();
     songs.sort();
     if songs.is_empty() {
-        common::skip(&format!("no songs in {}", folder.display()));
+        test_support::skip(test, &format!("no songs in {}", folder.display()));
         return;
     }
 

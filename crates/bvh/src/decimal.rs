@@ -31,15 +31,17 @@ pub(crate) fn parse_decimal(bytes: &[u8], start: usize) -> Option<(f64, usize)> 
     let mut mantissa: u64 = 0;
     let mut digits = 0;
     let mut exponent: i32 = 0;
+    // Wrapping: a word of more than 19 digits (the writer's `1e300` in fixed notation) is
+    // refused below, so a wrapped mantissa is never used; plain `*` panics in debug builds.
     while let Some(digit) = digit_at(bytes, pos) {
-        mantissa = mantissa * 10 + digit;
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(digit);
         digits += 1;
         pos += 1;
     }
     if bytes.get(pos) == Some(&b'.') {
         pos += 1;
         while let Some(digit) = digit_at(bytes, pos) {
-            mantissa = mantissa * 10 + digit;
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(digit);
             digits += 1;
             exponent -= 1;
             pos += 1;
@@ -132,6 +134,14 @@ mod tests {
             assert_eq!(value.to_bits(), f64::to_bits(expected), "{word}");
             assert_eq!(end, word.len());
         }
+    }
+
+    #[test]
+    fn long_words_go_to_the_fallback_without_overflow() {
+        // What the writer prints for 1.8e308 at 6 decimals: 309 digits before the point.
+        let word = format!("{:.6}", f64::MAX);
+        assert_eq!(parse_decimal(word.as_bytes(), 0), None);
+        assert_eq!(parse_decimal(b"0.123456789012345678901234567890", 0), None);
     }
 
     #[test]

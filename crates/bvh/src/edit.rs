@@ -6,6 +6,7 @@ use std::collections::{HashMap, HashSet};
 
 /// Why a motion edit or a conversion from quaternions was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum EditError {
     /// Joint names that the skeleton does not have.
     #[error("unknown joint{}: {}", plural(names.len()), quoted(names))]

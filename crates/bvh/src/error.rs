@@ -35,8 +35,8 @@ impl BvhError {
         }
     }
 
-    /// The same error, naming the file it is about.
-    pub(crate) fn with_path(mut self, path: &Path) -> BvhError {
+    /// The same error, naming the file it is about (for text the caller read itself).
+    pub fn with_path(mut self, path: &Path) -> BvhError {
         self.path = Some(path.to_path_buf());
         self
     }

@@ -46,10 +46,12 @@ impl<'a> Cursor<'a> {
     }
 
     /// The rest of the current line up to a `{`, trimmed, and whether a `{` ended it (and was
-    /// consumed): the name after `ROOT`/`JOINT`, which may hold spaces.
+    /// consumed): the name after `ROOT`/`JOINT`, which may hold spaces. A lone `\r` ends the
+    /// line too, and a `}` ends the name, so that every name read is one the writer writes
+    /// (and other readers, which split lines at `\r`, read back).
     pub(crate) fn name_on_line(&mut self) -> (&'a str, bool) {
         let rest = &self.text[self.pos..];
-        let end = rest.find(['\n', '{']).unwrap_or(rest.len());
+        let end = rest.find(['\n', '\r', '{', '}']).unwrap_or(rest.len());
         let brace = rest[end..].starts_with('{');
         self.pos += end + usize::from(brace);
         (rest[..end].trim(), brace)

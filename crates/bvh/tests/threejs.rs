@@ -21,10 +21,6 @@ fn js_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/js")
 }
 
-fn in_ci() -> bool {
-    std::env::var("CI").as_deref() == Ok("true")
-}
-
 /// Whether `program --version` runs.
 fn runs(program: &str) -> bool {
     Command::new(program)
@@ -43,7 +39,10 @@ fn three_available() -> bool {
 
 fn install_three() -> bool {
     let missing = |what: &str| {
-        assert!(!in_ci(), "{what} is needed for the three.js check");
+        assert!(
+            !test_support::in_ci(),
+            "{what} is needed for the three.js check"
+        );
         eprintln!("skipped: {what} not found (the three.js check needs Node 20 and npm)");
         false
     };

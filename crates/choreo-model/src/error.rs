@@ -76,20 +76,54 @@ pub enum ModelError {
     /// The choreography generator failed (the error names the file or option).
     #[error(transparent)]
     Choreography(#[from] choreography::ChoreographyError),
+    /// The song `path` could not be danced to by the choreography generator.
+    #[error("{path}: {source}")]
+    Song {
+        /// The song file.
+        path: PathBuf,
+        /// What the generator said.
+        source: choreography::ChoreographyError,
+    },
     /// A dance metric could not be computed (a joint it needs is missing, ...).
     #[error(transparent)]
     Metrics(#[from] ::metrics::MetricsError),
-    /// A BVH skeleton or motion could not be read, built or written.
-    #[error("{path}: {message}")]
-    Motion {
-        /// The file (or, for generated motion, what was being built).
-        path: PathBuf,
+    /// A BVH skeleton or motion file could not be read or written (the error names the file
+    /// and, for its text, the line).
+    #[error(transparent)]
+    Bvh(#[from] bvh::BvhError),
+    /// Motion built in memory (a generated dance, the mean pose) is not a valid BVH.
+    #[error("building {what}: {source}")]
+    BuildMotion {
+        /// What was being built, e.g. "the dance for song.mp3".
+        what: String,
         /// What the `bvh` crate said.
-        message: String,
+        source: bvh::EditError,
     },
 }
 
 impl ModelError {
+    /// The file or directory that does not exist, when that is the error: what a binding
+    /// reports as "file not found".
+    pub fn missing_path(&self) -> Option<&std::path::Path> {
+        match self {
+            ModelError::Io { path, source } if source.kind() == std::io::ErrorKind::NotFound => {
+                Some(path)
+            }
+            ModelError::NoModel { path, .. } => Some(path),
+            ModelError::Audio(audio_features::AudioError::NotFound { path }) => Some(path),
+            _ => None,
+        }
+    }
+
+    /// The BVH error inside, with its file and line, when the error is about a BVH file.
+    pub fn bvh_error(&self) -> Option<&bvh::BvhError> {
+        match self {
+            ModelError::Bvh(error) => Some(error),
+            ModelError::Dataset(dataset::DatasetError::Bvh(error)) => Some(error),
+            _ => None,
+        }
+    }
+
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         ModelError::Io {
             path: path.into(),
@@ -130,7 +164,8 @@ impl From<thesis_lstm::ThesisError> for ModelError {
             T::NoData(message) => ModelError::NoData(message),
             T::Dataset(error) => ModelError::Dataset(error),
             T::Audio(error) => ModelError::Audio(error),
-            T::Motion { path, message } => ModelError::Motion { path, message },
+            T::Bvh(error) => ModelError::Bvh(error),
+            T::BuildMotion { what, source } => ModelError::BuildMotion { what, source },
             // The thesis error is non-exhaustive: a variant added there without a mapping here
             // still keeps its message.
             other => ModelError::InvalidConfig(other.to_string()),

@@ -149,7 +149,7 @@ pub fn evaluate_dances_with(
             &loaded
         }
     };
-    let split_name = split_name(options.split);
+    let split_name = options.split.name();
     if evaluated.is_empty() || training.is_empty() {
         return Err(ModelError::NoData(format!(
             "{}: the evaluation of the {split_name} split needs pairs in both that split and \
@@ -295,15 +295,6 @@ pub fn evaluate_dances_with(
         return Ok(None);
     }
     Ok(Some(evaluation))
-}
-
-/// `"train"`, `"val"` or `"test"`.
-pub fn split_name(split: Split) -> &'static str {
-    match split {
-        Split::Train => "train",
-        Split::Val => "val",
-        Split::Test => "test",
-    }
 }
 
 /// The style of a Dance-with-Melody pair name (`DANCE_W_3` is a waltz), else "other".
@@ -456,9 +447,9 @@ fn mean_pose_row(training: &[TrainingPair], songs: &[TrainingPair]) -> Result<Ev
                 fps,
                 choreography::ROTATION_ORDER,
             )
-            .map_err(|e| ModelError::Motion {
-                path: "the mean pose".into(),
-                message: e.to_string(),
+            .map_err(|source| ModelError::BuildMotion {
+                what: "the mean pose".into(),
+                source,
             })?;
             Ok(Some(PointMotion::from_bvh(&still)))
         })
@@ -578,10 +569,7 @@ fn folder_row(folder: &Path, songs: &[TrainingPair]) -> Result<EvalRow> {
             if !path.is_file() {
                 return Ok(None);
             }
-            let motion = Bvh::from_path(&path).map_err(|e| ModelError::Motion {
-                path: path.clone(),
-                message: e.to_string(),
-            })?;
+            let motion = Bvh::from_path(&path)?;
             Ok(Some(PointMotion::from_bvh(&motion)))
         })
         .collect::<Result<_>>()?;
@@ -645,7 +633,7 @@ pub fn split_heading(evaluation: &DanceEvaluation) -> String {
     };
     format!(
         "== split {}: {songs} song{} ({what}); FID against all real dances ==",
-        split_name(evaluation.split),
+        evaluation.split.name(),
         if songs == 1 { "" } else { "s" }
     )
 }

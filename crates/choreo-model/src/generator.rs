@@ -192,9 +192,9 @@ impl Choreographer {
 
 fn name_song(error: ModelError, audio: &Path) -> ModelError {
     match error {
-        ModelError::Choreography(e) => ModelError::Motion {
+        ModelError::Choreography(source) => ModelError::Song {
             path: audio.to_path_buf(),
-            message: e.to_string(),
+            source,
         },
         other => other,
     }
@@ -215,10 +215,7 @@ pub fn load_choreography_pairs(
         .filter(|p| p.split.unwrap_or(Split::Train) == split)
         .collect();
     let load = |source: &dataset::PairSource| -> Result<TrainingPair> {
-        let motion = Bvh::from_path(&source.motion).map_err(|e| ModelError::Motion {
-            path: source.motion.clone(),
-            message: e.to_string(),
-        })?;
+        let motion = Bvh::from_path(&source.motion)?;
         let (song, _) = load_mono(
             &source.audio,
             Some(ANALYSIS_SAMPLE_RATE),

@@ -4,13 +4,14 @@
 use std::path::PathBuf;
 
 use choreo_model::audio_features::{
-    DecodeOptions, DecodeReport, FeatureConfig, features_from_file, load_mono, stft_features,
+    DecodeOptions, DecodeReport, FeatureConfig, check_sample_rate, features_from_file, load_mono,
+    stft_features,
 };
 use pyo3::exceptions::{PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 
 use crate::arrays::{Axis, float32_array, new_array};
-use crate::errors::detached;
+use crate::errors::{IntoPyException, detached};
 
 const MONO: [Axis; 1] = [Axis::any("samples")];
 
@@ -177,7 +178,7 @@ pub fn time_stretch<'py>(
 /// y : np.ndarray [shape=(n,)]
 ///     Mono signal.
 /// sr : int
-///     Its sample rate in Hz (default 22050).
+///     Its sample rate in Hz (default 22050; 4000 to 384000).
 /// units : {'frames', 'time'}
 ///     Beat positions as onset frames (one per 512 samples) or in seconds.
 ///
@@ -187,6 +188,12 @@ pub fn time_stretch<'py>(
 ///     Global tempo in beats per minute (0.0 for a signal without onsets).
 /// beats : np.ndarray [shape=(m,)]
 ///     Beat positions: int64 frame indices, or float64 seconds with ``units='time'``.
+///
+/// Raises
+/// ------
+/// ValueError
+///     For an ``sr`` outside 4000 to 384000 Hz, an unknown ``units``, or a ``y`` that is not
+///     a 1-D real array.
 #[pyfunction]
 #[pyo3(signature = (y, sr = 22_050, units = "frames"))]
 pub fn beat_track<'py>(
@@ -200,11 +207,7 @@ pub fn beat_track<'py>(
             "units: expected 'frames' or 'time', got {units:?}"
         )));
     }
-    if sr == 0 {
-        return Err(PyValueError::new_err(
-            "sr: expected a sample rate > 0 Hz, got 0",
-        ));
-    }
+    check_sample_rate("sr", sr).map_err(|error| error.into_exception(py))?;
     let samples = float32_array(y, "y", &MONO)?;
     let samples = samples.as_slice()?;
     let beats = detached(py, || {

@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-use choreo_model::dataset::Split;
 use choreo_model::dataset::dance_with_melody::{ImportOptions, import};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -54,16 +53,8 @@ pub fn import_dance_with_melody<'py>(
             row.set_item("name", quality.name)?;
             row.set_item("style", quality.style)?;
             row.set_item("frames", quality.frames)?;
-            row.set_item("split", split_name(quality.split))?;
+            row.set_item("split", quality.split.name())?;
             Ok(row)
         })
         .collect()
-}
-
-fn split_name(split: Split) -> &'static str {
-    match split {
-        Split::Train => "train",
-        Split::Val => "val",
-        Split::Test => "test",
-    }
 }

@@ -137,27 +137,29 @@ impl IntoPyException for RenderError {
 
 impl IntoPyException for ModelError {
     fn into_exception(self, py: Python<'_>) -> PyErr {
-        match self {
-            ModelError::Audio(error) => error.into_exception(py),
-            ModelError::Dataset(error) => error.into_exception(py),
-            ModelError::InvalidConfig(_) => PyValueError::new_err(self.to_string()),
-            ModelError::Io {
-                ref path,
-                ref source,
-            } if source.kind() == ErrorKind::NotFound => {
-                let path = path.clone();
-                exception(py, Class::ModelFileNotFound, self.to_string(), Some(&path))
+        let class = match &self {
+            // The song's and the data set's own classes (AudioFileNotFoundError, BvhError, ...).
+            ModelError::Audio(_) | ModelError::Dataset(_) => {
+                return match self {
+                    ModelError::Audio(error) => error.into_exception(py),
+                    ModelError::Dataset(error) => error.into_exception(py),
+                    _ => unreachable!("matched above"),
+                };
             }
-            ModelError::NoModel { ref path, .. } => {
-                let path = path.clone();
-                exception(py, Class::ModelFileNotFound, self.to_string(), Some(&path))
-            }
+            ModelError::InvalidConfig(_) => return PyValueError::new_err(self.to_string()),
             // Features of another dimension than the model's, or data of another skeleton.
-            ModelError::Shape { .. } | ModelError::Mismatch { .. } => {
-                exception(py, Class::ModelInput, self.to_string(), None)
-            }
-            _ => exception(py, Class::Model, self.to_string(), None),
+            ModelError::Shape { .. } | ModelError::Mismatch { .. } => Class::ModelInput,
+            _ if self.missing_path().is_some() => Class::ModelFileNotFound,
+            _ => Class::Model,
+        };
+        let error = exception(py, class, self.to_string(), self.missing_path());
+        // A BVH file of a model directory keeps its file and line, as a BvhError does.
+        if let Some(bvh) = self.bvh_error() {
+            let value = error.value(py);
+            let _ = value.setattr("line", bvh.line());
+            let _ = value.setattr("path", bvh.path().map(|path| path.display().to_string()));
         }
+        error
     }
 }
 

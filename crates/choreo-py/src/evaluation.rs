@@ -6,9 +6,7 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use choreo_model::dataset::Split;
-use choreo_model::evaluation::{
-    DanceEvaluation, EvalOptions, EvalProgress, evaluate_dances_with, split_name,
-};
+use choreo_model::evaluation::{DanceEvaluation, EvalOptions, EvalProgress, evaluate_dances_with};
 use choreo_model::thesis::evaluate_on_dataset;
 use choreo_model::{Choreographer, Method};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -123,14 +121,15 @@ pub fn evaluate<'py>(
     progress: ProgressArg,
 ) -> PyResult<Bound<'py, PyAny>> {
     let split = match split.as_deref() {
-        Some("train") => Some(Split::Train),
-        Some("val") => Some(Split::Val),
         Some("all") | None => None,
-        Some(other) => {
-            return Err(PyValueError::new_err(format!(
-                "split: expected 'train', 'val' or 'all', got {other:?}"
-            )));
-        }
+        Some(name) => match name.parse::<Split>() {
+            Ok(split @ (Split::Train | Split::Val)) => Some(split),
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "split: expected 'train', 'val' or 'all', got {name:?}"
+                )));
+            }
+        },
     };
     if mse {
         return thesis_report(py, &data_dir, model, split);
@@ -181,9 +180,7 @@ pub fn evaluate<'py>(
         [(_, evaluation)] if split.is_some() => to_value(evaluation)?,
         all => Value::Object(
             all.iter()
-                .map(|(split, evaluation)| {
-                    Ok((split_name(*split).to_string(), to_value(evaluation)?))
-                })
+                .map(|(split, evaluation)| Ok((split.name().to_string(), to_value(evaluation)?)))
                 .collect::<PyResult<_>>()?,
         ),
     };
@@ -221,7 +218,7 @@ impl Reporter {
         if self.stopped_by.is_some() {
             return ControlFlow::Break(());
         }
-        let what = format!("{}: {}", split_name(split), progress.what);
+        let what = format!("{}: {}", split.name(), progress.what);
         let result = Python::attach(|py| -> PyResult<()> {
             py.check_signals()?;
             match &self.progress {
@@ -368,7 +365,7 @@ fn thesis_report<'py>(
     let mut report = serde_json::to_value(&report)
         .map_err(|error| PyValueError::new_err(format!("internal JSON error: {error}")))?;
     if let Some(split) = split {
-        keep_split(&mut report, split_name(split));
+        keep_split(&mut report, split);
     }
     to_python(py, &report)
 }
@@ -410,12 +407,14 @@ fn check_has_training_pairs(py: Python<'_>, data_dir: &std::path::Path) -> PyRes
     Err(model_error(py, message))
 }
 
-/// Removes the sequences and the total of the other split from `report`.
-fn keep_split(report: &mut Value, split: &str) {
+/// Removes the sequences and the total (the report's `train` or `validation`) of the other
+/// split from `report`.
+fn keep_split(report: &mut Value, split: Split) {
     if let Some(Value::Array(sequences)) = report.get_mut("sequences") {
-        sequences.retain(|sequence| sequence.get("split").and_then(Value::as_str) == Some(split));
+        sequences
+            .retain(|sequence| sequence.get("split").and_then(Value::as_str) == Some(split.name()));
     }
-    let other = if split == "train" {
+    let other = if split == Split::Train {
         "validation"
     } else {
         "train"

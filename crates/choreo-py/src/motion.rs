@@ -219,7 +219,9 @@ impl Motion {
         detached(py, || self.bvh.to_bvh_string(&write_options(precision)))
     }
 
-    /// The self-contained HTML page of the stick-figure player (see :meth:`show`).
+    /// The self-contained HTML page of the stick-figure player (see :meth:`show`): the page
+    /// ``choreo render -o dance.html`` writes. With ``audio``, it holds the part of that song
+    /// that plays with the motion (from second ``audio_offset``), as a 22.05 kHz mono WAV.
     #[pyo3(signature = (audio = None, audio_offset = 0.0, width = 640, height = 480))]
     fn to_html(
         &self,

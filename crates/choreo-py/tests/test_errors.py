@@ -138,5 +138,6 @@ def test_a_broken_skeleton_in_a_model_directory_names_its_file_and_line(tmp_path
     with pytest.raises(choreo.ModelError) as raised:
         choreo.Model.load(model, method="thesis")
     message = str(raised.value)
-    assert str(skeleton) in message
-    assert f"line {offset + 1}" in message
+    assert f"{skeleton}:{offset + 1}:" in message
+    assert raised.value.path == str(skeleton)
+    assert raised.value.line == offset + 1

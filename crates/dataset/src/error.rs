@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 /// Reading, importing or loading a data set failed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum DatasetError {
     /// A file or folder could not be read or written.
     #[error("{}: {source}", path.display())]

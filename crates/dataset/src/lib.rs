@@ -44,5 +44,5 @@ pub use source::{
     FileKind, MAX_AUDIO_BYTES, MAX_BVH_BYTES, MAX_CACHE_BYTES, MAX_JSON_BYTES, MAX_MANIFEST_BYTES,
     check_file, read_motion,
 };
-pub use split::{Split, split_by_style};
+pub use split::{ParseSplitError, Split, split_by_style};
 pub use subset::write_subset;

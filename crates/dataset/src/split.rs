@@ -2,18 +2,83 @@
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::fmt;
+use std::str::FromStr;
 
 /// Which part of a data set a pair belongs to.
+///
+/// Its one spelling is [`Split::name`] (`train`, `val`, `test`): in `dataset.toml`, JSON
+/// reports, the command line and Python. Reading also accepts the long forms `training`,
+/// `validation` and `testing`: [`str::parse`] in any case, `dataset.toml` in lower case.
+///
+/// ```
+/// use dataset::Split;
+///
+/// assert_eq!(Split::Val.name(), "val");
+/// assert_eq!(Split::Val.to_string(), "val");
+/// assert_eq!("validation".parse::<Split>().unwrap(), Split::Val);
+/// assert!("holdout".parse::<Split>().is_err());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Split {
     /// Used to fit the model.
+    #[serde(alias = "training")]
     Train,
     /// Held out to choose models and stop training.
+    #[serde(alias = "validation")]
     Val,
     /// Held out for the final evaluation.
+    #[serde(alias = "testing")]
     Test,
 }
+
+impl Split {
+    /// Every split, in the order train, val, test.
+    pub const ALL: [Split; 3] = [Split::Train, Split::Val, Split::Test];
+
+    /// Its name: `"train"`, `"val"` or `"test"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Split::Train => "train",
+            Split::Val => "val",
+            Split::Test => "test",
+        }
+    }
+}
+
+impl fmt::Display for Split {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.pad(self.name())
+    }
+}
+
+impl FromStr for Split {
+    type Err = ParseSplitError;
+
+    /// A split by its [name](Split::name) or long form (`training`, `validation`, `testing`),
+    /// in any case.
+    fn from_str(text: &str) -> Result<Split, ParseSplitError> {
+        match text.to_ascii_lowercase().as_str() {
+            "train" | "training" => Ok(Split::Train),
+            "val" | "validation" => Ok(Split::Val),
+            "test" | "testing" => Ok(Split::Test),
+            _ => Err(ParseSplitError(text.to_string())),
+        }
+    }
+}
+
+/// A name that is no [`Split`]'s.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ParseSplitError(String);
+
+impl fmt::Display for ParseSplitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "unknown split {:?}, expected train, val or test", self.0)
+    }
+}
+
+impl std::error::Error for ParseSplitError {}
 
 /// Splits sequences by style: `validation_count` sequences are held out for validation, taken
 /// in turns from the styles with at least two sequences (most sequences first, then by name),
@@ -91,6 +156,31 @@ mod tests {
                     .any(|((_, s), split)| s == style && *split == Split::Train)
             );
         }
+    }
+
+    #[test]
+    fn names_parse_back_and_serde_agrees() {
+        for split in Split::ALL {
+            assert_eq!(split.name().parse::<Split>(), Ok(split));
+            assert_eq!(split.name().to_uppercase().parse::<Split>(), Ok(split));
+            let json = serde_json::to_string(&split).unwrap();
+            assert_eq!(json, format!("\"{split}\""));
+        }
+        for (long, split) in [
+            ("training", Split::Train),
+            ("validation", Split::Val),
+            ("testing", Split::Test),
+        ] {
+            assert_eq!(long.parse::<Split>(), Ok(split));
+            let read: Split = serde_json::from_str(&format!("\"{long}\"")).unwrap();
+            assert_eq!(read, split);
+        }
+        let error = "dev".parse::<Split>().unwrap_err().to_string();
+        assert!(
+            error.contains("\"dev\"") && error.contains("train, val or test"),
+            "{error}"
+        );
+        assert_eq!(format!("{:<5}|", Split::Val), "val  |");
     }
 
     #[test]

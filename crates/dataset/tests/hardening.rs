@@ -29,19 +29,14 @@ fn within_timeout<T: Send + 'static>(what: &str, work: impl FnOnce() -> T + Send
 /// A mono 16 kHz WAV of `seconds` seconds of a 440 Hz tone. The decoder goes by the content,
 /// not the extension, so it may be called `audio.mp3`.
 fn write_tone(path: &Path, seconds: f64) {
-    let spec = hound::WavSpec {
-        channels: 1,
-        sample_rate: 16_000,
-        bits_per_sample: 16,
-        sample_format: hound::SampleFormat::Int,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
-    for n in 0..(seconds * 16_000.0) as usize {
-        let t = n as f64 / 16_000.0;
-        let value = (2.0 * std::f64::consts::PI * 440.0 * t).sin() * 0.5;
-        writer.write_sample((value * 32_000.0) as i16).unwrap();
-    }
-    writer.finalize().unwrap();
+    let samples: Vec<i16> = (0..(seconds * 16_000.0) as usize)
+        .map(|n| {
+            let t = n as f64 / 16_000.0;
+            let value = (2.0 * std::f64::consts::PI * 440.0 * t).sin() * 0.5;
+            (value * 32_000.0) as i16
+        })
+        .collect();
+    test_support::write_wav_i16(path, 16_000, 1, &samples);
 }
 
 /// A one-joint BVH of `frames` frames at 25 fps.

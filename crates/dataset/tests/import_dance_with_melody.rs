@@ -1,8 +1,6 @@
 //! Imports all shared Dance-with-Melody sequences once and checks the written files: forward
 //! kinematics against the source points, Euler continuity and the manifest.
 
-mod common;
-
 use bvh::Bvh;
 use bvh::from_positions::{FitQuality, fit_quality};
 use dataset::dance_with_melody::{
@@ -24,7 +22,8 @@ fn imported() -> Option<&'static Imported> {
     static IMPORTED: OnceLock<Option<Imported>> = OnceLock::new();
     IMPORTED
         .get_or_init(|| {
-            let source = common::shared_data("dance-with-melody")?;
+            let source =
+                test_support::shared_path("the Dance-with-Melody import", "dance-with-melody")?;
             let destination = tempfile::tempdir().unwrap();
             let qualities = import(
                 &source,

@@ -11,20 +11,15 @@ const OFFSET_S: f64 = 1.3;
 
 /// A 16 kHz chirp of `seconds` seconds, so that every slice has a different spectrum.
 fn write_chirp(path: &Path, seconds: f64) {
-    let spec = hound::WavSpec {
-        channels: 1,
-        sample_rate: 16_000,
-        bits_per_sample: 16,
-        sample_format: hound::SampleFormat::Int,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
     let samples = (seconds * 16_000.0) as usize;
-    for n in 0..samples {
-        let t = n as f64 / 16_000.0;
-        let value = (2.0 * std::f64::consts::PI * (200.0 * t + 300.0 * t * t)).sin() * 0.5;
-        writer.write_sample((value * 32_000.0) as i16).unwrap();
-    }
-    writer.finalize().unwrap();
+    let samples: Vec<i16> = (0..samples)
+        .map(|n| {
+            let t = n as f64 / 16_000.0;
+            let value = (2.0 * std::f64::consts::PI * (200.0 * t + 300.0 * t * t)).sin() * 0.5;
+            (value * 32_000.0) as i16
+        })
+        .collect();
+    test_support::write_wav_i16(path, 16_000, 1, &samples);
 }
 
 /// A one-joint BVH of `frames` frames at 25 fps that turns about Y.

@@ -3,6 +3,7 @@
 /// A metric cannot be computed on this input at all (as opposed to an edge case such as a
 /// motion that is too short, which gives `None` and a warning).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum MetricsError {
     /// A metric needs a joint that the skeleton does not have.
     #[error("no joint for {what} (looked for names containing {patterns})")]

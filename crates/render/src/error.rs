@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 /// Everything that can go wrong while building a figure or writing a picture of it.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RenderError {
     /// The frame rate is zero, negative or not finite.
     #[error("the frame rate must be a positive number of frames per second, got {0}")]

@@ -235,6 +235,60 @@ pub fn write_html_player(
     path: &Path,
 ) -> Result<()> {
     let page = html_player(scene, audio, options)?;
+    write_page(&page, path)
+}
+
+/// Sample rate of the song in a [`player_page`], in Hz: plenty for a preview, and half the size
+/// of CD rate.
+pub const PLAYER_SAMPLE_RATE: u32 = 22_050;
+
+/// The player page of `scene` with the song at `song` when given, its second `song_start`
+/// playing with the first frame: the one page that `choreo render -o dance.html --audio SONG`
+/// writes and Python's `Motion.to_html` / `Motion.show` give.
+///
+/// The page holds only the part of the song that plays with the dance (from `song_start`, as
+/// long as the scene, or less where the song ends first), decoded and re-encoded as a mono
+/// WAV at [`PLAYER_SAMPLE_RATE`] ([`AudioClip::segment_of_song`]), rather than the whole song
+/// file: a page stays small (a 10-second dance to a 4-minute MP3 would otherwise carry all 4
+/// minutes), and every browser plays WAV, whatever format the song was decoded from.
+///
+/// ```
+/// use choreo_render::{Figure, RenderOptions, Scene, player_page};
+///
+/// let figure = Figure::new(30.0, vec!["hip".into(), "head".into()], vec![None, Some(0)],
+///     vec![[0.0, 1.0, 0.0], [0.0, 1.8, 0.0]])?;
+/// let page = player_page(Scene::from(&figure), None, 0.0, &RenderOptions::default())?;
+/// assert!(page.starts_with("<!DOCTYPE html>") && !page.contains("<audio"));
+/// # Ok::<(), choreo_render::RenderError>(())
+/// ```
+pub fn player_page(
+    scene: Scene<'_>,
+    song: Option<&Path>,
+    song_start: f64,
+    options: &RenderOptions,
+) -> Result<String> {
+    let clip = song
+        .map(|song| {
+            AudioClip::segment_of_song(song, song_start, scene.duration(), PLAYER_SAMPLE_RATE)
+        })
+        .transpose()?;
+    html_player(scene, clip.as_ref(), options)
+}
+
+/// Writes [`player_page`]'s page to `path` (atomically).
+pub fn write_player_page(
+    scene: Scene<'_>,
+    song: Option<&Path>,
+    song_start: f64,
+    options: &RenderOptions,
+    path: &Path,
+) -> Result<()> {
+    let page = player_page(scene, song, song_start, options)?;
+    write_page(&page, path)
+}
+
+/// Writes `page` to `path` (atomically).
+fn write_page(page: &str, path: &Path) -> Result<()> {
     write_file(path, |file| {
         file.write_all(page.as_bytes())
             .map_err(|source| RenderError::io(path, source))

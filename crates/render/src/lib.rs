@@ -55,7 +55,9 @@ pub use draw::{BACKGROUND, FramePlan, FrameRenderer, GRID, RenderOptions, Shadow
 pub use error::{RenderError, Result};
 pub use figure::Figure;
 pub use gif_file::{GIF_MAX_FRAMES_PER_SECOND, delay_hundredths, gif_frame_rate, write_gif};
-pub use html::{html_player, write_html_player};
+pub use html::{
+    PLAYER_SAMPLE_RATE, html_player, player_page, write_html_player, write_player_page,
+};
 pub use plot::{LinePlot, MarkerStyle, Markers, Series};
 pub use scene::{Bounds, FIGURE_COLOURS, Scene, frame_times};
 pub use sheet::{ContactSheet, write_frame_png};

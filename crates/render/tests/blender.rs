@@ -6,9 +6,10 @@
 
 mod common;
 
-use common::{figure_box, read_png, shared_data};
+use common::{figure_box, read_png};
 use std::path::Path;
 use std::process::Command;
+use test_support::shared_data;
 
 const SCRIPT: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),

@@ -5,7 +5,7 @@
 mod common;
 
 use choreo_render::Figure;
-use common::shared_data;
+use test_support::shared_data;
 
 #[test]
 fn bones_keep_their_rest_lengths_in_every_frame() {

@@ -4,8 +4,9 @@
 mod common;
 
 use choreo_render::{Figure, RenderOptions, Scene, write_gif};
-use common::{dancer, figure_box, shared_data};
+use common::{dancer, figure_box};
 use std::path::Path;
+use test_support::shared_data;
 
 /// Every frame of a GIF as the full RGBA picture shown (each frame drawn over the last, as
 /// the frames ask), with its delay in hundredths.

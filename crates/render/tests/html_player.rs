@@ -5,9 +5,10 @@
 mod common;
 
 use choreo_render::{AudioClip, RenderOptions, Scene, write_html_player};
-use common::{dancer, figure_box, have_program, in_ci, read_png};
+use common::{dancer, figure_box, have_program, read_png};
 use std::path::Path;
 use std::process::Command;
+use test_support::in_ci;
 
 const SCRIPTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/js");
 
@@ -107,7 +108,7 @@ fn player_draws_animates_and_plays_the_song() {
 #[test]
 fn player_follows_a_travelling_dance_as_the_gif_does() {
     let test = "player_follows_a_travelling_dance_as_the_gif_does";
-    let Some(data) = common::shared_data(test) else {
+    let Some(data) = test_support::shared_data(test) else {
         return;
     };
     let figure = common::dance_with_melody(&data, "DANCE_W_1");

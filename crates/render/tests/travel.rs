@@ -9,8 +9,9 @@ use choreo_render::{
     CameraMode, CameraPath, ContactSheet, Figure, FrameRenderer, Framing, RenderOptions, Scene,
     write_gif,
 };
-use common::{dance_with_melody, figure_box, picture_folder, shared_data};
+use common::{dance_with_melody, figure_box, picture_folder};
 use std::path::Path;
+use test_support::shared_data;
 
 const SEQUENCE: &str = "DANCE_W_1";
 /// The least share of the picture's height the figure takes in any frame.

@@ -6,8 +6,9 @@
 //! `train_on_dataset`, which only loads the data first): normaliser, masked batches, dropout
 //! seeded per step, gradient clipping, Adam, loss history, checkpoints, progress reports. The
 //! benchmark path is `bench_model`'s loop (forward, MSE, backward, Adam) on the same model.
-//! Prints the time from calling `train` to its first step's report, and the median time per
-//! step of both paths.
+//! Prints the time from calling `train` to its first step's report (the better of two runs),
+//! and the median time per step of both paths over two interleaved rounds
+//! (`CHOREO_BENCH_VERBOSE=1` prints every step's time too).
 //!
 //! `cargo run --release -p choreo-thesis-lstm --example train_cli_vs_bench -- --steps 8`
 
@@ -130,11 +131,21 @@ fn main() {
         skeleton: skeleton(config.model.joints),
     };
 
-    let (first, cli) = cli_path(&config, &data, steps + 1);
-    let bench = bench_path(&config, steps);
+    // Two rounds of each, interleaved, so that a change in the machine's load hits both.
+    let (mut firsts, mut cli, mut bench) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..2 {
+        let (first, intervals) = cli_path(&config, &data, steps + 1);
+        firsts.push(first);
+        cli.extend(intervals);
+        bench.extend(bench_path(&config, steps));
+    }
+    if std::env::var_os("CHOREO_BENCH_VERBOSE").is_some() {
+        eprintln!("CLI steps {cli:.3?}\nbenchmark steps {bench:.3?}");
+    }
     let (cli, bench) = (median(cli), median(bench));
+    let first = firsts.iter().copied().fold(f64::INFINITY, f64::min);
     println!(
-        "shape (1, {FRAMES}, {}), {steps} steps each",
+        "shape (1, {FRAMES}, {}), 2 rounds of {steps} steps each",
         config.model.input_dim
     );
     println!(

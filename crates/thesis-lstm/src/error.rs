@@ -73,13 +73,17 @@ pub enum ThesisError {
     /// A song could not be decoded or its features computed (the error names the file).
     #[error(transparent)]
     Audio(#[from] audio_features::AudioError),
-    /// A BVH skeleton or motion could not be read, built or written.
-    #[error("{path}: {message}")]
-    Motion {
-        /// The file (or, for generated motion, what was being built).
-        path: PathBuf,
+    /// A BVH skeleton or motion file could not be read or written (the error names the file
+    /// and, for its text, the line).
+    #[error(transparent)]
+    Bvh(#[from] bvh::BvhError),
+    /// Motion built in memory (a generated dance, the mean pose) is not a valid BVH.
+    #[error("building {what}: {source}")]
+    BuildMotion {
+        /// What was being built, e.g. "the dance for song.mp3".
+        what: String,
         /// What the `bvh` crate said.
-        message: String,
+        source: bvh::EditError,
     },
 }
 

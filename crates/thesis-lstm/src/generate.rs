@@ -134,13 +134,12 @@ impl ThesisNetwork {
                 Tensor::<3>::from_data(TensorData::new(chunk, [1, rows, dim]), &self.device);
             let (out, next) = self.model.forward_with_state(input, states);
             states = Some(next);
-            let values =
-                out.into_data()
-                    .try_into_vec::<f32>()
-                    .map_err(|e| ThesisError::Weights {
-                        path: "network output".into(),
-                        message: format!("{e:?}"),
-                    })?;
+            let values = out.into_data().try_into_vec::<f32>().map_err(|e| {
+                ThesisError::InvalidConfig(format!(
+                    "the network's output is not f32 ({e:?}): was the backend's float \
+                             type changed?"
+                ))
+            })?;
             output.extend_from_slice(&values);
             on_progress((index * chunk_frames.max(1) + rows).min(frames), frames);
         }

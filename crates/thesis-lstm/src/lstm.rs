@@ -169,8 +169,8 @@ impl KerasLstm {
 /// Keras's (and burn's) orthogonal initialiser for a `[rows, cols]` matrix: the Q factor of a
 /// standard normal matrix, with the signs that make R's diagonal positive, which is what
 /// Gram-Schmidt on the rows (or, for a tall matrix, the columns) gives directly. Done on a plain
-/// `f64` buffer: burn's Householder QR of tensor operations took about 5 s per `[300, 1200]`
-/// layer.
+/// `f64` buffer: burn's `Initializer::Orthogonal`, a QR decomposition in tensor operations,
+/// took about 4 s per `[300, 1200]` layer (14 s to build the thesis network).
 fn orthogonal(rows: usize, cols: usize, device: &Device) -> Tensor<2> {
     let normal = Tensor::<2>::random([rows, cols], Distribution::Normal(0.0, 1.0), device);
     let normal: Vec<f64> = normal

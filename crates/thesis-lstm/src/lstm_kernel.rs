@@ -8,11 +8,14 @@
 //! gates; the backward keeps the gate activations of the forward pass and computes the
 //! recurrent weight gradient as one large product after the loop over time.
 //!
-//! Threads: the hidden units are cut into one contiguous range per thread. Each thread
-//! multiplies the whole previous hidden state by the columns of its own units' four gates and
-//! runs the gate pass of those units, then waits for the others at a barrier (the next step
-//! needs every unit of `h_t`). The backward pass splits the same way. With one thread there is
-//! no barrier to pay; [`threads_for`] picks by shape, [`set_threads`] forces a count.
+//! Threads (`plan`): batch rows are independent, so a batch is cut into one range of rows
+//! per thread, and the threads run their whole recurrences without ever waiting for each
+//! other. A single row (batch 1) can only have its hidden units cut: each thread multiplies
+//! the whole previous hidden state by its own units' gate columns, runs their gate pass, and
+//! meets the others at a barrier after every step. That pays only on an idle machine, so
+//! [`threads_for`] keeps batch 1 on one thread; [`set_threads`] forces a count. The large
+//! products (the recurrent weight gradient here, the input projections in burn) use `gemm`'s
+//! thread pool either way.
 //!
 //! Layout (Keras): gates `i, f, c, o` side by side in the last dimension, pre-activations
 //! `projected [B, T, 4H]` (input projection plus bias, computed outside), recurrent kernel
@@ -442,8 +445,10 @@ fn run_parts<R: Send>(
 }
 
 /// The barrier between the steps of one recurrence. A step takes tens of microseconds, about
-/// what a sleeping thread needs to wake, so waiting threads spin, and yield their core only
-/// after a while (for machines with more busy threads than cores).
+/// what a sleeping thread needs to wake, so waiting threads spin; after a few microseconds
+/// they yield their core at every check, which on a machine with more busy threads than cores
+/// lets the thread being waited for run (spinning 100x longer made two threads 4-8x slower
+/// than one there).
 struct SpinBarrier {
     parties: usize,
     arrived: AtomicUsize,
@@ -478,7 +483,7 @@ impl SpinBarrier {
                 !self.abandoned.load(Ordering::Relaxed),
                 "another LSTM thread panicked"
             );
-            if spins < 20_000 {
+            if spins < 200 {
                 spins += 1;
                 std::hint::spin_loop();
             } else {
@@ -617,16 +622,13 @@ impl<'a> View<'a> {
 unsafe fn product_into(dst: &mut [f32], lhs: View<'_>, weights: &[f32], n: usize) {
     let k = lhs.cols;
     assert_eq!(dst.len(), lhs.rows * n, "product [m, n]");
-    #[cfg(target_arch = "x86_64")]
-    if lhs.rows == 1
-        && std::is_x86_feature_detected!("avx2")
-        && std::is_x86_feature_detected!("fma")
-    {
+    if lhs.rows == 1 {
         // SAFETY: the view addresses `k` contiguous elements (column stride 1, checked when it
         // was made), which nobody writes (the caller's contract).
         let x = unsafe { std::slice::from_raw_parts(lhs.ptr, k) };
-        // SAFETY: the CPU has the features the function is compiled for.
-        return unsafe { gemv_avx2(x, weights, dst) };
+        if gemv(x, weights, dst) {
+            return;
+        }
     }
     // SAFETY: `dst` is exclusively borrowed and exactly m x n; the view is the caller's.
     unsafe {
@@ -641,14 +643,31 @@ unsafe fn product_into(dst: &mut [f32], lhs: View<'_>, weights: &[f32], n: usize
     };
 }
 
-/// `out [n] = x [k] · w [k, n]` (row-major), 64 columns at a time: their sums stay in eight
-/// registers while the rows of `w` stream past, so `w` is read once and nothing else is.
+/// `out [n] = x [k] · w [k, n]` (row-major) with AVX2; `false` (and nothing done) on a CPU
+/// without it, where `gemm` does it instead. (An AVX-512 version, with twice the columns per
+/// block, was 5% slower in the whole forward pass on the 2-core test machine.)
+fn gemv(x: &[f32], w: &[f32], out: &mut [f32]) -> bool {
+    assert_eq!(w.len(), x.len() * out.len(), "w [k, n]");
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has the features the function is compiled for.
+        unsafe { gemv_avx2(x, w, out) };
+        return true;
+    }
+    false
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn gemv_avx2(x: &[f32], w: &[f32], out: &mut [f32]) {
-    const BLOCK: usize = 64;
+    gemv_body::<64>(x, w, out);
+}
+
+/// `BLOCK` columns at a time: their sums stay in eight vector registers while the rows of
+/// `w` stream past, so `w` is read once and nothing else is. Compiled with FMA only.
+#[inline(always)]
+fn gemv_body<const BLOCK: usize>(x: &[f32], w: &[f32], out: &mut [f32]) {
     let n = out.len();
-    assert_eq!(w.len(), x.len() * n, "w [k, n]");
     let mut start = 0;
     while start < n {
         let width = BLOCK.min(n - start);
@@ -781,13 +800,13 @@ fn cell_forward_body(
         let fg = sigmoid(f[j] + rf[j]);
         let cand = tanh(c[j] + rc[j]);
         let og = sigmoid(o[j] + ro[j]);
-        let new_cell = fg * cell_prev[j] + ig * cand;
-        i[j] = ig;
-        f[j] = fg;
-        c[j] = cand;
-        o[j] = og;
+        let new_cell = flush(fg * cell_prev[j] + ig * cand);
+        i[j] = flush(ig);
+        f[j] = flush(fg);
+        c[j] = flush(cand);
+        o[j] = flush(og);
         cell[j] = new_cell;
-        hidden[j] = og * tanh(new_cell);
+        hidden[j] = flush(og * tanh(new_cell));
     }
 }
 
@@ -844,13 +863,13 @@ fn cell_backward_body(
     assert!(step.d_hidden.len() == u && step.d_cell.len() == u);
     for j in 0..u {
         let tanh_c = tanh(step.cell[j]);
-        let d_h = step.d_hidden[j] + dh[j];
-        let d_c = step.d_cell[j] + dc[j] + d_h * o[j] * (1.0 - tanh_c * tanh_c);
-        dc[j] = d_c * f[j];
-        di[j] = d_c * c[j] * i[j] * (1.0 - i[j]);
-        df[j] = d_c * step.cell_prev[j] * f[j] * (1.0 - f[j]);
-        dcand[j] = d_c * i[j] * (1.0 - c[j] * c[j]);
-        dout[j] = d_h * tanh_c * o[j] * (1.0 - o[j]);
+        let d_h = flush(step.d_hidden[j] + dh[j]);
+        let d_c = flush(step.d_cell[j] + dc[j] + d_h * o[j] * (1.0 - tanh_c * tanh_c));
+        dc[j] = flush(d_c * f[j]);
+        di[j] = flush(d_c * c[j] * i[j] * (1.0 - i[j]));
+        df[j] = flush(d_c * step.cell_prev[j] * f[j] * (1.0 - f[j]));
+        dcand[j] = flush(d_c * i[j] * (1.0 - c[j] * c[j]));
+        dout[j] = flush(d_h * tanh_c * o[j] * (1.0 - o[j]));
     }
 }
 
@@ -871,9 +890,21 @@ fn exp(x: f32) -> f32 {
     p = p * r + 8.333_452e-3;
     p = p * r + 4.166_579_6e-2;
     p = p * r + 1.666_666_5e-1;
-    p = p * r + 5.000_000_1e-1;
+    p = p * r + 0.5;
     let e_r = p * r * r + r + 1.0;
     e_r * f32::from_bits(((n as i32 + 127) as u32) << 23)
+}
+
+/// Values below this magnitude are written as zero. Saturated gates (a sigmoid of -90 is
+/// 8e-40) otherwise fill the activations, states and gradients with subnormal numbers, on
+/// which x86 CPUs take a slow path: after a few unclipped Adam steps on random targets,
+/// training steps went from 0.6 s to 2.7 s. Nothing this small matters next to the O(1)
+/// values it is summed with, or to Adam's epsilon (1e-7) in the updates it would feed.
+const TINY: f32 = 1e-30;
+
+#[inline(always)]
+fn flush(x: f32) -> f32 {
+    if x.abs() < TINY { 0.0 } else { x }
 }
 
 #[inline(always)]
@@ -993,6 +1024,28 @@ mod tests {
         }
     }
 
+    /// The matrix-vector product, full blocks and remainders.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn matrix_vector_products_match_a_naive_product() {
+        for (k, n) in [(3, 5), (7, 64), (9, 130), (300, 300), (11, 1200)] {
+            let x = pseudo_random(k, 13, 1.0);
+            let w = pseudo_random(k * n, 14, 1.0);
+            let want: Vec<f32> = (0..n)
+                .map(|j| (0..k).map(|i| x[i] * w[i * n + j]).sum())
+                .collect();
+            if !(std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")) {
+                return;
+            }
+            let mut out = vec![f32::NAN; n];
+            // SAFETY: the CPU has the features (checked above).
+            unsafe { gemv_avx2(&x, &w, &mut out) };
+            for (j, (a, b)) in out.iter().zip(&want).enumerate() {
+                assert!((a - b).abs() < 1e-4 * (1.0 + b.abs()), "{k}x{n} [{j}]");
+            }
+        }
+    }
+
     #[test]
     fn strided_views_read_every_other_row_block() {
         // Rows of 3 taken 5 apart from offset 1 of a 2 x 5 buffer: [[1, 2, 3], [6, 7, 8]].
@@ -1068,11 +1121,40 @@ mod tests {
         }
     }
 
+    /// Saturated gates give zeros, not subnormal numbers, forward and backward.
+    #[test]
+    fn saturated_gates_write_no_subnormal_numbers() {
+        let dims = Dims {
+            batch: 2,
+            time: 6,
+            hidden: 8,
+        };
+        let (_, w, h0, c0) = setup(dims);
+        // Pre-activations of -95 and +95: every sigmoid is about 5e-42 or 1.
+        let p: Vec<f32> = (0..dims.batch * dims.time * 4 * dims.hidden)
+            .map(|k| if k % 3 == 0 { 95.0 } else { -95.0 })
+            .collect();
+        let d_states = pseudo_random(dims.batch * dims.time * 2 * dims.hidden, 5, 1e-20);
+        let fwd = forward(dims, p, &w, &h0, &c0, 1);
+        let grads = backward(dims, &fwd, &w, &h0, &c0, &d_states, 1);
+        let all = [
+            &fwd.states,
+            &fwd.activations,
+            &grads.projected,
+            &grads.recurrent,
+            &grads.hidden0,
+            &grads.cell0,
+        ];
+        for values in all {
+            assert!(values.iter().all(|v| v.is_finite() && !v.is_subnormal()));
+        }
+    }
+
     /// Several threads give the one-thread results, for even and uneven splits of the units.
     #[test]
     fn every_thread_count_gives_the_same_forward_and_backward() {
         // Batch 1 splits the units (with a barrier per step), larger batches the rows; a
-        // hidden width of 70 takes the 64-column blocks of the matrix-vector product.
+        // hidden width of 70 takes the full 64-column blocks of the matrix-vector product.
         for (batch, time, hidden) in [(3, 7, 5), (1, 9, 4), (1, 6, 70), (2, 4, 33)] {
             let dims = Dims {
                 batch,

@@ -2,7 +2,7 @@
 //! a data-set folder. The CLI and the Python package are thin layers over these functions.
 
 use std::ops::ControlFlow;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use audio_features::{DecodeOptions, FeatureConfig, features_from_file};
 use bvh::Bvh;
@@ -144,9 +144,9 @@ impl ThesisNetwork {
             on_progress,
         )?;
         self.raw_to_motion(&raw).map_err(|e| match e {
-            ThesisError::Motion { message, .. } => ThesisError::Motion {
-                path: audio_path.to_path_buf(),
-                message,
+            ThesisError::BuildMotion { source, .. } => ThesisError::BuildMotion {
+                what: format!("the dance for {}", audio_path.display()),
+                source,
             },
             other => other,
         })
@@ -170,9 +170,9 @@ impl ThesisNetwork {
             fps,
             DANCE_ROTATION_ORDER,
         )
-        .map_err(|e| ThesisError::Motion {
-            path: PathBuf::from("generated dance"),
-            message: format!("building the dance: {e}"),
+        .map_err(|source| ThesisError::BuildMotion {
+            what: "the dance".into(),
+            source,
         })
     }
 }
@@ -206,7 +206,7 @@ pub struct Metric {
 pub struct SequenceScores {
     /// The pair's name.
     pub name: String,
-    /// `"train"` or `"val"`.
+    /// `"train"` or `"val"` ([`Split::name`]).
     pub split: String,
     /// Its figures.
     pub scores: Scores,
@@ -267,20 +267,23 @@ pub fn evaluate_on_dataset(
         train: None,
         validation: None,
     };
-    for (split, named_sequences) in [("train", &splits.train), ("val", &splits.validation)] {
+    for (split, named_sequences) in [
+        (Split::Train, &splits.train),
+        (Split::Val, &splits.validation),
+    ] {
         let mut all = Predictions::default();
         for named in named_sequences {
             let predictions = predict_all(choreographer, &neighbours, &pose, &named.sequence)?;
             report.sequences.push(SequenceScores {
                 name: named.name.clone(),
-                split: split.to_string(),
+                split: split.name().to_string(),
                 scores: predictions.scores(),
             });
             all.extend(predictions);
         }
         let total = (all.frames > 0).then(|| all.scores());
         match split {
-            "train" => report.train = total,
+            Split::Train => report.train = total,
             _ => report.validation = total,
         }
     }

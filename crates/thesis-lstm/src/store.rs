@@ -141,14 +141,10 @@ pub(crate) fn write_snapshot(
     let state_text = serde_json::to_string(parts.state).map_err(json_error(&temp))?;
     write_atomic(&temp.join(CONFIG), config_text.as_bytes())?;
     write_atomic(&temp.join(NORMALISER), normaliser_text.as_bytes())?;
-    let skeleton_text =
-        parts
-            .skeleton
-            .to_bvh_text(parts.config.fps)
-            .map_err(|e| ThesisError::Motion {
-                path: temp.join(SKELETON),
-                message: e.to_string(),
-            })?;
+    let skeleton_text = parts
+        .skeleton
+        .to_bvh_text(parts.config.fps)
+        .map_err(|e| e.with_path(&temp.join(SKELETON)))?;
     write_atomic(&temp.join(SKELETON), skeleton_text.as_bytes())?;
     write_atomic(&temp.join(PROGRESS), state_text.as_bytes())?;
     let weights = temp.join(WEIGHTS);
@@ -277,11 +273,8 @@ pub(crate) fn load_snapshot(
         });
     }
     let skeleton_path = path.join(SKELETON);
-    let skeleton =
-        SkeletonHeader::parse(&read_text(&skeleton_path)?).map_err(|e| ThesisError::Motion {
-            path: skeleton_path.clone(),
-            message: e.to_string(),
-        })?;
+    let skeleton = SkeletonHeader::parse(&read_text(&skeleton_path)?)
+        .map_err(|e| e.with_path(&skeleton_path))?;
     if skeleton.joint_count() != config.model.joints {
         return Err(ThesisError::Mismatch {
             path: skeleton_path,

@@ -19,20 +19,15 @@ fn builtin() -> ThesisNetwork {
 
 /// A two-second tone with clicks, not a whole number of frames long.
 fn write_song(path: &Path, samples: usize, pitch_hz: f32) {
-    let spec = hound::WavSpec {
-        channels: 1,
-        sample_rate: SAMPLE_RATE,
-        bits_per_sample: 16,
-        sample_format: hound::SampleFormat::Int,
-    };
-    let mut writer = hound::WavWriter::create(path, spec).unwrap();
-    for n in 0..samples {
-        let t = n as f32 / SAMPLE_RATE as f32;
-        let click = if n % 8000 < 200 { 0.5 } else { 0.0 };
-        let value = 0.3 * (2.0 * std::f32::consts::PI * pitch_hz * t).sin() + click;
-        writer.write_sample((value * 20_000.0) as i16).unwrap();
-    }
-    writer.finalize().unwrap();
+    let samples: Vec<i16> = (0..samples)
+        .map(|n| {
+            let t = n as f32 / SAMPLE_RATE as f32;
+            let click = if n % 8000 < 200 { 0.5 } else { 0.0 };
+            let value = 0.3 * (2.0 * std::f32::consts::PI * pitch_hz * t).sin() + click;
+            (value * 20_000.0) as i16
+        })
+        .collect();
+    test_support::write_wav_i16(path, SAMPLE_RATE, 1, &samples);
 }
 
 #[test]

@@ -10,44 +10,12 @@ use std::sync::OnceLock;
 /// Songs the librosa comparisons run on (folders of `dance-with-melody/`).
 pub const SONGS: [&str; 3] = ["DANCE_C_2", "DANCE_R_3", "DANCE_W_3"];
 
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v == "true")
-}
-
-/// Prints why a test is skipped, or fails when running in CI (`CI=true`).
-pub fn skip(why: &str) {
-    assert!(!in_ci(), "CI=true but {why}");
-    eprintln!("skipped: {why}");
-}
-
-/// The shared data folder: `CHOREO_DATA`, else `<workspace>/../shared/data`.
-pub fn data_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("CHOREO_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        skip(&format!(
-            "no shared data at {} (set CHOREO_DATA)",
-            dir.display()
-        ));
-        None
-    }
-}
-
 /// `dance-with-melody/<song>/audio.mp3`, or `None` (skipped) without the shared data.
 pub fn song(name: &str) -> Option<PathBuf> {
-    let path = data_dir()?
-        .join("dance-with-melody")
-        .join(name)
-        .join("audio.mp3");
-    if path.is_file() {
-        Some(path)
-    } else {
-        skip(&format!("{} is missing (set CHOREO_DATA)", path.display()));
-        None
-    }
+    test_support::shared_path(
+        &format!("the song {name}"),
+        Path::new("dance-with-melody").join(name).join("audio.mp3"),
+    )
 }
 
 /// The folder where `scripts/librosa_reference.py` wrote its values for [`SONGS`], running it
@@ -59,7 +27,10 @@ pub fn librosa_reference() -> Option<PathBuf> {
 
 fn compute_reference() -> Option<PathBuf> {
     let Some(python) = std::env::var_os("CHOREO_PYTHON") else {
-        skip("CHOREO_PYTHON is not set (a python with librosa, see requirements-dev.txt)");
+        test_support::skip(
+            "the librosa comparison",
+            "CHOREO_PYTHON is not set (a python with librosa, see requirements-dev.txt)",
+        );
         return None;
     };
     let songs: Vec<PathBuf> = SONGS.iter().map(|name| song(name)).collect::<Option<_>>()?;

@@ -67,6 +67,7 @@ pub use spec::{BoneLengths, JointSpec, PointRef, PointSkeleton, RootTranslation,
 
 /// Solving rotations from positions failed: the skeleton description or the input is unusable.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum FromPositionsError {
     /// The first joint must be the only root.
     #[error("point skeleton: the first joint must be the root (no parent)")]

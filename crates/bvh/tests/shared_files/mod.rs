@@ -10,25 +10,7 @@ use std::path::PathBuf;
 /// # Panics
 /// When the folder is missing and `CI=true`: CI must not skip these tests.
 pub fn bvh_dir() -> Option<PathBuf> {
-    let data = std::env::var_os("CHOREO_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"))
-        });
-    let dir = data.join("bvh");
-    if dir.is_dir() {
-        return Some(dir);
-    }
-    assert!(
-        std::env::var("CI").as_deref() != Ok("true"),
-        "shared data folder {} is missing (set CHOREO_DATA)",
-        dir.display()
-    );
-    eprintln!(
-        "skipped: no shared data at {} (set CHOREO_DATA)",
-        dir.display()
-    );
-    None
+    test_support::shared_path("the shared BVH files", "bvh")
 }
 
 /// Every `.bvh` file under `$CHOREO_DATA/bvh`, sorted; empty when the folder is absent.

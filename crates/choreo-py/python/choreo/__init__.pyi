@@ -113,7 +113,9 @@ class Motion:
         width: int = 640,
         height: int = 480,
     ) -> str:
-        """The self-contained HTML page of the stick-figure player."""
+        """The self-contained HTML page of the stick-figure player: the page
+        ``choreo render -o dance.html`` writes. With ``audio``, it holds the part of that song
+        that plays with the motion (from second ``audio_offset``), as a 22.05 kHz mono WAV."""
     def show(
         self,
         audio: _Path | None = None,

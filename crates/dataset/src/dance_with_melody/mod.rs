@@ -2,9 +2,11 @@
 //! `audio.mp3`, `config.json` and `skeletons.json` (23 points per frame at 25 fps, centimetres,
 //! Y up, centred per frame by `center`).
 
+mod drawing;
 mod import;
 mod skeleton;
 
+pub use drawing::{DRAWING_NAMES, DRAWING_PARENTS, DRAWING_POINT_COUNT, drawing_points};
 pub use import::{END_SLACK_S, ImportOptions, ImportedSequence, SequenceQuality, import};
 pub use skeleton::{POINT_COUNT, point_skeleton};
 

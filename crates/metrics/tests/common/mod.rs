@@ -5,44 +5,17 @@
 
 use metrics::PointMotion;
 use metrics::rotations::DVec3;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-
-fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v == "true")
-}
-
-/// Prints why a test is skipped, or fails when running in CI (`CI=true`).
-pub fn skip(why: &str) {
-    assert!(!in_ci(), "CI=true but {why}");
-    eprintln!("skipped: {why}");
-}
-
-/// The shared data folder: `CHOREO_DATA`, else `/work/shared/data`, else
-/// `<workspace>/../shared/data`; `None` (skipped) when none exists.
-pub fn data_dir() -> Option<PathBuf> {
-    let candidates = match std::env::var_os("CHOREO_DATA") {
-        Some(dir) => vec![PathBuf::from(dir)],
-        None => vec![
-            PathBuf::from("/work/shared/data"),
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"),
-        ],
-    };
-    let found = candidates.iter().find(|d| d.is_dir()).cloned();
-    if found.is_none() {
-        skip(&format!(
-            "no shared data at {} (set CHOREO_DATA)",
-            candidates[0].display()
-        ));
-    }
-    found
-}
 
 /// Runs `tests/python/<script>` with the Python of `CHOREO_PYTHON` on `input` (written to a
 /// temporary JSON file) and returns the JSON it writes; `None` (skipped) without the Python.
 pub fn run_python(script: &str, input: &serde_json::Value) -> Option<serde_json::Value> {
     let Some(python) = std::env::var_os("CHOREO_PYTHON") else {
-        skip("CHOREO_PYTHON is not set (a python with numpy and scipy, see requirements-dev.txt)");
+        test_support::skip(
+            "the reference Python",
+            "CHOREO_PYTHON is not set (a python with numpy and scipy, see requirements-dev.txt)",
+        );
         return None;
     };
     let dir = tempfile::tempdir().expect("a temporary folder");
@@ -222,11 +195,10 @@ pub fn irregular_figure(fps: f64, frames: usize, seed: u64) -> PointMotion {
 /// channels, what `world_positions` does) one twice as large. Zeroing those offsets makes the
 /// two agree.
 pub fn bandai_namco(name: &str) -> Option<metrics::PointMotion> {
-    let path = data_dir()?.join("bvh/bandai-namco").join(name);
-    if !path.is_file() {
-        skip(&format!("{} is missing (set CHOREO_DATA)", path.display()));
-        return None;
-    }
+    let path = test_support::shared_path(
+        &format!("the Bandai-Namco take {name}"),
+        Path::new("bvh/bandai-namco").join(name),
+    )?;
     let mut bvh = bvh::Bvh::from_path(&path).expect("a readable BVH file");
     for joint in &mut bvh.skeleton.joints {
         if joint

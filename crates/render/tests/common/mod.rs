@@ -1,15 +1,11 @@
-//! Helpers shared by the integration tests: a synthetic dancer, the shared data folder, and
-//! skipping when an outside program is missing.
+//! Helpers shared by the integration tests: a synthetic dancer, a Dance-with-Melody sequence of
+//! the shared data (found by `test_support`), and skipping when an outside program is missing.
 #![allow(dead_code)] // each test file uses a different part
 
 use choreo_render::Figure;
+use dataset::dance_with_melody::{DRAWING_NAMES, DRAWING_PARENTS, DRAWING_POINT_COUNT, FPS};
 use std::path::PathBuf;
 use tiny_skia::Pixmap;
-
-/// Whether this is a CI run, where nothing may be skipped.
-pub fn in_ci() -> bool {
-    std::env::var("CI").is_ok_and(|value| value == "true")
-}
 
 /// `true` when `program` runs (`program -version` or `--version`); otherwise prints
 /// "skipped: ..." and returns `false`, or fails under CI=true.
@@ -23,36 +19,9 @@ pub fn have_program(program: &str, test: &str) -> bool {
             .is_ok_and(|status| status.success())
     });
     if !runs {
-        assert!(
-            !in_ci(),
-            "{test}: `{program}` is not installed, and CI=true"
-        );
-        eprintln!("skipped: {test}: `{program}` is not installed");
+        test_support::skip(test, &format!("`{program}` is not installed"));
     }
     runs
-}
-
-/// The shared data folder (`CHOREO_DATA`, default `<workspace>/../shared/data`), or `None`
-/// after printing "skipped" (failing under CI=true) when it is missing.
-pub fn shared_data(test: &str) -> Option<PathBuf> {
-    let folder = std::env::var_os("CHOREO_DATA")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"))
-        });
-    if folder.is_dir() {
-        return Some(folder);
-    }
-    assert!(
-        !in_ci(),
-        "{test}: no shared data at {} and CI=true",
-        folder.display()
-    );
-    eprintln!(
-        "skipped: {test}: no shared data at {} (set CHOREO_DATA)",
-        folder.display()
-    );
-    None
 }
 
 /// A 15-point stick dancer, 1.7 units tall, that sways, waves its arms and walks a circle of
@@ -129,66 +98,16 @@ pub fn read_png(path: &std::path::Path) -> Pixmap {
     Pixmap::decode_png(&std::fs::read(path).expect("png file")).expect("valid png")
 }
 
-/// Names of the 25 points of a Dance-with-Melody figure: the data set's 23 points, then the
-/// neck (between the shoulders) and the head (between the two head points).
-const DANCE_WITH_MELODY_NAMES: [&str; 25] = [
-    "face right",
-    "face left",
-    "lower spine",
-    "right shoulder",
-    "right elbow",
-    "right wrist",
-    "right hand",
-    "right hip",
-    "right knee",
-    "right ankle",
-    "right heel",
-    "right toe",
-    "left shoulder",
-    "left elbow",
-    "left wrist",
-    "left hand",
-    "left hip",
-    "left knee",
-    "left ankle",
-    "left heel",
-    "left toe",
-    "left hand marker",
-    "right hand marker",
-    "neck",
-    "head",
-];
-
-/// The bones of a Dance-with-Melody figure (crates/dataset/src/dance_with_melody/skeleton.rs
-/// has the table of points); the two hand-direction markers hang from nothing, so they are
-/// not drawn.
-const DANCE_WITH_MELODY_PARENTS: [Option<usize>; 25] = [
-    Some(24),
-    Some(24),
-    None,
-    Some(23),
-    Some(3),
-    Some(4),
-    Some(5),
-    Some(2),
-    Some(7),
-    Some(8),
-    Some(9),
-    Some(9),
-    Some(23),
-    Some(12),
-    Some(13),
-    Some(14),
-    Some(2),
-    Some(16),
-    Some(17),
-    Some(18),
-    Some(18),
-    None,
-    None,
-    Some(2),
-    Some(23),
-];
+/// The parents of a Dance-with-Melody figure: the dataset crate's drawing of the points, except
+/// that both head points hang from the head centre (not one from the other) and the two
+/// hand-direction markers hang from nothing, so they are not drawn.
+fn dance_with_melody_parents() -> Vec<Option<usize>> {
+    let mut parents = DRAWING_PARENTS.to_vec();
+    parents[1] = Some(24);
+    parents[21] = None;
+    parents[22] = None;
+    parents
+}
 
 /// A Dance-with-Melody sequence of the shared data (`dance-with-melody/NAME/skeletons.json`)
 /// as a figure in world positions: the data's per-frame centred points with the per-frame
@@ -206,7 +125,7 @@ pub fn dance_with_melody(data: &std::path::Path, name: &str) -> Figure {
     let centres = json["center"].as_array().expect("center");
     let frames = json["skeletons"].as_array().expect("skeletons");
     assert_eq!(centres.len(), frames.len(), "{}", path.display());
-    let mut positions = Vec::with_capacity(frames.len() * 25);
+    let mut positions = Vec::with_capacity(frames.len() * DRAWING_POINT_COUNT);
     for (centre, points) in centres.iter().zip(frames) {
         let centre = xyz(centre);
         let points: Vec<[f64; 3]> = points
@@ -226,9 +145,9 @@ pub fn dance_with_melody(data: &std::path::Path, name: &str) -> Figure {
         positions.extend(all.map(|p| p.map(|v| v as f32)));
     }
     Figure::new(
-        25.0,
-        DANCE_WITH_MELODY_NAMES.map(String::from).to_vec(),
-        DANCE_WITH_MELODY_PARENTS.to_vec(),
+        FPS,
+        DRAWING_NAMES.map(String::from).to_vec(),
+        dance_with_melody_parents(),
         positions,
     )
     .expect("a valid figure")

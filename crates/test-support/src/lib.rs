@@ -1,0 +1,122 @@
+//! What choreo's tests share (a dev-dependency only, never published): finding the shared data
+//! folder, skipping a test that needs something missing (and failing instead under `CI=true`,
+//! where nothing may be skipped), and writing WAV files.
+//!
+//! The shared data folder is `CHOREO_DATA`, else `shared/data` beside the checkout
+//! (`<workspace>/../shared/data`).
+//!
+//! ```
+//! let dir = tempfile::tempdir().unwrap();
+//! let path = dir.path().join("tone.wav");
+//! let samples: Vec<i16> = (0..800).map(|n| ((n as f32 / 10.0).sin() * 10_000.0) as i16).collect();
+//! test_support::write_wav_i16(&path, 8000, 1, &samples);
+//! assert_eq!(hound::WavReader::open(&path).unwrap().duration(), 800);
+//! ```
+#![warn(missing_docs)]
+
+use std::path::{Path, PathBuf};
+
+/// Whether this is a CI run (`CI=true`), where nothing may be skipped.
+pub fn in_ci() -> bool {
+    std::env::var("CI").is_ok_and(|value| value == "true")
+}
+
+/// Prints "skipped: TEST: WHY", or fails under `CI=true`. `test` names what is skipped (the
+/// test, or the check a helper makes for several).
+///
+/// # Panics
+/// Under `CI=true`.
+pub fn skip(test: &str, why: &str) {
+    assert!(!in_ci(), "{test}: {why}, and CI=true");
+    eprintln!("skipped: {test}: {why}");
+}
+
+/// Where the shared data folder is meant to be: `CHOREO_DATA`, else `<workspace>/../shared/data`.
+/// It may be missing; [`shared_data`] checks.
+pub fn shared_data_path() -> PathBuf {
+    std::env::var_os("CHOREO_DATA")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"))
+        })
+}
+
+/// The shared data folder, or `None` after [`skip`] ("no shared data at DIR (set
+/// CHOREO_DATA)") when it is missing.
+///
+/// # Panics
+/// When it is missing and `CI=true`.
+pub fn shared_data(test: &str) -> Option<PathBuf> {
+    let folder = shared_data_path();
+    let found = folder.is_dir();
+    found_or_skip(test, folder, found, |folder| {
+        format!("no shared data at {} (set CHOREO_DATA)", folder.display())
+    })
+}
+
+/// `relative` (a file or a folder) in the shared data folder, or `None` after [`skip`]
+/// ("PATH is missing (set CHOREO_DATA)") when it or the folder is missing.
+///
+/// # Panics
+/// When it is missing and `CI=true`.
+pub fn shared_path(test: &str, relative: impl AsRef<Path>) -> Option<PathBuf> {
+    let path = shared_data(test)?.join(relative);
+    let found = path.exists();
+    found_or_skip(test, path, found, |path| {
+        format!("{} is missing (set CHOREO_DATA)", path.display())
+    })
+}
+
+/// `Some(path)` when `found`, else `None` after [`skip`] saying `why(path)`.
+fn found_or_skip(
+    test: &str,
+    path: PathBuf,
+    found: bool,
+    why: impl FnOnce(&Path) -> String,
+) -> Option<PathBuf> {
+    if found {
+        return Some(path);
+    }
+    skip(test, &why(&path));
+    None
+}
+
+/// Writes `samples` (interleaved when `spec` has several channels) as a WAV file of `spec`.
+///
+/// # Panics
+/// When the file cannot be written.
+pub fn write_wav<S: hound::Sample + Copy>(path: &Path, spec: hound::WavSpec, samples: &[S]) {
+    let mut writer = hound::WavWriter::create(path, spec)
+        .unwrap_or_else(|error| panic!("{}: {error}", path.display()));
+    for &sample in samples {
+        writer.write_sample(sample).unwrap();
+    }
+    writer.finalize().unwrap();
+}
+
+/// Writes 16-bit integer `samples` (interleaved when `channels > 1`) at `sample_rate` Hz.
+pub fn write_wav_i16(path: &Path, sample_rate: u32, channels: u16, samples: &[i16]) {
+    let spec = wav_spec(sample_rate, channels, 16, hound::SampleFormat::Int);
+    write_wav(path, spec, samples);
+}
+
+/// Writes 32-bit float `samples` (interleaved when `channels > 1`) at `sample_rate` Hz, as
+/// they are: nothing is clipped or checked, so a test can write a broken file.
+pub fn write_wav_f32(path: &Path, sample_rate: u32, channels: u16, samples: &[f32]) {
+    let spec = wav_spec(sample_rate, channels, 32, hound::SampleFormat::Float);
+    write_wav(path, spec, samples);
+}
+
+fn wav_spec(
+    sample_rate: u32,
+    channels: u16,
+    bits_per_sample: u16,
+    sample_format: hound::SampleFormat,
+) -> hound::WavSpec {
+    hound::WavSpec {
+        channels,
+        sample_rate,
+        bits_per_sample,
+        sample_format,
+    }
+}
