@@ -120,3 +120,60 @@ fn wav_spec(
         sample_format,
     }
 }
+
+/// Replays every saved input of the cargo-fuzz target `target` through `check` (the target's
+/// own check, `fuzz/checks/<target>.rs`): the seeds in `fuzz/corpus/<target>/` and the crash
+/// inputs saved in `fuzz/artifacts/<target>/`, so every input the fuzzer ever found to fail
+/// keeps passing in every `cargo test`, without cargo-fuzz.
+///
+/// # Panics
+/// When the corpus folder holds no seeds (a wrong path must not pass with nothing to replay),
+/// or when `check` panics on any input (all failures are listed).
+pub fn replay_fuzz_inputs(target: &str, check: impl Fn(&[u8]) + std::panic::RefUnwindSafe) {
+    let fuzz = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz");
+    let corpus = fuzz_inputs(&fuzz.join("corpus").join(target));
+    assert!(
+        !corpus.is_empty(),
+        "no seeds in {}",
+        fuzz.join("corpus").join(target).display()
+    );
+    let artifacts = fuzz_inputs(&fuzz.join("artifacts").join(target));
+    let mut failures = Vec::new();
+    for path in corpus.iter().chain(&artifacts) {
+        let data =
+            std::fs::read(path).unwrap_or_else(|error| panic!("{}: {error}", path.display()));
+        if let Err(panic) = std::panic::catch_unwind(|| check(&data)) {
+            let message = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("(no message)");
+            failures.push(format!("{}: {message}", path.display()));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} saved inputs fail the check of {target}:\n{}",
+        failures.len(),
+        corpus.len() + artifacts.len(),
+        failures.join("\n")
+    );
+}
+
+/// The files of `dir` (none when it does not exist), sorted, hidden files left out.
+fn fuzz_inputs(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = entries
+        .map(|entry| entry.expect("a readable folder").path())
+        .filter(|path| path.is_file())
+        .filter(|path| {
+            path.file_name()
+                .and_then(|name| name.to_str())
+                .is_some_and(|name| !name.starts_with('.'))
+        })
+        .collect();
+    files.sort();
+    files
+}
