@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Writes the hand-made seed corpora under fuzz/corpus/ (run from anywhere).
 
-Every seed is synthetic: hand-written BVH text, sine tones, and dataset.toml texts. Nothing
+Every seed is synthetic: hand-written BVH text, sine tones, dataset.toml texts, and a thesis
+model directory's config.toml, manifest.json and pointer texts. Nothing
 comes from the shared data (its licences forbid copying it into the repository);
 scripts/fuzz.sh passes those folders to libFuzzer as extra read-only corpora at run time.
 
@@ -308,10 +309,80 @@ audio_offset_s = 1e3
           'audio_offset_s = +inf_not\n')
 
 
+# ------------------------------------------------------------------------ model files
+
+MANIFEST_FILES = ["config.toml", "normaliser.json", "skeleton.bvh", "progress.json",
+                  "weights.bpk"]
+
+
+def manifest(files, **fields):
+    body = {"input_dim": 755, "joints": 17, "step": 1400}
+    body.update(fields)
+    body["files"] = {name: "0123456789abcdef" for name in files}
+    import json
+    return json.dumps(body, indent=2)
+
+
+COMPLETE_CONFIG = """fps = 26.0
+
+[model]
+input_dim = 755
+joints = 17
+hidden = 300
+lstm_layers = 3
+dropout = 0.4
+
+[training]
+learning_rate = 0.006
+adam_epsilon = 1e-7
+epochs = 100
+early_stopping_patience = 10
+early_stopping_min_delta = 0.0
+gradient_clip_norm = 1.0
+checkpoint_every_steps = 200
+seed = 42
+
+[training.windows]
+length = 256
+stride = 128
+batch_size = 16
+"""
+
+
+def model_file_seeds():
+    t = "model_files"
+    # config.toml: a model's complete file (the built-in model's keys) and --config files.
+    write(t, "config_complete.toml", COMPLETE_CONFIG)
+    write(t, "err_config_complete_nan.toml",
+          COMPLETE_CONFIG.replace("early_stopping_min_delta = 0.0", "early_stopping_min_delta = nan")
+          .replace("gradient_clip_norm = 1.0", "gradient_clip_norm = -inf"))
+    write(t, "config_partial.toml", "[training]\nepochs = 7\n\n[training.windows]\nlength = 0\n")
+    write(t, "config_dotted.toml", "model.hidden = 8\ntraining.windows.batch_size = 2\nfps = 30\n")
+    write(t, "config_inline.toml", "training = { seed = 1, windows = { stride = 64 } }\n")
+    write(t, "err_config_typo.toml", "fpz = 3\n[training]\nepochz = 1\n")
+    write(t, "err_config_range.toml", "fps = 1e9\n[model]\ndropout = 1.5\n")
+    write(t, "err_config_nan.toml", "[training]\nearly_stopping_min_delta = nan\nadam_epsilon = inf\n")
+    write(t, "err_config_type.toml", "model = 3\n[training]\nepochs = \"many\"\nseed = -1\n")
+    write(t, "err_config_syntax.toml", "[model\nhidden = \n")
+    # manifest.json
+    write(t, "manifest.json", manifest(MANIFEST_FILES + ["optimizer.bpk"]))
+    write(t, "err_manifest_path.json", manifest(MANIFEST_FILES + ["../../../../dev/zero"]))
+    write(t, "err_manifest_absolute.json", manifest(MANIFEST_FILES + ["/etc/passwd"]))
+    write(t, "err_manifest_missing.json", manifest(MANIFEST_FILES[:-1]))
+    write(t, "err_manifest_negative.json", manifest(MANIFEST_FILES, step=-1))
+    write(t, "err_manifest_syntax.json", '{"input_dim": 755,\n "files": {"config.toml": }')
+    # MODEL / CHECKPOINT pointers
+    write(t, "pointer", "step-000001400-1765800000000000000\n")
+    write(t, "err_pointer_path", "../../elsewhere\n")
+    write(t, "err_pointer_absolute", "/etc\n")
+    write(t, "err_pointer_dots", "..\n")
+
+
 if __name__ == "__main__":
     bvh_seeds()
     audio_seeds()
     dataset_seeds()
+    model_file_seeds()
     for target in sorted(os.listdir(CORPUS)):
         folder = os.path.join(CORPUS, target)
         files = os.listdir(folder)

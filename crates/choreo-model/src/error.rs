@@ -16,20 +16,28 @@ pub enum ModelError {
         source: std::io::Error,
     },
     /// A text file of a model directory (TOML or JSON) is malformed.
-    #[error("{path}: {message}")]
+    #[error("{path}: {source}")]
     Format {
         /// The file concerned.
         path: PathBuf,
-        /// What the parser said, with line and column where it gave them.
-        message: String,
+        /// The parser's error (with line and column) or the rule the file broke.
+        source: thesis_lstm::FormatError,
     },
     /// A burnpack weights or optimizer file could not be saved or applied.
-    #[error("{path}: {message}")]
+    #[error("{path}: {source}")]
     Weights {
         /// The file concerned.
         path: PathBuf,
-        /// What burn said (missing tensors, shape mismatch, ...).
-        message: String,
+        /// What burn said (missing tensors, shape mismatch, ...), or what the weights hold.
+        source: thesis_lstm::error::WeightsError,
+    },
+    /// The loss curve of a model directory could not be drawn.
+    #[error("{path}: {source}")]
+    Plot {
+        /// The picture concerned.
+        path: PathBuf,
+        /// What the renderer said.
+        source: render::RenderError,
     },
     /// The files of a model directory do not belong together.
     #[error("{path}: {what} does not match: expected {expected}, found {found}")]
@@ -91,6 +99,10 @@ pub enum ModelError {
     /// and, for its text, the line).
     #[error(transparent)]
     Bvh(#[from] bvh::BvhError),
+    /// The skeleton of a model directory (its `skeleton.bvh`) could not be read or written:
+    /// a model file, not the caller's BVH (the error names the file and the line).
+    #[error(transparent)]
+    Skeleton(bvh::BvhError),
     /// Motion built in memory (a generated dance, the mean pose) is not a valid BVH.
     #[error("building {what}: {source}")]
     BuildMotion {
@@ -99,26 +111,95 @@ pub enum ModelError {
         /// What the `bvh` crate said.
         source: bvh::EditError,
     },
+    /// Motion handed to the `bvh` crate's editing functions (re-exported here) was refused.
+    #[error(transparent)]
+    Edit(#[from] bvh::EditError),
+    /// A picture, GIF, video or player page could not be made (the `render` crate, re-exported
+    /// here).
+    #[error(transparent)]
+    Render(#[from] render::RenderError),
+}
+
+/// What an error is about, for a binding that gives each its own exception class (choreo-py's
+/// one mapping): the area it belongs to, or that the caller's input is out of range.
+/// [`ModelError::missing_path`] says, beside it, whether a file was not found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// A BVH file or text ([`ModelError::bvh_error`] has its file and line), but not a model
+    /// directory's skeleton, which is [`ErrorKind::Model`].
+    Bvh,
+    /// A song: decoding it or computing its features.
+    Audio,
+    /// A data set: its folder, its manifest or a file it lists.
+    Dataset,
+    /// A model directory, training, a generator or a metric.
+    Model,
+    /// Input that does not fit the model: features of another dimension, a data set of
+    /// another skeleton or feature set.
+    ModelInput,
+    /// An argument out of its range: a configuration value, an audio parameter, an image size,
+    /// motion of the wrong shape.
+    InvalidArgument,
+    /// Drawing or encoding a picture or video.
+    Render,
 }
 
 impl ModelError {
+    /// What the error is about; with [`missing_path`](Self::missing_path), all a binding needs
+    /// to choose its exception.
+    pub fn kind(&self) -> ErrorKind {
+        use dataset::DatasetError as D;
+        use render::RenderError as R;
+        match self {
+            ModelError::Bvh(_) | ModelError::Dataset(D::Bvh(_)) => ErrorKind::Bvh,
+            ModelError::Audio(error)
+            | ModelError::Dataset(D::Audio { source: error, .. })
+            | ModelError::Render(R::Decode(error)) => audio_kind(error),
+            ModelError::Dataset(_) => ErrorKind::Dataset,
+            ModelError::Shape { .. } | ModelError::Mismatch { .. } => ErrorKind::ModelInput,
+            ModelError::InvalidConfig(_) | ModelError::Edit(_) => ErrorKind::InvalidArgument,
+            ModelError::Render(R::ImageSize { .. } | R::FrameRate(_)) => ErrorKind::InvalidArgument,
+            // The song a video or player page is made with.
+            ModelError::Render(R::Audio(_) | R::Io { .. }) => ErrorKind::Audio,
+            ModelError::Render(_) => ErrorKind::Render,
+            _ => ErrorKind::Model,
+        }
+    }
+
     /// The file or directory that does not exist, when that is the error: what a binding
     /// reports as "file not found".
     pub fn missing_path(&self) -> Option<&std::path::Path> {
+        use audio_features::AudioError as A;
+        use dataset::DatasetError as D;
+        use render::RenderError as R;
+        let not_found = |source: &std::io::Error| source.kind() == std::io::ErrorKind::NotFound;
         match self {
-            ModelError::Io { path, source } if source.kind() == std::io::ErrorKind::NotFound => {
+            ModelError::Io { path, source }
+            | ModelError::Dataset(D::Io { path, source })
+            | ModelError::Render(R::Io { path, source })
+                if not_found(source) =>
+            {
                 Some(path)
             }
             ModelError::NoModel { path, .. } => Some(path),
-            ModelError::Audio(audio_features::AudioError::NotFound { path }) => Some(path),
-            _ => None,
+            ModelError::Audio(A::NotFound { path })
+            | ModelError::Dataset(D::Audio {
+                source: A::NotFound { path },
+                ..
+            })
+            | ModelError::Render(R::Decode(A::NotFound { path })) => Some(path),
+            _ => self
+                .bvh_error()
+                .filter(|error| matches!(error.kind(), bvh::BvhErrorKind::Io(io) if not_found(io)))
+                .and_then(bvh::BvhError::path),
         }
     }
 
     /// The BVH error inside, with its file and line, when the error is about a BVH file.
     pub fn bvh_error(&self) -> Option<&bvh::BvhError> {
         match self {
-            ModelError::Bvh(error) => Some(error),
+            ModelError::Bvh(error) | ModelError::Skeleton(error) => Some(error),
             ModelError::Dataset(dataset::DatasetError::Bvh(error)) => Some(error),
             _ => None,
         }
@@ -137,8 +218,9 @@ impl From<thesis_lstm::ThesisError> for ModelError {
         use thesis_lstm::ThesisError as T;
         match error {
             T::Io { path, source } => ModelError::Io { path, source },
-            T::Format { path, message } => ModelError::Format { path, message },
-            T::Weights { path, message } => ModelError::Weights { path, message },
+            T::Format { path, source } => ModelError::Format { path, source },
+            T::Weights { path, source } => ModelError::Weights { path, source },
+            T::Plot { path, source } => ModelError::Plot { path, source },
             T::Mismatch {
                 path,
                 what,
@@ -164,12 +246,21 @@ impl From<thesis_lstm::ThesisError> for ModelError {
             T::NoData(message) => ModelError::NoData(message),
             T::Dataset(error) => ModelError::Dataset(error),
             T::Audio(error) => ModelError::Audio(error),
-            T::Bvh(error) => ModelError::Bvh(error),
+            // The thesis network's only BVH file is its model directory's skeleton.
+            T::Bvh(error) => ModelError::Skeleton(error),
             T::BuildMotion { what, source } => ModelError::BuildMotion { what, source },
             // The thesis error is non-exhaustive: a variant added there without a mapping here
             // still keeps its message.
             other => ModelError::InvalidConfig(other.to_string()),
         }
+    }
+}
+
+/// An audio parameter out of range is the caller's argument; anything else is the song's.
+fn audio_kind(error: &audio_features::AudioError) -> ErrorKind {
+    match error {
+        audio_features::AudioError::InvalidParameter { .. } => ErrorKind::InvalidArgument,
+        _ => ErrorKind::Audio,
     }
 }
 

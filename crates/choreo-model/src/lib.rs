@@ -34,7 +34,7 @@ pub use rotations;
 pub use thesis_lstm as thesis;
 
 pub use choreography::DanceOptions;
-pub use error::{ModelError, Result};
+pub use error::{ErrorKind, ModelError, Result};
 pub use generator::{
     ANALYSIS_SAMPLE_RATE, Choreographer, GeneratedDance, Method, load_choreography_pairs,
     train_choreography,

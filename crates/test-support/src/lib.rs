@@ -31,14 +31,29 @@ pub fn skip(test: &str, why: &str) {
     eprintln!("skipped: {test}: {why}");
 }
 
+/// The workspace's root folder, found at run time from the current directory (cargo runs a
+/// test in its package's folder).
+///
+/// Not from this crate's `CARGO_MANIFEST_DIR` at compile time: cargo reuses a compiled
+/// workspace member after the checkout moves (a clone of the same commit elsewhere, with the
+/// same target folder), and the baked-in path would then name the old checkout.
+///
+/// # Panics
+/// When no folder above the current one holds this crate.
+pub fn workspace_root() -> PathBuf {
+    let here = std::env::current_dir().expect("a current directory");
+    here.ancestors()
+        .find(|dir| dir.join("crates/test-support/Cargo.toml").is_file())
+        .unwrap_or_else(|| panic!("no choreo workspace above {}", here.display()))
+        .to_path_buf()
+}
+
 /// Where the shared data folder is meant to be: `CHOREO_DATA`, else `<workspace>/../shared/data`.
 /// It may be missing; [`shared_data`] checks.
 pub fn shared_data_path() -> PathBuf {
     std::env::var_os("CHOREO_DATA")
         .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"))
-        })
+        .unwrap_or_else(|| workspace_root().join("../shared/data"))
 }
 
 /// The shared data folder, or `None` after [`skip`] ("no shared data at DIR (set
@@ -130,7 +145,7 @@ fn wav_spec(
 /// When the corpus folder holds no seeds (a wrong path must not pass with nothing to replay),
 /// or when `check` panics on any input (all failures are listed).
 pub fn replay_fuzz_inputs(target: &str, check: impl Fn(&[u8]) + std::panic::RefUnwindSafe) {
-    let fuzz = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz");
+    let fuzz = workspace_root().join("fuzz");
     let corpus = fuzz_inputs(&fuzz.join("corpus").join(target));
     assert!(
         !corpus.is_empty(),

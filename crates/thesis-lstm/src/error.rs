@@ -2,6 +2,20 @@
 
 use std::path::PathBuf;
 
+pub use thesis_files::{ConfigError, FileError, FormatError};
+
+/// Why a weights or optimizer file was refused.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum WeightsError {
+    /// burn could not save or apply the file (missing tensors, a shape mismatch, I/O, ...).
+    #[error(transparent)]
+    Record(#[from] burn::store::RecordError),
+    /// The weights load, but hold NaN or infinity somewhere.
+    #[error("the weights hold non-finite values (NaN or infinity)")]
+    NotFinite,
+}
+
 /// Everything that can go wrong while building, training, saving, loading or running the thesis
 /// network.
 #[derive(Debug, thiserror::Error)]
@@ -16,20 +30,28 @@ pub enum ThesisError {
         source: std::io::Error,
     },
     /// A text file of a model directory (TOML or JSON) is malformed.
-    #[error("{path}: {message}")]
+    #[error("{path}: {source}")]
     Format {
         /// The file concerned.
         path: PathBuf,
-        /// What the parser said, with line and column where it gave them.
-        message: String,
+        /// The parser's error (with line and column) or the rule the file broke.
+        source: FormatError,
     },
     /// A burnpack weights or optimizer file could not be saved or applied.
-    #[error("{path}: {message}")]
+    #[error("{path}: {source}")]
     Weights {
         /// The file concerned.
         path: PathBuf,
-        /// What burn said (missing tensors, shape mismatch, ...).
-        message: String,
+        /// What burn said (missing tensors, shape mismatch, ...), or what the weights hold.
+        source: WeightsError,
+    },
+    /// The loss curve could not be drawn or its history read back.
+    #[error("{path}: {source}")]
+    Plot {
+        /// The picture or history file concerned.
+        path: PathBuf,
+        /// What the renderer said.
+        source: render::RenderError,
     },
     /// The files of a model directory do not belong together.
     #[error("{path}: {what} does not match: expected {expected}, found {found}")]
@@ -87,12 +109,41 @@ pub enum ThesisError {
     },
 }
 
+impl From<FileError> for ThesisError {
+    fn from(error: FileError) -> Self {
+        match error {
+            FileError::Io { path, source } => ThesisError::Io { path, source },
+            FileError::Format { path, source } => ThesisError::Format { path, source },
+            // FileError is non-exhaustive: a variant added there keeps its message and file.
+            other => ThesisError::InvalidConfig(other.to_string()),
+        }
+    }
+}
+
+impl From<ConfigError> for ThesisError {
+    fn from(ConfigError(message): ConfigError) -> Self {
+        ThesisError::InvalidConfig(message)
+    }
+}
+
 impl ThesisError {
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         ThesisError::Io {
             path: path.into(),
             source,
         }
+    }
+
+    pub(crate) fn format(path: impl Into<PathBuf>, source: impl Into<FormatError>) -> Self {
+        ThesisError::Format {
+            path: path.into(),
+            source: source.into(),
+        }
+    }
+
+    /// A file that parses but breaks a rule of its own.
+    pub(crate) fn invalid(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Self::format(path, FormatError::Invalid(message.into()))
     }
 
     pub(crate) fn shape(what: &str, expected: impl ToString, found: impl ToString) -> Self {

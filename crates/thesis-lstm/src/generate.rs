@@ -75,7 +75,7 @@ impl ThesisNetwork {
         if probe.iter().any(|v| !v.is_finite()) {
             return Err(ThesisError::Weights {
                 path: weights,
-                message: "the weights hold non-finite values (NaN or infinity)".into(),
+                source: crate::error::WeightsError::NotFinite,
             });
         }
         Ok(network)

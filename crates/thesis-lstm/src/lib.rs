@@ -65,7 +65,7 @@ pub mod train;
 
 pub use config::{ChoreoConfig, ModelConfig, TrainingConfig, WindowConfig};
 pub use data::Sequence;
-pub use error::{Result, ThesisError};
+pub use error::{ConfigError, FileError, FormatError, Result, ThesisError, WeightsError};
 pub use generate::{Dance, ThesisNetwork};
 pub use model::DanceModel;
 pub use normaliser::Normaliser;

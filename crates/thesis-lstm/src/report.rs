@@ -19,9 +19,9 @@ pub(crate) fn write_loss_history(dir: &Path, history: &[HistoryRow]) -> Result<(
     }
     write_atomic(&dir.join("loss_history.csv"), csv.as_bytes())?;
     let path = dir.join("loss_curve.png");
-    let png = loss_curve_png(history).map_err(|e| ThesisError::Format {
+    let png = loss_curve_png(history).map_err(|source| ThesisError::Plot {
         path: path.clone(),
-        message: e.to_string(),
+        source,
     })?;
     write_atomic(&path, &png)
 }
@@ -30,14 +30,8 @@ pub(crate) fn write_loss_history(dir: &Path, history: &[HistoryRow]) -> Result<(
 /// val_loss` with an empty validation loss on most rows).
 pub fn read_loss_history(path: impl AsRef<Path>) -> Result<Vec<HistoryRow>> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| ThesisError::Format {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    let bad = |line: usize, why: &str| ThesisError::Format {
-        path: path.to_path_buf(),
-        message: format!("line {line}: {why}"),
-    };
+    let text = crate::fsutil::read_text(path)?;
+    let bad = |line: usize, why: &str| ThesisError::invalid(path, format!("line {line}: {why}"));
     let mut rows = Vec::new();
     for (n, line) in text.lines().enumerate().skip(1) {
         if line.trim().is_empty() {
@@ -73,9 +67,9 @@ pub fn redraw_loss_curve(dir: impl AsRef<Path>) -> Result<()> {
     let dir = dir.as_ref();
     let history = read_loss_history(dir.join("loss_history.csv"))?;
     let path = dir.join("loss_curve.png");
-    let png = loss_curve_png(&history).map_err(|e| ThesisError::Format {
+    let png = loss_curve_png(&history).map_err(|source| ThesisError::Plot {
         path: path.clone(),
-        message: e.to_string(),
+        source,
     })?;
     write_atomic(&path, &png)
 }

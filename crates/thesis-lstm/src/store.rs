@@ -10,34 +10,34 @@
 //!   loss_curve.png        the same as a plot
 //! ```
 //!
-//! A snapshot is written into a temporary directory, fsynced and renamed into place, and only
-//! then do the pointer files (replaced atomically) name it. So a process killed at any moment
-//! leaves both pointers naming complete snapshots.
+//! A snapshot is written into a temporary directory ([`atomic_file::AtomicDir`]: everything in
+//! it fsynced, then renamed into place whole), and only then do the pointer files (replaced
+//! atomically) name it. So a process killed at any moment leaves both pointers naming complete
+//! snapshots.
+//!
+//! The file names, the manifest and the pointers' rules are `thesis-files`'s, which reads and
+//! checks them without burn.
 
-use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use atomic_file::AtomicDir;
 use burn::module::Module;
 use burn::optim::ModuleOptimizer;
 use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 
 use crate::config::ChoreoConfig;
-use crate::error::{Result, ThesisError};
-use crate::fsutil::{fingerprint, read_bytes, read_text, sync_dir, sync_file, write_atomic};
+use crate::error::{Result, ThesisError, WeightsError};
+use crate::fsutil::{read_bytes, read_text, write_atomic};
 use crate::model::DanceModel;
 use crate::normaliser::Normaliser;
 use crate::skeleton::SkeletonHeader;
 
-const SNAPSHOTS: &str = "snapshots";
-const CONFIG: &str = "config.toml";
-const NORMALISER: &str = "normaliser.json";
-const SKELETON: &str = "skeleton.bvh";
-const WEIGHTS: &str = "weights.bpk";
-const OPTIMIZER: &str = "optimizer.bpk";
-const PROGRESS: &str = "progress.json";
-const MANIFEST: &str = "manifest.json";
+use thesis_files::{
+    CONFIG, MANIFEST, Manifest, NORMALISER, OPTIMIZER, PROGRESS, SKELETON, SNAPSHOTS, WEIGHTS,
+    fingerprint,
+};
 
 /// Which snapshot a pointer file names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -91,14 +91,6 @@ pub struct TrainState {
     pub history: Vec<HistoryRow>,
 }
 
-#[derive(Debug, Serialize, Deserialize)]
-struct Manifest {
-    input_dim: usize,
-    joints: usize,
-    step: usize,
-    files: BTreeMap<String, String>,
-}
-
 /// What a snapshot holds besides the network.
 pub(crate) struct SnapshotParts<'a> {
     pub config: &'a ChoreoConfig,
@@ -130,34 +122,41 @@ pub(crate) fn write_snapshot(
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos());
     let name = format!("step-{:09}-{nanos}", parts.state.step);
-    let temp = snapshots.join(format!(".tmp-{name}"));
-    fs::create_dir_all(&temp).map_err(|e| ThesisError::io(&temp, e))?;
+    let final_path = snapshots.join(&name);
+    let snapshot = AtomicDir::create(&final_path).map_err(|e| ThesisError::io(&final_path, e))?;
+    let temp = snapshot.path().to_path_buf();
+    let write = |file: &str, bytes: &[u8]| {
+        snapshot
+            .write_file(file, bytes)
+            .map_err(|e| ThesisError::io(temp.join(file), e))
+    };
 
-    let config_text = toml::to_string(parts.config).map_err(|e| ThesisError::Format {
-        path: temp.join(CONFIG),
-        message: e.to_string(),
-    })?;
-    let normaliser_text = serde_json::to_string(parts.normaliser).map_err(json_error(&temp))?;
-    let state_text = serde_json::to_string(parts.state).map_err(json_error(&temp))?;
-    write_atomic(&temp.join(CONFIG), config_text.as_bytes())?;
-    write_atomic(&temp.join(NORMALISER), normaliser_text.as_bytes())?;
+    let config_text = parts
+        .config
+        .to_toml()
+        .map_err(|e| ThesisError::format(temp.join(CONFIG), e))?;
+    let normaliser_text =
+        serde_json::to_string(parts.normaliser).map_err(json_error(&temp.join(NORMALISER)))?;
+    let state_text =
+        serde_json::to_string(parts.state).map_err(json_error(&temp.join(PROGRESS)))?;
+    write(CONFIG, config_text.as_bytes())?;
+    write(NORMALISER, normaliser_text.as_bytes())?;
     let skeleton_text = parts
         .skeleton
         .to_bvh_text(parts.config.fps)
         .map_err(|e| e.with_path(&temp.join(SKELETON)))?;
-    write_atomic(&temp.join(SKELETON), skeleton_text.as_bytes())?;
-    write_atomic(&temp.join(PROGRESS), state_text.as_bytes())?;
+    write(SKELETON, skeleton_text.as_bytes())?;
+    write(PROGRESS, state_text.as_bytes())?;
+    // burn writes its files by path; committing syncs them with the rest.
     let weights = temp.join(WEIGHTS);
     model
         .clone()
         .save_file(&weights)
         .map_err(|e| weights_error(&weights, e))?;
-    sync_file(&weights)?;
     let mut files = vec![CONFIG, NORMALISER, SKELETON, PROGRESS, WEIGHTS];
     if let Some(optimizer) = parts.optimizer {
         let path = temp.join(OPTIMIZER);
         optimizer.save(&path).map_err(|e| weights_error(&path, e))?;
-        sync_file(&path)?;
         files.push(OPTIMIZER);
     }
     let manifest = Manifest {
@@ -169,12 +168,13 @@ pub(crate) fn write_snapshot(
             .map(|f| Ok((f.to_string(), file_fingerprint(&temp.join(f))?)))
             .collect::<Result<_>>()?,
     };
-    let manifest_text = serde_json::to_string_pretty(&manifest).map_err(json_error(&temp))?;
-    write_atomic(&temp.join(MANIFEST), manifest_text.as_bytes())?;
-    sync_dir(&temp)?;
-    let final_path = snapshots.join(&name);
-    fs::rename(&temp, &final_path).map_err(|e| ThesisError::io(&final_path, e))?;
-    sync_dir(&snapshots)?;
+    let manifest_text = manifest
+        .to_json()
+        .map_err(|e| ThesisError::format(temp.join(MANIFEST), e))?;
+    write(MANIFEST, manifest_text.as_bytes())?;
+    snapshot
+        .commit_new()
+        .map_err(|e| ThesisError::io(&final_path, e))?;
     Ok(name)
 }
 
@@ -191,17 +191,8 @@ pub(crate) fn read_pointer(dir: &Path, pointer: Pointer) -> Result<Option<PathBu
     let path = dir.join(pointer.file_name());
     match read_text(&path) {
         Ok(text) => {
-            let name = text.trim();
-            if !is_plain_name(name) {
-                return Err(ThesisError::Format {
-                    path,
-                    message: format!(
-                        "names {:?}, not a snapshot of this directory (a plain name \
-                         inside snapshots/)",
-                        name.chars().take(64).collect::<String>()
-                    ),
-                });
-            }
+            let name =
+                thesis_files::snapshot_name(&text).map_err(|e| ThesisError::format(&path, e))?;
             Ok(Some(dir.join(SNAPSHOTS).join(name)))
         }
         Err(ThesisError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
@@ -242,24 +233,14 @@ pub(crate) fn load_snapshot(
         ),
     })?;
     let config_path = path.join(CONFIG);
-    let config: ChoreoConfig =
-        toml::from_str(&read_text(&config_path)?).map_err(|e| ThesisError::Format {
-            path: config_path.clone(),
-            message: e.to_string(),
-        })?;
-    config.validate().map_err(|error| ThesisError::Format {
-        path: config_path.clone(),
-        message: error.to_string(),
-    })?;
+    let config = ChoreoConfig::from_model_file_text(&read_text(&config_path)?)
+        .map_err(|e| ThesisError::format(&config_path, e))?;
     let normaliser_path = path.join(NORMALISER);
     let normaliser: Normaliser = serde_json::from_str(&read_text(&normaliser_path)?)
         .map_err(json_error(&normaliser_path))?;
     normaliser
         .validate()
-        .map_err(|message| ThesisError::Format {
-            path: normaliser_path.clone(),
-            message,
-        })?;
+        .map_err(|message| ThesisError::invalid(&normaliser_path, message))?;
     if normaliser.dim() != config.model.input_dim || normaliser.std.len() != normaliser.dim() {
         return Err(ThesisError::Mismatch {
             path: normaliser_path,
@@ -312,21 +293,14 @@ pub(crate) fn load_optimizer(
     optimizer.load(&path).map_err(|e| weights_error(&path, e))
 }
 
-/// The files a snapshot may hold: a manifest naming anything else (an absolute path, `../`, a
-/// device) is refused before anything is opened, since model directories are downloaded and
-/// shared.
-const SNAPSHOT_FILES: [&str; 6] = [CONFIG, NORMALISER, SKELETON, WEIGHTS, OPTIMIZER, PROGRESS];
-
-/// A file name without any path part: what a pointer or manifest may name.
-fn is_plain_name(name: &str) -> bool {
-    !name.is_empty() && name != "." && name != ".." && !name.contains(['/', '\\', '\0'])
-}
-
 /// Checks every file against the fingerprint the snapshot recorded when it was written, and the
 /// manifest's own record of the model against the config and progress actually loaded.
 fn check_manifest(snapshot: &Path, config: &ChoreoConfig, state: &TrainState) -> Result<()> {
     let path = snapshot.join(MANIFEST);
-    let manifest: Manifest = serde_json::from_str(&read_text(&path)?).map_err(json_error(&path))?;
+    // Its names are checked (plain snapshot files only, the loaded ones all vouched for)
+    // before any file it names is opened.
+    let manifest =
+        Manifest::parse(&read_text(&path)?).map_err(|e| ThesisError::format(&path, e))?;
     for (what, recorded, loaded) in [
         ("input_dim", manifest.input_dim, config.model.input_dim),
         ("joints", manifest.joints, config.model.joints),
@@ -341,27 +315,7 @@ fn check_manifest(snapshot: &Path, config: &ChoreoConfig, state: &TrainState) ->
             });
         }
     }
-    // The files loaded by name must all be vouched for (the optimizer's only when resuming).
-    if let Some(missing) = [CONFIG, NORMALISER, SKELETON, PROGRESS, WEIGHTS]
-        .into_iter()
-        .find(|file| !manifest.files.contains_key(*file))
-    {
-        return Err(ThesisError::Format {
-            path: path.clone(),
-            message: format!("lists no fingerprint for {missing}"),
-        });
-    }
     for (file, expected) in &manifest.files {
-        if !SNAPSHOT_FILES.contains(&file.as_str()) {
-            return Err(ThesisError::Format {
-                path: path.clone(),
-                message: format!(
-                    "names the file {:?}, not one of a snapshot's files ({})",
-                    file.chars().take(64).collect::<String>(),
-                    SNAPSHOT_FILES.join(", ")
-                ),
-            });
-        }
         let found = file_fingerprint(&snapshot.join(file))?;
         if &found != expected {
             return Err(ThesisError::Mismatch {
@@ -380,15 +334,12 @@ fn file_fingerprint(path: &Path) -> Result<String> {
 }
 
 fn json_error(path: &Path) -> impl Fn(serde_json::Error) -> ThesisError + '_ {
-    move |e| ThesisError::Format {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
+    move |e| ThesisError::format(path, e)
 }
 
 fn weights_error(path: &Path, error: burn::store::RecordError) -> ThesisError {
     ThesisError::Weights {
         path: path.to_path_buf(),
-        message: error.to_string(),
+        source: WeightsError::Record(error),
     }
 }

@@ -7,7 +7,7 @@ use audio_features::{DecodeOptions, features_from_file};
 use bvh::{Bvh, WriteOptions};
 use rotations::{DQuat, geodesic_angle};
 use thesis_lstm::pipeline::feature_config;
-use thesis_lstm::{ThesisError, ThesisNetwork, default_device};
+use thesis_lstm::{FormatError, ThesisError, ThesisNetwork, WeightsError, default_device};
 
 const SAMPLE_RATE: u32 = 16_000;
 
@@ -314,7 +314,16 @@ fn non_finite_weights_and_a_zero_deviation_are_refused_at_load() {
         replace_vouched(snapshot, "weights.bpk", &bytes);
     });
     let error = ThesisNetwork::load(dir.path(), &default_device()).unwrap_err();
-    assert!(matches!(error, ThesisError::Weights { .. }), "{error:?}");
+    assert!(
+        matches!(
+            error,
+            ThesisError::Weights {
+                source: WeightsError::NotFinite,
+                ..
+            }
+        ),
+        "{error:?}"
+    );
     assert!(error.to_string().contains("non-finite"), "{error}");
 
     let dir = edited_builtin(|snapshot| {
@@ -359,4 +368,29 @@ fn a_manifest_contradicting_the_config_or_a_config_out_of_range_is_refused() {
     let text = error.to_string();
     assert!(text.contains("config.toml"), "{text}");
     assert!(text.contains("fps must be in (0, 1000]"), "{text}");
+}
+
+#[test]
+fn a_malformed_config_keeps_the_toml_parsers_error_and_line() {
+    let dir = edited_builtin(|snapshot| {
+        let text = std::fs::read_to_string(snapshot.join("config.toml")).unwrap();
+        // Line 4 (`input_dim = 755`) loses its value.
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        assert!(lines[3].starts_with("input_dim"), "{text}");
+        lines[3] = "input_dim = ".into();
+        replace_vouched(snapshot, "config.toml", lines.join("\n").as_bytes());
+    });
+    let error = ThesisNetwork::load(dir.path(), &default_device()).unwrap_err();
+    let ThesisError::Format {
+        path,
+        source: FormatError::Toml(toml),
+    } = &error
+    else {
+        panic!("{error:?}");
+    };
+    assert!(path.ends_with("config.toml"), "{path:?}");
+    // The parser's own error is the cause, with its place in the text.
+    let cause = std::error::Error::source(&error).expect("a cause");
+    assert!(cause.to_string().contains("line 4"), "{cause}");
+    assert!(toml.span().is_some(), "{toml:?}");
 }
