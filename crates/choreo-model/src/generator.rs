@@ -215,7 +215,11 @@ pub fn load_choreography_pairs(
         .filter(|p| p.split.unwrap_or(Split::Train) == split)
         .collect();
     let load = |source: &dataset::PairSource| -> Result<TrainingPair> {
-        let motion = Bvh::from_path(&source.motion)?;
+        // Through the data-set crate's checks, as the thesis network's loader does: a file the
+        // data set lists is a regular file of bounded size, and a missing one is the data set's
+        // error (naming the file), not a user's BVH or song.
+        let motion = dataset::read_motion(&source.motion)?;
+        dataset::check_file(&source.audio, dataset::FileKind::Audio)?;
         let (song, _) = load_mono(
             &source.audio,
             Some(ANALYSIS_SAMPLE_RATE),

@@ -11,7 +11,7 @@ use pyo3::exceptions::{PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 
 use crate::arrays::{Axis, float32_array, new_array};
-use crate::errors::{IntoPyException, detached};
+use crate::errors::{detached, detached_infallible, to_exception};
 
 const MONO: [Axis; 1] = [Axis::any("samples")];
 
@@ -207,12 +207,10 @@ pub fn beat_track<'py>(
             "units: expected 'frames' or 'time', got {units:?}"
         )));
     }
-    check_sample_rate("sr", sr).map_err(|error| error.into_exception(py))?;
+    check_sample_rate("sr", sr).map_err(|error| to_exception(py, error))?;
     let samples = float32_array(y, "y", &MONO)?;
     let samples = samples.as_slice()?;
-    let beats = detached(py, || {
-        Ok::<_, PyErr>(choreo_model::audio_features::beat_track(samples, sr))
-    })?;
+    let beats = detached_infallible(py, || choreo_model::audio_features::beat_track(samples, sr))?;
     let count = beats.frames.len();
     let positions = if units == "time" {
         new_array(py, beats.times, &[count])?.into_any()

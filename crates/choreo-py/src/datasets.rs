@@ -33,9 +33,9 @@ use crate::errors::detached;
 ///
 /// Raises
 /// ------
-/// ModelFileNotFoundError
+/// DatasetFileNotFoundError
 ///     If ``source`` or a file of a sequence does not exist.
-/// ModelError
+/// DatasetError
 ///     If a sequence is malformed.
 #[pyfunction]
 pub fn import_dance_with_melody<'py>(

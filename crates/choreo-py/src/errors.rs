@@ -1,19 +1,18 @@
 //! Rust errors become Python exceptions, and so does a Rust panic: nothing that happens inside
 //! the core can take the interpreter down.
 //!
+//! Every crate's error converts into the facade's one `ModelError`, which says what it is about
+//! (`kind`) and which file is missing (`missing_path`): [`to_exception`] chooses the class from
+//! those two alone, so that a new error of a crate needs no code here.
+//!
 //! The exception classes live in `choreo/_errors.py` (Python is where multiple inheritance from
 //! `FileNotFoundError` is natural); this module looks them up when it raises one.
 
 use std::any::Any;
-use std::io::ErrorKind;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 
-use choreo_model::ModelError;
-use choreo_model::audio_features::AudioError;
-use choreo_model::bvh::{BvhError, BvhErrorKind, EditError};
-use choreo_model::dataset::DatasetError;
-use choreo_model::render::RenderError;
+use choreo_model::{ErrorKind, ModelError};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -25,6 +24,8 @@ enum Class {
     BvhFileNotFound,
     Audio,
     AudioFileNotFound,
+    Dataset,
+    DatasetFileNotFound,
     Model,
     ModelFileNotFound,
     ModelInput,
@@ -38,10 +39,24 @@ impl Class {
             Class::BvhFileNotFound => "BvhFileNotFoundError",
             Class::Audio => "AudioError",
             Class::AudioFileNotFound => "AudioFileNotFoundError",
+            Class::Dataset => "DatasetError",
+            Class::DatasetFileNotFound => "DatasetFileNotFoundError",
             Class::Model => "ModelError",
             Class::ModelFileNotFound => "ModelFileNotFoundError",
             Class::ModelInput => "ModelInputError",
         }
+    }
+
+    /// Whether the class is also a `FileNotFoundError`, whose arguments are
+    /// `(errno, strerror, filename)`.
+    fn is_file_not_found(self) -> bool {
+        matches!(
+            self,
+            Class::BvhFileNotFound
+                | Class::AudioFileNotFound
+                | Class::DatasetFileNotFound
+                | Class::ModelFileNotFound
+        )
     }
 }
 
@@ -50,11 +65,8 @@ impl Class {
 fn exception(py: Python<'_>, class: Class, message: String, path: Option<&Path>) -> PyErr {
     let build = || -> PyResult<PyErr> {
         let class_object = py.import("choreo._errors")?.getattr(class.name())?;
-        let instance = match (class, path) {
-            (
-                Class::BvhFileNotFound | Class::AudioFileNotFound | Class::ModelFileNotFound,
-                Some(path),
-            ) => {
+        let instance = match path {
+            Some(path) if class.is_file_not_found() => {
                 let enoent = py.import("errno")?.getattr("ENOENT")?;
                 class_object.call1((enoent, message, path.display().to_string()))?
             }
@@ -66,148 +78,71 @@ fn exception(py: Python<'_>, class: Class, message: String, path: Option<&Path>)
     build().unwrap_or_else(|lookup_error| lookup_error)
 }
 
-/// A Rust error that has a Python exception.
-pub trait IntoPyException {
-    /// The exception to raise.
-    fn into_exception(self, py: Python<'_>) -> PyErr;
-}
-
-impl IntoPyException for PyErr {
-    fn into_exception(self, _py: Python<'_>) -> PyErr {
-        self
+/// The Python exception of a Rust error: the one mapping of the bindings.
+///
+/// The class follows what the error is about and whether a file is missing; an argument out of
+/// range is Python's own `ValueError`. An error about a BVH file (a data set's or a model
+/// directory's too) keeps its file and line as the `path` and `line` attributes.
+pub fn to_exception(py: Python<'_>, error: impl Into<ModelError>) -> PyErr {
+    let error = error.into();
+    let missing = error.missing_path();
+    let class = match (error.kind(), missing.is_some()) {
+        (ErrorKind::InvalidArgument, _) => return PyValueError::new_err(error.to_string()),
+        (ErrorKind::Bvh, false) => Class::Bvh,
+        (ErrorKind::Bvh, true) => Class::BvhFileNotFound,
+        (ErrorKind::Audio, false) => Class::Audio,
+        (ErrorKind::Audio, true) => Class::AudioFileNotFound,
+        (ErrorKind::Dataset, false) => Class::Dataset,
+        (ErrorKind::Dataset, true) => Class::DatasetFileNotFound,
+        (ErrorKind::Model, false) => Class::Model,
+        (ErrorKind::Model, true) => Class::ModelFileNotFound,
+        // Features or data that do not fit the model: also a ValueError.
+        (ErrorKind::ModelInput, _) => Class::ModelInput,
+        // Drawing or encoding a picture has no class of its own, nor has a kind the facade
+        // adds later (its enum is non-exhaustive): the base class still carries the message.
+        _ => Class::Choreo,
+    };
+    let exception = exception(py, class, error.to_string(), missing);
+    // `line` and `path` are attributes, so that an editor or a notebook can point at them.
+    if let Some(bvh) = error.bvh_error() {
+        let value = exception.value(py);
+        let _ = value.setattr("line", bvh.line());
+        let _ = value.setattr("path", bvh.path().map(|path| path.display().to_string()));
     }
+    exception
 }
 
-impl IntoPyException for BvhError {
-    fn into_exception(self, py: Python<'_>) -> PyErr {
-        let missing =
-            matches!(self.kind(), BvhErrorKind::Io(io) if io.kind() == ErrorKind::NotFound);
-        let class = if missing && self.path().is_some() {
-            Class::BvhFileNotFound
-        } else {
-            Class::Bvh
-        };
-        let error = exception(py, class, self.to_string(), self.path());
-        // `line` and `path` are attributes, so that an editor or a notebook can point at them.
-        let value = error.value(py);
-        let _ = value.setattr("line", self.line());
-        let _ = value.setattr("path", self.path().map(|path| path.display().to_string()));
-        error
-    }
-}
-
-impl IntoPyException for EditError {
-    fn into_exception(self, _py: Python<'_>) -> PyErr {
-        PyValueError::new_err(self.to_string())
-    }
-}
-
-impl IntoPyException for AudioError {
-    fn into_exception(self, py: Python<'_>) -> PyErr {
-        match &self {
-            AudioError::InvalidParameter { .. } => PyValueError::new_err(self.to_string()),
-            AudioError::NotFound { path } => {
-                exception(py, Class::AudioFileNotFound, self.to_string(), Some(path))
-            }
-            _ => exception(py, Class::Audio, self.to_string(), None),
-        }
-    }
-}
-
-impl IntoPyException for RenderError {
-    fn into_exception(self, py: Python<'_>) -> PyErr {
-        match self {
-            RenderError::Decode(error) => error.into_exception(py),
-            RenderError::Io {
-                ref path,
-                ref source,
-            } if source.kind() == ErrorKind::NotFound => {
-                exception(py, Class::AudioFileNotFound, self.to_string(), Some(path))
-            }
-            RenderError::Audio(_) | RenderError::Io { .. } => {
-                exception(py, Class::Audio, self.to_string(), None)
-            }
-            RenderError::ImageSize { .. } | RenderError::FrameRate(_) => {
-                PyValueError::new_err(self.to_string())
-            }
-            _ => exception(py, Class::Choreo, self.to_string(), None),
-        }
-    }
-}
-
-impl IntoPyException for ModelError {
-    fn into_exception(self, py: Python<'_>) -> PyErr {
-        let class = match &self {
-            // The song's and the data set's own classes (AudioFileNotFoundError, BvhError, ...).
-            ModelError::Audio(_) | ModelError::Dataset(_) => {
-                return match self {
-                    ModelError::Audio(error) => error.into_exception(py),
-                    ModelError::Dataset(error) => error.into_exception(py),
-                    _ => unreachable!("matched above"),
-                };
-            }
-            ModelError::InvalidConfig(_) => return PyValueError::new_err(self.to_string()),
-            // Features of another dimension than the model's, or data of another skeleton.
-            ModelError::Shape { .. } | ModelError::Mismatch { .. } => Class::ModelInput,
-            _ if self.missing_path().is_some() => Class::ModelFileNotFound,
-            _ => Class::Model,
-        };
-        let error = exception(py, class, self.to_string(), self.missing_path());
-        // A BVH file of a model directory keeps its file and line, as a BvhError does.
-        if let Some(bvh) = self.bvh_error() {
-            let value = error.value(py);
-            let _ = value.setattr("line", bvh.line());
-            let _ = value.setattr("path", bvh.path().map(|path| path.display().to_string()));
-        }
-        error
-    }
-}
-
-impl IntoPyException for choreo_model::thesis::ThesisError {
-    fn into_exception(self, py: Python<'_>) -> PyErr {
-        ModelError::from(self).into_exception(py)
-    }
-}
-
-impl IntoPyException for DatasetError {
-    fn into_exception(self, py: Python<'_>) -> PyErr {
-        match self {
-            DatasetError::Bvh(error) => error.into_exception(py),
-            DatasetError::Audio { source, .. } => source.into_exception(py),
-            DatasetError::Io {
-                ref path,
-                ref source,
-            } if source.kind() == ErrorKind::NotFound => {
-                let path = path.clone();
-                exception(py, Class::ModelFileNotFound, self.to_string(), Some(&path))
-            }
-            _ => exception(py, Class::Model, self.to_string(), None),
-        }
-    }
-}
-
-/// A `ModelError` saying `message`.
+/// A `ModelError` saying `message`, for a refusal of the bindings themselves.
 pub fn model_error(py: Python<'_>, message: String) -> PyErr {
     exception(py, Class::Model, message, None)
 }
 
-/// A `ModelInputError` (a `ModelError` and a `ValueError`) saying `message`.
+/// A `ModelInputError` (a `ModelError` and a `ValueError`) saying `message`, for a refusal of
+/// the bindings themselves.
 pub fn model_input_error(py: Python<'_>, message: String) -> PyErr {
     exception(py, Class::ModelInput, message, None)
 }
 
 /// Runs `work` without the GIL (other Python threads go on meanwhile) and turns its error, or
 /// its panic, into a Python exception.
+///
+/// Work that raises Python exceptions of its own (a progress callback's) keeps them aside and
+/// raises them after this returns: the error here is always a Rust crate's.
 pub fn detached<T, E>(py: Python<'_>, work: impl FnOnce() -> Result<T, E> + Send) -> PyResult<T>
 where
     T: Send,
-    E: IntoPyException + Send,
+    E: Into<ModelError> + Send,
 {
-    match py.detach(|| catch_unwind(AssertUnwindSafe(work))) {
-        Ok(Ok(value)) => Ok(value),
-        Ok(Err(error)) => Err(error.into_exception(py)),
-        Err(panic) => Err(panic_exception(py, panic)),
-    }
+    detached_infallible(py, work)?.map_err(|error| to_exception(py, error))
+}
+
+/// Runs `work`, which cannot fail, without the GIL; only its panic becomes an exception.
+pub fn detached_infallible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    py.detach(|| catch_unwind(AssertUnwindSafe(work)))
+        .map_err(|panic| panic_exception(py, panic))
 }
 
 /// A `ChoreoError` that reports a panic of the core: a bug, never the user's input.

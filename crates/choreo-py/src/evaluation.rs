@@ -94,8 +94,12 @@ use crate::model::Model;
 ///
 /// Raises
 /// ------
+/// DatasetFileNotFoundError
+///     For a missing data set, or a file its ``dataset.toml`` lists.
+/// DatasetError
+///     For a data set that cannot be opened or read (a malformed ``dataset.toml``, ...).
 /// ModelFileNotFoundError
-///     For a missing data set or model directory, or a file they name.
+///     For a missing model directory, or a file it names.
 /// ModelInputError
 ///     If the data set's skeleton or features do not fit the model, or if ``mse=True`` and
 ///     ``model`` is the choreography generator.

@@ -23,7 +23,7 @@ use pyo3::prelude::*;
 /// Panics with `message`: lets the tests check that a panic in the core becomes an exception.
 #[pyfunction]
 fn _panic_for_tests(py: Python<'_>, message: String) -> PyResult<()> {
-    errors::detached(py, move || -> Result<(), PyErr> { panic!("{message}") })
+    errors::detached_infallible::<()>(py, move || panic!("{message}"))
 }
 
 /// The compiled core of `choreo`; import `choreo`, not this module.

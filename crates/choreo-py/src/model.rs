@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 
 use crate::arrays::{Axis, float32_array};
 use crate::audio::as_path;
-use crate::errors::{IntoPyException, detached, model_input_error};
+use crate::errors::{detached, model_input_error, to_exception};
 use crate::motion::Motion;
 
 /// A model that dances: the choreography generator or the thesis network, with its skeleton.
@@ -25,7 +25,7 @@ pub struct Model {
 /// `name` as a generator method; an unknown name is a `ValueError`.
 pub(crate) fn parse_method(py: Python<'_>, name: &str) -> PyResult<Method> {
     name.parse::<Method>()
-        .map_err(|error| error.into_exception(py))
+        .map_err(|error| to_exception(py, error))
 }
 
 impl Model {

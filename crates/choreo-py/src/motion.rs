@@ -9,7 +9,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::arrays::{Axis, float32_array, new_array};
-use crate::errors::detached;
+use crate::errors::{detached, detached_infallible};
 
 /// A motion-capture clip: a skeleton (joint hierarchy with rest offsets) and its frames.
 #[pyclass(module = "choreo", frozen)]
@@ -138,7 +138,7 @@ impl Motion {
     #[getter]
     fn quaternions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let bvh = &self.bvh;
-        let quaternions = detached(py, || Ok::<_, PyErr>(bvh.quaternions()))?;
+        let quaternions = detached_infallible(py, || bvh.quaternions())?;
         let shape = quaternions.shape();
         Ok(new_array(py, quaternions.values, &shape)?.into_any())
     }
@@ -147,14 +147,13 @@ impl Motion {
     /// ``(frames, len(joint_names), 3)``, float32, in file units (Y up as in the file).
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let bvh = &self.bvh;
-        let values = detached(py, || {
+        let values = detached_infallible(py, || {
             let world = bvh.world_positions();
             let joints = world.joint_count;
-            let values: Vec<f32> = (0..world.frame_count)
+            (0..world.frame_count)
                 .flat_map(|frame| world.frame(frame)[..joints].iter())
                 .flat_map(|position| position.as_vec3().to_array())
-                .collect();
-            Ok::<_, PyErr>(values)
+                .collect::<Vec<f32>>()
         })?;
         let shape = [
             self.bvh.motion.frame_count(),
@@ -173,7 +172,7 @@ impl Motion {
     /// The motion without translation: every position channel 0, so each joint (the root
     /// included) stays at its rest offset and only rotations move.
     fn center(&self, py: Python<'_>) -> PyResult<Motion> {
-        detached(py, || Ok::<_, PyErr>(self.bvh.center())).map(Motion::new)
+        detached_infallible(py, || self.bvh.center()).map(Motion::new)
     }
 
     /// The same pose with every rotating joint's channels in Euler ``order`` (``"ZXY"``, any
@@ -181,7 +180,7 @@ impl Motion {
     #[pyo3(signature = (order = "ZXY"))]
     fn reorder(&self, py: Python<'_>, order: &str) -> PyResult<Motion> {
         let order = parse_order(order)?;
-        detached(py, || Ok::<_, PyErr>(self.bvh.with_rotation_order(order))).map(Motion::new)
+        detached_infallible(py, || self.bvh.with_rotation_order(order)).map(Motion::new)
     }
 
     /// A motion of this skeleton from quaternions (a model's output).

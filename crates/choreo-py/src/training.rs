@@ -12,12 +12,12 @@ use choreo_model::thesis::{
     ChoreoConfig, ThesisError, TrainEvent, TrainOptions, TrainProgress, train_on_dataset,
 };
 use choreo_model::{ModelError, train_choreography};
-use pyo3::exceptions::{PyFileNotFoundError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::audio::as_path;
-use crate::errors::detached;
+use crate::errors::{detached, to_exception};
 use crate::json::{from_python, to_python};
 
 /// Trains a model into `out_dir` on the data set in `data_dir`; see `choreo.train`.
@@ -186,15 +186,16 @@ fn training_config(config: Option<&Bound<'_, PyAny>>) -> PyResult<ChoreoConfig> 
         return Ok(ChoreoConfig::default());
     };
     if let Some(path) = as_path(config)? {
-        return ChoreoConfig::from_toml_file(&path).map_err(|error| match error {
-            ThesisError::Io { ref source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
-                PyFileNotFoundError::new_err((
-                    2, // ENOENT
-                    error.to_string(),
-                    path.display().to_string(),
-                ))
-            }
-            other => PyValueError::new_err(other.to_string()),
+        return ChoreoConfig::from_toml_file(&path).map_err(|error| {
+            let error = ModelError::from(ThesisError::from(error));
+            // The file is the caller's argument, not a model directory's: a missing one stays
+            // a FileNotFoundError, anything else wrong with it is a bad argument (ValueError),
+            // as for a dict.
+            let error = match error.missing_path() {
+                Some(_) => error,
+                None => ModelError::InvalidConfig(error.to_string()),
+            };
+            to_exception(config.py(), error)
         });
     }
     if !config.is_instance_of::<PyDict>() {
@@ -204,5 +205,5 @@ fn training_config(config: Option<&Bound<'_, PyAny>>) -> PyResult<ChoreoConfig> 
         )));
     }
     ChoreoConfig::from_overrides(from_python(config, "config")?)
-        .map_err(|error| PyValueError::new_err(format!("config: {error}")))
+        .map_err(|error| to_exception(config.py(), ThesisError::from(error)))
 }

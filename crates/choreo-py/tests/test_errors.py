@@ -21,6 +21,13 @@ def test_exception_hierarchy() -> None:
     assert issubclass(choreo.ModelFileNotFoundError, FileNotFoundError)
 
 
+def test_data_set_errors_have_their_own_classes() -> None:
+    assert issubclass(choreo.DatasetError, choreo.ModelError)
+    assert issubclass(choreo.DatasetFileNotFoundError, choreo.DatasetError)
+    assert issubclass(choreo.DatasetFileNotFoundError, FileNotFoundError)
+    assert {"DatasetError", "DatasetFileNotFoundError"} <= set(choreo.__all__)
+
+
 def test_missing_bvh_file(tmp_path: Path) -> None:
     missing = tmp_path / "missing.bvh"
     with pytest.raises(choreo.BvhFileNotFoundError) as raised:

@@ -156,6 +156,54 @@ def test_a_missing_data_set(tmp_path: Path) -> None:
         choreo.train(tmp_path / "no-data", tmp_path / "m", TINY_CONFIG, progress=False)
 
 
+# The thesis network, then the choreography library: both open the data set the same way.
+BOTH_METHODS = [{"config": TINY_CONFIG}, {}]
+
+
+def test_a_missing_data_set_folder_is_a_dataset_file_not_found_error(tmp_path: Path) -> None:
+    missing = tmp_path / "no-data"
+    for arguments in BOTH_METHODS:
+        with pytest.raises(choreo.DatasetFileNotFoundError) as raised:
+            choreo.train(missing, tmp_path / "m", progress=False, **arguments)
+        assert isinstance(raised.value, FileNotFoundError)
+        assert isinstance(raised.value, choreo.DatasetError)
+        assert raised.value.filename == str(missing)
+    with pytest.raises(choreo.DatasetFileNotFoundError):
+        choreo.import_dance_with_melody(missing, tmp_path / "imported")
+
+
+@pytest.mark.parametrize("listed", ["a.bvh", "b.wav"])
+def test_a_file_the_manifest_lists_that_is_missing(tmp_path: Path, listed: str) -> None:
+    data = write_tiny_dataset(tmp_path / "data")
+    (data / listed).unlink()
+    for arguments in BOTH_METHODS:
+        with pytest.raises(choreo.DatasetFileNotFoundError) as raised:
+            choreo.train(data, tmp_path / "m", progress=False, **arguments)
+        assert isinstance(raised.value, FileNotFoundError)
+        assert raised.value.filename == str(data / listed)
+
+
+def test_a_malformed_manifest_is_a_dataset_error(tmp_path: Path) -> None:
+    data = write_tiny_dataset(tmp_path / "data")
+    (data / "dataset.toml").write_text('[[pair]\nmotion = "a.bvh"\n')
+    for arguments in BOTH_METHODS:
+        with pytest.raises(choreo.DatasetError, match=r"dataset\.toml.*line 1") as raised:
+            choreo.train(data, tmp_path / "m", progress=False, **arguments)
+        assert not isinstance(raised.value, FileNotFoundError)
+
+
+def test_a_broken_bvh_file_of_a_data_set_is_a_bvh_error(tmp_path: Path) -> None:
+    """The data set's own class is for its folder and manifest; its motion keeps BvhError,
+    with the file and the line."""
+    data = write_tiny_dataset(tmp_path / "data")
+    (data / "a.bvh").write_text("HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 zero\n}\n")
+    with pytest.raises(choreo.BvhError) as raised:
+        choreo.train(data, tmp_path / "m", TINY_CONFIG, progress=False)
+    assert not isinstance(raised.value, choreo.DatasetError)
+    assert raised.value.path == str(data / "a.bvh")
+    assert raised.value.line == 4
+
+
 def test_progress_true_without_tqdm_draws_a_text_bar(
     tiny: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
 ) -> None:

@@ -31,6 +31,13 @@ class ModelError(ChoreoError):
     """A model could not be loaded, trained, run or evaluated."""
 
 
+class DatasetError(ModelError):
+    """A data set could not be opened or read: its folder, dataset.toml, or a file it lists.
+
+    A BVH file of the data set that cannot be read raises :class:`BvhError`, and a song
+    :class:`AudioError`, as anywhere else."""
+
+
 class BvhFileNotFoundError(BvhError, FileNotFoundError):
     """The BVH file does not exist."""
 
@@ -39,9 +46,14 @@ class AudioFileNotFoundError(AudioError, FileNotFoundError):
     """The audio file does not exist."""
 
 
+class DatasetFileNotFoundError(DatasetError, FileNotFoundError):
+    """The data-set folder, or a file its dataset.toml lists, does not exist. ``filename`` is
+    the missing path."""
+
+
 class ModelFileNotFoundError(ModelError, FileNotFoundError):
-    """The model directory (or a file in it), or a data-set folder (or a file it lists), does
-    not exist. ``filename`` is the missing path."""
+    """The model directory (or a file in it), or a configuration file, does not exist.
+    ``filename`` is the missing path."""
 
 
 class ModelInputError(ModelError, ValueError):

@@ -105,14 +105,19 @@ def train(
         :meth:`Model.load`. Ctrl-C while the data set is still loading takes effect at the
         first step. The choreography library's analysis cannot be cut short: Ctrl-C (or an
         exception of ``progress``) is raised when it ends, and nothing is written.
+    DatasetFileNotFoundError
+        For a missing data set or a file its ``dataset.toml`` lists (also a
+        ``FileNotFoundError``).
     ModelFileNotFoundError
-        For a missing data set, a file it lists, or (``resume=True``) a missing checkpoint.
+        For a missing configuration file or (``resume=True``) a missing checkpoint.
+    DatasetError
+        For a data set that cannot be opened or read (a malformed ``dataset.toml``, ...).
     ValueError
         For an unknown ``method``, ``method='choreography'`` with a thesis-only argument, or
         a configuration value that is unknown or out of range.
     ModelError, BvhError, AudioError
-        For data that cannot be read or used (for example a data set without training
-        pairs).
+        For data that cannot be used (for example a data set without training pairs), a
+        BVH file that cannot be read or a song that cannot be decoded.
 
     Examples
     --------
