@@ -14,7 +14,7 @@ use std::time::Instant;
 use burn::module::Module;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Device, Distribution, Tensor};
-use thesis_lstm::lstm_kernel::{self, Dims};
+use thesis_lstm::lstm_kernel;
 use thesis_lstm::{DanceModel, ModelConfig, default_device};
 
 fn median(mut times: Vec<f64>) -> f64 {
@@ -119,17 +119,20 @@ fn main() {
         if only.as_ref().is_some_and(|only| only != name) {
             continue;
         }
+        lstm_kernel::reset_threads_chosen();
         let seconds = if train {
             training_step(&device, &config, [batch, time], repeats)
         } else {
             inference(&device, &config, repeats)
         };
         let gflop = flops(&config, batch, time, train) / 1e9;
-        let threads = lstm_kernel::threads_for(Dims {
-            batch,
-            time,
-            hidden: config.hidden,
-        });
+        // What the recurrences of these runs chose (batch 1 takes a second thread only while
+        // a core is idle): "2", or "1-2" when it changed between them.
+        let threads = match lstm_kernel::threads_chosen() {
+            Some((fewest, most)) if fewest == most => format!("\"{most}\""),
+            Some((fewest, most)) => format!("\"{fewest}-{most}\""),
+            None => "null".to_string(),
+        };
         fields.push(format!("\"{name}_s\": {seconds:.4}"));
         fields.push(format!("\"{name}_gflop\": {gflop:.3}"));
         fields.push(format!("\"{name}_gflops\": {:.1}", gflop / seconds));

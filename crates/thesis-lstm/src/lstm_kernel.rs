@@ -13,7 +13,8 @@
 //! other. A single row (batch 1) can only have its hidden units cut: each thread multiplies
 //! the whole previous hidden state by its own units' gate columns, runs their gate pass, and
 //! meets the others at a barrier after every step. That pays only on an idle machine, so
-//! [`threads_for`] keeps batch 1 on one thread; [`set_threads`] forces a count. The large
+//! [`threads_for`] gives batch 1 a second thread only while a core is idle; [`set_threads`]
+//! forces a count. The large
 //! products (the recurrent weight gradient here, the input projections in burn) use `gemm`'s
 //! thread pool either way.
 //!
@@ -74,16 +75,77 @@ pub fn set_threads(threads: usize) {
 }
 
 /// How many threads a recurrence of `dims` runs on: the count [`set_threads`] forced, or one
-/// per core up to one per batch row. A single row stays on one thread: its steps are short
-/// (a matrix-vector product), and meeting another thread after each of them cost more than
-/// it saved on a 2-core machine (see `examples/bench_model.rs --threads`).
+/// per core up to one per batch row.
+///
+/// A single row runs on two threads only while a core is idle. Its steps are short (a
+/// matrix-vector product), and its threads meet after every one of them: on an idle 2-core
+/// machine two threads took a batch-1 inference from 0.165 s to 0.115 s and a training step
+/// from 0.38 s to 0.33 s, but with one core busy elsewhere the training step took 0.60 s
+/// against one thread's 0.39 s (`examples/bench_model.rs --threads`). So the choice is made
+/// for each recurrence, from what is running at that moment.
 pub fn threads_for(dims: Dims) -> usize {
+    let threads = choose_threads(dims);
+    FEWEST_THREADS.fetch_min(threads, Ordering::Relaxed);
+    MOST_THREADS.fetch_max(threads, Ordering::Relaxed);
+    threads
+}
+
+/// The fewest and the most threads [`threads_for`] chose since the last
+/// [`reset_threads_chosen`] (`None` before any choice): what a benchmark reports it ran on.
+pub fn threads_chosen() -> Option<(usize, usize)> {
+    let (fewest, most) = (
+        FEWEST_THREADS.load(Ordering::Relaxed),
+        MOST_THREADS.load(Ordering::Relaxed),
+    );
+    (most > 0).then_some((fewest, most))
+}
+
+/// Forgets the choices [`threads_chosen`] reports.
+pub fn reset_threads_chosen() {
+    FEWEST_THREADS.store(usize::MAX, Ordering::Relaxed);
+    MOST_THREADS.store(0, Ordering::Relaxed);
+}
+
+static FEWEST_THREADS: AtomicUsize = AtomicUsize::new(usize::MAX);
+static MOST_THREADS: AtomicUsize = AtomicUsize::new(0);
+
+fn choose_threads(dims: Dims) -> usize {
     match FORCED_THREADS.load(Ordering::Relaxed) {
         0 => {
             let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-            cores.min(dims.batch).max(1)
+            if dims.batch == 1 {
+                if cores >= 2 && core_is_idle(cores) {
+                    2
+                } else {
+                    1
+                }
+            } else {
+                cores.min(dims.batch).max(1)
+            }
         }
         forced => forced,
+    }
+}
+
+/// Whether a core is idle right now: on Linux, fewer runnable threads than cores (this one
+/// included) in `/proc/stat`'s `procs_running`, an instantaneous count (the load average lags
+/// by a minute). Elsewhere, or when it cannot be read, no.
+fn core_is_idle(cores: usize) -> bool {
+    #[cfg(target_os = "linux")]
+    {
+        std::fs::read_to_string("/proc/stat")
+            .ok()
+            .and_then(|stat| {
+                stat.lines()
+                    .find_map(|line| line.strip_prefix("procs_running "))
+                    .and_then(|count| count.trim().parse::<usize>().ok())
+            })
+            .is_some_and(|running| running < cores)
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        let _ = cores;
+        false
     }
 }
 

@@ -312,3 +312,40 @@ fn layers_start_as_keras_initialises_them_and_quickly() {
         "building the thesis network took {seconds} s"
     );
 }
+
+/// Batch 1 runs on one or two threads depending on whether a core is idle at that moment
+/// (`lstm_kernel::threads_for`), so both must give the same bits: a dance or a training run
+/// may not depend on what else the machine was doing.
+#[test]
+fn batch_one_gives_the_same_bits_on_one_and_two_threads() {
+    let _turn = THREAD_SETTING.lock().unwrap_or_else(|e| e.into_inner());
+    let device = default_device().autodiff();
+    // One layer and one input for both runs (other tests draw from the device's generator
+    // meanwhile). The thesis's width, so that the units split unevenly against the vector
+    // lanes.
+    let (time, input, hidden) = (9, 6, 300);
+    let layer = KerasLstm::new(input, hidden, &device);
+    let x = Tensor::<3>::random(
+        [1, time, input],
+        burn::tensor::Distribution::Default,
+        &device,
+    );
+    let run = |threads: usize| {
+        let x = x.clone().require_grad();
+        thesis_lstm::lstm_kernel::set_threads(threads);
+        let (out, state) = layer.forward(x.clone(), None);
+        let loss = out.clone().powi_scalar(2).sum() + state.cell.sum();
+        let grads = loss.backward();
+        thesis_lstm::lstm_kernel::set_threads(0);
+        let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+        (
+            bits(values(out)),
+            bits(values(x.grad(&grads).unwrap())),
+            bits(values(layer.recurrent_kernel.val().grad(&grads).unwrap())),
+        )
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(one.0 == two.0, "outputs differ");
+    assert!(one.1 == two.1, "input gradients differ");
+    assert!(one.2 == two.2, "recurrent kernel gradients differ");
+}
