@@ -822,10 +822,28 @@ fn cell_forward(
     cell: &mut [f32],
 ) {
     #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has the features the function is compiled for.
+        return unsafe { cell_forward_avx512(gates, recurrent, cell_prev, hidden, cell) };
+    }
+    #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has the features the function is compiled for.
         return unsafe { cell_forward_avx2(gates, recurrent, cell_prev, hidden, cell) };
     }
+    cell_forward_body(gates, recurrent, cell_prev, hidden, cell)
+}
+
+/// [`cell_forward_body`] compiled for AVX-512: sixteen units per instruction.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn cell_forward_avx512(
+    gates: [&mut [f32]; 4],
+    recurrent: &[f32],
+    cell_prev: &[f32],
+    hidden: &mut [f32],
+    cell: &mut [f32],
+) {
     cell_forward_body(gates, recurrent, cell_prev, hidden, cell)
 }
 
@@ -892,10 +910,26 @@ struct CellStep<'a> {
 /// (`dh` is then free for the product that gives `h_{t-1}`'s).
 fn cell_backward(step: &CellStep<'_>, carry: (&mut [f32], &mut [f32]), d_gates: [&mut [f32]; 4]) {
     #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has the features the function is compiled for.
+        return unsafe { cell_backward_avx512(step, carry, d_gates) };
+    }
+    #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has the features the function is compiled for.
         return unsafe { cell_backward_avx2(step, carry, d_gates) };
     }
+    cell_backward_body(step, carry, d_gates)
+}
+
+/// [`cell_backward_body`] compiled for AVX-512.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn cell_backward_avx512(
+    step: &CellStep<'_>,
+    carry: (&mut [f32], &mut [f32]),
+    d_gates: [&mut [f32]; 4],
+) {
     cell_backward_body(step, carry, d_gates)
 }
 
