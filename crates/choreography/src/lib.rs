@@ -48,4 +48,7 @@ pub use library::{Floor, Library, TrainingPair, library_dir};
 pub use matching::{MatchKind, Matcher, Standardiser};
 pub use music::{BANDS, MUSIC_DIM, SongAnalysis, analyse_song, beats_following_tempo};
 pub use synth::{Dance, DanceOptions, ROTATION_ORDER, Step, dance};
-pub use units::{Boundary, ClipUnits, MOTION_DIM, Unit, boundary_distance, cut_units};
+pub use units::{
+    Boundary, ClipUnits, MOTION_DIM, SNAP_FRACTION, Unit, boundary_distance, cut_units,
+    motion_beats, snap_to_motion_beats,
+};

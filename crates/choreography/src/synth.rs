@@ -40,8 +40,10 @@ pub struct DanceOptions {
     pub floor_weight: f64,
     /// Weight of the seeded random variation.
     pub variation_weight: f64,
-    /// Cost of jumping into a training dance already used within the last `no_repeat_bars`.
+    /// Cost of jumping into a training dance already used within the last `revisit_bars`.
     pub revisit_weight: f64,
+    /// How many bars back a jump into the same training dance counts as a revisit.
+    pub revisit_bars: usize,
     /// Standard deviation, in seconds, of a Gaussian smoothing of the rendered motion (0: none):
     /// takes out the frame-to-frame noise of the captures (marker noise through inverse
     /// kinematics) and the corners of warps and joins. Measured on the validation songs, 0.025 s
@@ -74,6 +76,7 @@ impl Default for DanceOptions {
             tempo_weight: 1.0,
             lock_feet: true,
             revisit_weight: 1.0,
+            revisit_bars: 8,
             smoothing_s: 0.025,
         }
     }
@@ -235,12 +238,36 @@ fn at_dance_tempo(library: &Library, song: &SongAnalysis, metre: usize) -> SongA
     let ratio = period / typical;
     // Beyond the tolerance the other octave is always nearer (|ln 2r| < |ln r| for r < 1/√2).
     if ratio < 1.0 / OCTAVE_TOLERANCE && song.intervals() >= 4 {
-        song.at_half_tempo()
+        within_song(song.at_half_tempo())
     } else if ratio > OCTAVE_TOLERANCE {
-        song.at_double_tempo()
+        within_song(song.at_double_tempo())
     } else {
         song.clone()
     }
+}
+
+/// `song` without the beat intervals that lie wholly before its start or after its end (a
+/// grid extended to cover the song and then doubled has one), the bars kept: the same song
+/// tracked an octave apart then counts its beats from the same first beat as at the
+/// library's tempo.
+fn within_song(mut song: SongAnalysis) -> SongAnalysis {
+    let leading = song
+        .beats
+        .windows(2)
+        .take_while(|w| w[1] <= 0.0)
+        .count()
+        .min(song.intervals().saturating_sub(1));
+    if leading > 0 {
+        song.beats.drain(..leading);
+        song.descriptors.drain(..leading);
+        let metre = song.beats_per_bar.max(1);
+        song.downbeat_phase = (song.downbeat_phase + metre - leading % metre) % metre;
+    }
+    while song.intervals() > 1 && song.beats[song.beats.len() - 2] >= song.duration_s {
+        song.beats.pop();
+        song.descriptors.pop();
+    }
+    song
 }
 
 /// The song's metre if the library has units in it, else the library's most common one.
@@ -273,7 +300,8 @@ fn search(
 ) -> Vec<usize> {
     let intervals = song.intervals();
     let max_run = options.max_copy_bars * metre;
-    let recent_len = options.no_repeat_bars * metre;
+    let no_repeat_len = options.no_repeat_bars * metre;
+    let recent_len = options.no_repeat_bars.max(options.revisit_bars) * metre;
     let threshold = library.graph_options.max_distance.max(1e-6);
     let tempo_weight = if options.matching == MatchKind::Random {
         0.0
@@ -360,7 +388,12 @@ fn search(
                 let unit = edge.to;
                 let natural = library.units[state.unit].next == Some(unit);
                 if (natural && state.run + 1 > max_run)
-                    || state.recent.contains(&unit)
+                    || state
+                        .recent
+                        .iter()
+                        .rev()
+                        .take(no_repeat_len)
+                        .any(|&u| u == unit)
                     || library.units[unit].bar_position != position
                 {
                     continue;
@@ -708,6 +741,38 @@ mod tests {
             assert!((roots[f].x - f as f64).abs() < 1e-9);
         }
         assert!(roots[20].y < 5.0 && roots[20].y > 0.0 && roots[21].y > 0.0);
+    }
+
+    #[test]
+    fn beats_outside_the_song_are_dropped_and_the_bars_kept() {
+        // A grid doubled after being extended before 0: its first interval ends before the
+        // song starts, its last starts after it ends.
+        let beats: Vec<f64> = (0..12).map(|i| -0.7 + 0.5 * i as f64).collect();
+        let song = SongAnalysis {
+            duration_s: 4.0,
+            tempo_bpm: 120.0,
+            beats: beats.clone(),
+            beats_per_bar: 4,
+            downbeat_phase: 3,
+            descriptors: (0..11)
+                .map(|i| [i as f32; crate::music::MUSIC_DIM])
+                .collect(),
+        };
+        let trimmed = within_song(song.clone());
+        assert_eq!(trimmed.beats, beats[1..11].to_vec());
+        assert_eq!(trimmed.descriptors, song.descriptors[1..10].to_vec());
+        // The beat at 0.8 s is the downbeat before and after.
+        assert_eq!(song.bar_position(3), 0);
+        assert_eq!(trimmed.bar_position(2), 0);
+        // In a longer song only the leading interval goes.
+        let inside = SongAnalysis {
+            duration_s: 10.0,
+            ..song.clone()
+        };
+        assert_eq!(
+            within_song(inside.clone()).beats,
+            inside.beats[1..].to_vec()
+        );
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Motion units: a training dance cut at its beats, one unit per beat interval, each with what
 //! its motion does (a motion descriptor), what its music sounds like, where it sits in the bar,
-//! and the pose and velocity at its two ends (for the transition graph).
+//! and the pose and velocity at its two ends (for the transition graph). A cut falls on the
+//! music beat, or on the motion's own beat where one lies close to it ([`snap_to_motion_beats`]).
 
 use bvh::Bvh;
 use rotations::DVec3;
@@ -118,9 +119,10 @@ pub fn cut_units(
         boundaries: Vec::new(),
     };
     let last_time = clip.duration();
+    let cuts = snap_to_motion_beats(&song.beats, &motion_beats(&world, clip.fps));
     let mut previous_kept: Option<usize> = None;
     for interval in 0..song.intervals() {
-        let (start_s, end_s) = (song.beats[interval], song.beats[interval + 1]);
+        let (start_s, end_s) = (cuts[interval], cuts[interval + 1]);
         let period = end_s - start_s;
         let usable = start_s >= 0.0
             && end_s <= last_time
@@ -156,6 +158,58 @@ pub fn cut_units(
         out.boundaries.push((boundary(first), boundary(last)));
     }
     out
+}
+
+/// A music beat moves to the nearest motion beat at most this share of the shorter of its two
+/// beat intervals away.
+pub const SNAP_FRACTION: f64 = 0.3;
+
+/// The motion's own beats, seconds: the local minima of the smoothed mean speed of all points
+/// (world positions, travel included), the moments where a dancer's motion settles or turns
+/// back (Kim et al. 2003's motion beats; Bailando's kinematic beats, by which the beat
+/// alignment score judges a dance).
+pub fn motion_beats(world: &bvh::WorldPositions, fps: f64) -> Vec<f64> {
+    let points = world.point_count().max(1) as f64;
+    let speed: Vec<f64> = (1..world.frame_count)
+        .map(|f| {
+            let (a, b) = (world.frame(f - 1), world.frame(f));
+            a.iter()
+                .zip(b)
+                .map(|(a, b)| (*b - *a).length())
+                .sum::<f64>()
+                / points
+                * fps
+        })
+        .collect();
+    metrics::beats::kinematic_beats_from_speed(&speed, fps)
+}
+
+/// The cut points of a dance: every music beat moved to the nearest motion beat within
+/// [`SNAP_FRACTION`] of its beat intervals, else kept. Units cut this way start and end where
+/// the dancer's motion settles, so warped onto a new song's beats they settle on its beats;
+/// the real dancers' motion beats fall anywhere in the beat (the music beat is where their
+/// weight changes, not where they pause). The cuts stay in order: each moves less than half
+/// of the intervals beside it.
+pub fn snap_to_motion_beats(beats: &[f64], motion_beats: &[f64]) -> Vec<f64> {
+    let mut cuts: Vec<f64> = Vec::with_capacity(beats.len());
+    for (i, &beat) in beats.iter().enumerate() {
+        let before = i.checked_sub(1).map(|j| beat - beats[j]);
+        let after = beats.get(i + 1).map(|next| next - beat);
+        let period = match (before, after) {
+            (Some(a), Some(b)) => a.min(b),
+            (Some(p), None) | (None, Some(p)) => p,
+            (None, None) => 0.0,
+        };
+        let nearest = motion_beats
+            .iter()
+            .copied()
+            .min_by(|a, b| (a - beat).abs().total_cmp(&(b - beat).abs()));
+        let snapped = nearest
+            .filter(|m| (m - beat).abs() <= SNAP_FRACTION * period)
+            .unwrap_or(beat);
+        cuts.push(snapped);
+    }
+    cuts
 }
 
 /// `value` rounded to `decimals` decimal places.
@@ -234,3 +288,61 @@ pub fn boundary_distance(end: &Boundary, start: &Boundary) -> f64 {
 
 /// Seconds of velocity difference counted by [`boundary_distance`].
 pub const VELOCITY_HORIZON_S: f64 = 0.25;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn beats_move_to_near_motion_beats_only() {
+        // Beats a second apart: 0.2 s and 0.1 s away move (within 0.3 of the period), 0.4 s
+        // away does not, nor does a beat whose nearest motion beat is another beat's.
+        let cuts = snap_to_motion_beats(&[0.0, 1.0, 2.0, 3.0], &[0.2, 1.9, 2.6]);
+        assert_eq!(cuts, vec![0.2, 1.0, 1.9, 3.0]);
+        // A motion beat midway between two beats moves neither; the window is the shorter
+        // neighbouring interval (0.3 * 0.5 s at the second beat).
+        assert_eq!(
+            snap_to_motion_beats(&[0.0, 1.0, 2.0], &[1.5]),
+            vec![0.0, 1.0, 2.0]
+        );
+        assert_eq!(
+            snap_to_motion_beats(&[0.0, 1.0, 1.5], &[1.2]),
+            vec![0.0, 1.0, 1.5]
+        );
+        assert_eq!(
+            snap_to_motion_beats(&[0.0, 1.0, 1.5], &[1.1]),
+            vec![0.0, 1.1, 1.5]
+        );
+        assert!(snap_to_motion_beats(&[0.0, 1.0], &[]) == vec![0.0, 1.0]);
+    }
+
+    #[test]
+    fn motion_beats_are_where_the_motion_turns_back() {
+        // One point swinging along x, x = sin(pi t) / pi at 50 fps: its speed |cos(pi t)| is
+        // zero at t = 0.5, 1.5, ..., where it turns back, and nowhere else.
+        let fps = 50.0;
+        let frames = 251;
+        let world = bvh::WorldPositions {
+            frame_count: frames,
+            joint_count: 1,
+            parents: vec![None],
+            end_site_joints: Vec::new(),
+            positions: (0..frames)
+                .map(|f| {
+                    let t = f as f64 / fps;
+                    DVec3::new(
+                        (std::f64::consts::PI * t).sin() / std::f64::consts::PI,
+                        0.0,
+                        0.0,
+                    )
+                })
+                .collect(),
+            rotations: vec![rotations::DQuat::IDENTITY; frames],
+        };
+        let beats = motion_beats(&world, fps);
+        assert_eq!(beats.len(), 5, "{beats:?}");
+        for (beat, want) in beats.iter().zip([0.5, 1.5, 2.5, 3.5, 4.5]) {
+            assert!((beat - want).abs() <= 1.0 / fps, "{beats:?}");
+        }
+    }
+}
