@@ -288,7 +288,19 @@ pub fn evaluate_dances_with(
             return Ok(None);
         }
         let heading = split_heading(&evaluation);
-        ::metrics::report::write_report(dir, &evaluation.table, &input, Some(&heading))?;
+        std::fs::create_dir_all(dir).map_err(|e| ModelError::io(dir, e))?;
+        let checks = crate::tempo_checks::tempo_checks(
+            choreography,
+            evaluated
+                .first()
+                .map(|pair| (pair.name.as_str(), &pair.samples[..], pair.sample_rate)),
+            &DanceOptions {
+                seed: options.seed,
+                ..DanceOptions::default()
+            },
+        )?;
+        let sections = crate::tempo_checks::write_tempo_checks(dir, &checks)?;
+        ::metrics::report::write_report(dir, &evaluation.table, &input, Some(&heading), &sections)?;
     }
     progress.done = progress.total;
     if !progress.start("done") {

@@ -23,6 +23,7 @@ mod builtin;
 pub mod error;
 pub mod evaluation;
 mod generator;
+pub mod tempo_checks;
 
 pub use ::metrics as dance_metrics;
 pub use audio_features;

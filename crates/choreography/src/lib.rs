@@ -7,13 +7,14 @@
 //!    of each beat interval (band energies, onset strength, local tempo);
 //! 2. [`cut_units`]: every training dance cut at its beats into one-beat units (rotations,
 //!    root motion in the unit's heading frame, its place in the bar, music and motion
-//!    descriptors);
+//!    descriptors); a cut moves to the dancer's own motion beat (where the motion settles)
+//!    when one is near the music beat ([`snap_to_motion_beats`]);
 //! 3. [`build_graph`]: which unit may follow which (ends close in pose and velocity, the next
 //!    beat of the bar);
 //! 4. [`Matcher`]: the music-to-motion match fitted on the pairs (tempo and energy by default,
 //!    a ridge regression or a music nearest-neighbour by choice: [`MatchKind`]);
 //! 5. [`dance`]: a beam search over the song's beats (match + smoothness + variety + staying
-//!    on the floor), every unit time-warped onto its beat interval, placed where the previous
+//!    on the floor + settling on the beats), every unit time-warped onto its beat interval, placed where the previous
 //!    one ended (the dancer travels and turns), jumps blended away, feet on the floor pinned
 //!    by two-bone IK ([`lock_feet`]).
 //!
@@ -31,6 +32,7 @@
 #![warn(missing_docs)]
 
 mod clip;
+pub mod drums;
 mod error;
 mod feet;
 mod graph;

@@ -13,10 +13,15 @@
 //!   prediction.
 //!
 //! The default is the one that wins the ablation of `choreo eval` on the shared data's
-//! validation songs: tempo and energy (FID_k 22.8 against the real dances' 22.7, jerk 1.48x the
-//! real dancers', against 50.6 and 2.45x for the learned match and 279 and 3.57x for the music
-//! neighbour, which strings one training dance's units together: its music is nearest to
-//! everything). The learned match and the neighbour stay selectable for the ablation.
+//! validation songs (built-in library): tempo and energy. Its dances align their kinematic beats
+//! with the song's best (beat alignment 0.058 above a swapped song's, against 0.046 for the
+//! learned match and 0.002 for the random walk) and are the smoothest and nearest to the real
+//! dances (FID_k 21.9, the real dances' 22.7; jerk 1.18x the real dancers'), against 31.1 and
+//! 1.33x for the learned match, 34.3 and 1.42x for the random walk and 237 and 2.80x for the
+//! music neighbour, which strings one training dance's units together (its music is nearest to
+//! everything). The learned match has the better tempo figure (motion period 0.057 from a whole
+//! number of beats, against 0.090; both within 5 % on every song). The others stay selectable
+//! for the ablation.
 
 use serde::{Deserialize, Serialize};
 

@@ -131,20 +131,29 @@ pub fn analyse_song(
     let mut phase = metre.downbeat_phase;
     let beats_per_bar = metre.beats_per_bar.clamp(2, 4);
     if cover_whole_song {
-        let period = median_period(&beats).unwrap_or_else(|| {
-            if tracked.tempo_bpm > 0.0 {
-                60.0 / tracked.tempo_bpm
-            } else {
-                0.5
-            }
-        });
+        let downbeat = beats.get(phase).copied();
+        beats = fill_gaps(&beats);
+        // The same first downbeat, at its index among the filled beats.
+        if let Some(index) = downbeat.and_then(|t| beats.iter().position(|&b| b == t)) {
+            phase = index % beats_per_bar;
+        }
+        let fallback = if tracked.tempo_bpm > 0.0 {
+            60.0 / tracked.tempo_bpm
+        } else {
+            0.5
+        };
+        // Each end is extended at the tempo of the beats next to it (a song whose tempo
+        // changes ends at its last tempo, not its average one).
+        let edge = EDGE_BEATS.min(beats.len());
+        let first_period = median_period(&beats[..edge]).unwrap_or(fallback);
+        let last_period = median_period(&beats[beats.len() - edge..]).unwrap_or(fallback);
         if beats.is_empty() {
             beats.push(0.0);
         }
         let mut before = Vec::new();
         let mut t = beats[0];
         while t > 0.0 {
-            t -= period;
+            t -= first_period;
             before.push(t);
         }
         before.reverse();
@@ -152,7 +161,7 @@ pub fn analyse_song(
         before.extend(beats);
         beats = before;
         while *beats.last().expect("not empty") < duration_s {
-            let next = beats.last().expect("not empty") + period;
+            let next = beats.last().expect("not empty") + last_period;
             beats.push(next);
         }
     }
@@ -166,6 +175,43 @@ pub fn analyse_song(
         descriptors,
     })
 }
+
+/// Beats each side of an interval whose median period says whether it is a gap.
+const GAP_NEIGHBOURS: usize = 8;
+
+/// `beats` with every gap filled: an interval longer than 1.5 times the median of the
+/// [`GAP_NEIGHBOURS`] intervals each side of it gets beats at the period of the intervals after
+/// it, counted back from its end (an interval too short for a whole beat stays at its start).
+/// The tracker leaves out weak beats at the ends of a part it tracks at one tempo; a dance
+/// would hold one pose through the gap, and a part that starts a new tempo starts it at its
+/// gap. Training songs keep their gaps: no unit is cut there.
+fn fill_gaps(beats: &[f64]) -> Vec<f64> {
+    let intervals: Vec<f64> = beats.windows(2).map(|w| w[1] - w[0]).collect();
+    let median = |values: &[f64]| -> Option<f64> {
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        sorted.get(sorted.len() / 2).copied()
+    };
+    let mut out = Vec::with_capacity(beats.len());
+    for (i, w) in beats.windows(2).enumerate() {
+        out.push(w[0]);
+        let before = &intervals[i.saturating_sub(GAP_NEIGHBOURS)..i];
+        let after = &intervals[i + 1..(i + 1 + GAP_NEIGHBOURS).min(intervals.len())];
+        let around: Vec<f64> = before.iter().chain(after).copied().collect();
+        let (Some(usual), Some(next)) = (median(&around), median(after).or(median(before))) else {
+            continue;
+        };
+        if intervals[i] > 1.5 * usual {
+            let missing = (intervals[i] / next - 0.5).floor().max(0.0) as usize;
+            out.extend((1..=missing).rev().map(|k| w[1] - k as f64 * next));
+        }
+    }
+    out.extend(beats.last());
+    out
+}
+
+/// Beats at each end of a song whose median period extends its grid to the song's ends.
+const EDGE_BEATS: usize = 9;
 
 /// Seconds of music over which a local tempo is estimated, and between two estimates.
 const LOCAL_TEMPO_WINDOW_S: f64 = 8.0;
@@ -399,6 +445,27 @@ mod tests {
             t += period;
         }
         signal
+    }
+
+    #[test]
+    fn a_gap_is_filled_at_the_tempo_after_it() {
+        // Beats every 0.5 s, a 2 s gap, then every 0.4 s: the gap gets 0.4 s beats counted
+        // back from its end (4 of them; the first interval after 2.0 is also 0.4 s).
+        let mut beats = vec![0.0, 0.5, 1.0, 1.5, 2.0];
+        beats.extend((0..10).map(|k| 4.0 + 0.4 * k as f64));
+        let filled = fill_gaps(&beats);
+        let inserted: Vec<f64> = filled[5..9].to_vec();
+        for (got, want) in inserted.iter().zip([2.4, 2.8, 3.2, 3.6]) {
+            assert!((got - want).abs() < 1e-9, "{filled:?}");
+        }
+        assert_eq!(filled.len(), beats.len() + 4);
+        // A steady grid, and one with a small wobble, are unchanged.
+        let steady: Vec<f64> = (0..20).map(|k| 0.5 * k as f64).collect();
+        assert_eq!(fill_gaps(&steady), steady);
+        let mut wobble = steady.clone();
+        wobble[7] += 0.2;
+        assert_eq!(fill_gaps(&wobble), wobble);
+        assert!(fill_gaps(&[]).is_empty() && fill_gaps(&[1.0]) == vec![1.0]);
     }
 
     #[test]

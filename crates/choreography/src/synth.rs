@@ -44,6 +44,13 @@ pub struct DanceOptions {
     pub revisit_weight: f64,
     /// How many bars back a jump into the same training dance counts as a revisit.
     pub revisit_bars: usize,
+    /// Weight of a unit's ends lying on motion beats (per end): the dance settles on the
+    /// song's beats. Measured on the validation songs (built-in library): 0.5 raises the beat
+    /// alignment score from 0.141 to 0.197 (0.028 to 0.058 above a swapped song's; the real
+    /// dancers' 0.107) and the songs whose motion period is a whole number of beats from 3 of 4
+    /// to 4, at a jerk of 1.18x the real dancers' instead of 1.07x; 1.0 gives 0.255 at 1.27x.
+    /// Not used by [`MatchKind::Random`].
+    pub settle_weight: f64,
     /// Standard deviation, in seconds, of a Gaussian smoothing of the rendered motion (0: none):
     /// takes out the frame-to-frame noise of the captures (marker noise through inverse
     /// kinematics) and the corners of warps and joins. Measured on the validation songs, 0.025 s
@@ -77,6 +84,7 @@ impl Default for DanceOptions {
             lock_feet: true,
             revisit_weight: 1.0,
             revisit_bars: 8,
+            settle_weight: 0.5,
             smoothing_s: 0.025,
         }
     }
@@ -125,6 +133,7 @@ impl DanceOptions {
             self.variation_weight,
             self.tempo_weight,
             self.revisit_weight,
+            self.settle_weight,
         ];
         if weights.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
             return bad("weights", format!("{weights:?}"), "finite and not negative");
@@ -313,6 +322,13 @@ fn search(
         let ratio = (u.end_s - u.start_s) / (song.beats[k + 1] - song.beats[k]).max(1e-3);
         tempo_weight * (ratio.ln() / 0.1).powi(2)
     };
+    let settle_weight = if options.matching == MatchKind::Random {
+        0.0
+    } else {
+        options.settle_weight
+    };
+    let settles =
+        |unit: usize| -> f64 { settle_weight * f64::from(library.units[unit].settled_ends) };
     let match_score = |k: usize, unit: usize| -> f64 {
         let scorer = library
             .matcher
@@ -320,6 +336,7 @@ fn search(
         options.match_weight
             * f64::from(scorer.score(&library.unit_music[unit], &library.unit_motion[unit]))
             - tempo_cost(k, unit)
+            + settles(unit)
     };
     let variation = |k: usize, unit: usize| -> f64 {
         uniform(options.seed, k as u64, unit as u64) * options.variation_weight
@@ -415,6 +432,7 @@ fn search(
                             scorer.score(&library.unit_music[unit], &library.unit_motion[unit]),
                         )
                     - tempo_cost(k, unit)
+                    + settles(unit)
                     - options.transition_weight * f64::from(edge.distance) / threshold
                     - floor_cost(x, z)
                     + variation(k, unit);

@@ -38,6 +38,10 @@ pub struct Unit {
     pub displacement: [f64; 2],
     /// The change of heading over the unit, radians.
     pub turn: f64,
+    /// How many of its two ends lie on a motion beat (see [`snap_to_motion_beats`]): a unit
+    /// with both settles on both of the new song's beats it is warped onto.
+    #[serde(default)]
+    pub settled_ends: u8,
 }
 
 /// Pose and velocity of every point at one end of a unit, in that frame's heading frame with
@@ -123,6 +127,8 @@ pub fn cut_units(
     let mut previous_kept: Option<usize> = None;
     for interval in 0..song.intervals() {
         let (start_s, end_s) = (cuts[interval], cuts[interval + 1]);
+        let settled_ends =
+            u8::from(start_s != song.beats[interval]) + u8::from(end_s != song.beats[interval + 1]);
         let period = end_s - start_s;
         let usable = start_s >= 0.0
             && end_s <= last_time
@@ -154,6 +160,7 @@ pub fn cut_units(
             motion: descriptor.map(|v| round_to(v.into(), 4) as f32),
             displacement: [round_to(step.x, 3), round_to(step.z, 3)],
             turn: round_to(clip.yaw[last] - clip.yaw[first], 5),
+            settled_ends,
         });
         out.boundaries.push((boundary(first), boundary(last)));
     }

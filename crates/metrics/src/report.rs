@@ -571,6 +571,7 @@ fn report_markdown(
     input: &EvalInput,
     heading: Option<&str>,
     plots: &[(String, String)],
+    sections: &str,
 ) -> String {
     let mut out = String::from("# Evaluation report\n\n");
     if let Some(heading) = heading {
@@ -595,18 +596,21 @@ fn report_markdown(
             write!(out, "![{caption}]({file})\n\n*{caption}.*\n\n").unwrap();
         }
     }
+    out.push_str(sections);
     out + &table.to_markdown()
 }
 
 /// Writes the report folder `dir` (created if missing): `report.md` (the tables of
 /// [`EvalTable::to_markdown`] under the plots), `table.json` (the whole table) and the plots
-/// `beats.png` and `speed.png` of the first song (ground truth and the first given row). Every
-/// file is written to a temporary file and renamed into place.
+/// `beats.png` and `speed.png` of the first song (ground truth and the first given row).
+/// `sections` (markdown, e.g. about more plots the caller wrote into `dir`) goes between the
+/// plots and the tables. Every file is written to a temporary file and renamed into place.
 pub fn write_report(
     dir: &Path,
     table: &EvalTable,
     input: &EvalInput,
     heading: Option<&str>,
+    sections: &str,
 ) -> Result<(), MetricsError> {
     std::fs::create_dir_all(dir).map_err(|e| MetricsError::Io {
         path: dir.display().to_string(),
@@ -620,7 +624,7 @@ pub fn write_report(
     write_atomic(&dir.join("table.json"), &json)?;
     write_atomic(
         &dir.join("report.md"),
-        report_markdown(table, input, heading, &plots).as_bytes(),
+        report_markdown(table, input, heading, &plots, sections).as_bytes(),
     )
 }
 

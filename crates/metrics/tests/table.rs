@@ -367,6 +367,7 @@ fn edge_cases_do_not_panic() {
             reference: &[],
         },
         None,
+        "",
     )
     .unwrap();
     assert!(dir.path().join("report.md").is_file());
@@ -491,7 +492,7 @@ fn write_report_writes_markdown_json_and_decodable_plots() {
     let table = evaluate(&input);
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("report");
-    metrics::write_report(&out, &table, &input, None).unwrap();
+    metrics::write_report(&out, &table, &input, None, "").unwrap();
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     for r in &table.rows {
         assert!(md.contains(&r.name), "{}", r.name);
@@ -512,7 +513,7 @@ fn write_report_writes_markdown_json_and_decodable_plots() {
     names.sort();
     assert_eq!(names, ["beats.png", "report.md", "speed.png", "table.json"]);
     // Writing again replaces the files.
-    metrics::write_report(&out, &table, &input, None).unwrap();
+    metrics::write_report(&out, &table, &input, None, "").unwrap();
 }
 
 use common::bandai_namco as load_bandai;
@@ -559,7 +560,7 @@ fn real_captures_give_a_complete_table_and_report() {
     assert!((s - 1.0).abs() < 1e-9, "{s}");
     assert!(other.mean.speed_ratio.unwrap() > 0.0);
     let dir = tempfile::tempdir().unwrap();
-    metrics::write_report(dir.path(), &table, &input, None).unwrap();
+    metrics::write_report(dir.path(), &table, &input, None, "").unwrap();
     let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     assert!(md.contains("other capture") && md.contains("beats.png"));
 }

@@ -1,9 +1,10 @@
-//! A synthetic drum pattern, shared by the tests and the `tempo_change` example: kick on beats
-//! 1 and 3, snare on 2 and 4, hi-hat on every eighth, a tone on every downbeat.
+//! A synthetic drum pattern: kick on beats 1 and 3, snare on 2 and 4, hi-hat on every eighth,
+//! a tone on every downbeat. A song of no training style with a known beat, for the tests, the
+//! `tempo_change` example and the tempo checks of `choreo eval --report`.
 
 /// The pattern for `seconds` at `sample_rate`, `beat_at(t)` giving the beat period at time
 /// `t` (so that the tempo may change).
-pub fn drums(seconds: f64, sample_rate: u32, beat_at: impl Fn(f64) -> f64) -> Vec<f32> {
+pub fn drum_pattern(seconds: f64, sample_rate: u32, beat_at: impl Fn(f64) -> f64) -> Vec<f32> {
     let mut signal = vec![0.0f32; (seconds * f64::from(sample_rate)) as usize];
     let mut t = 0.0;
     let mut eighth = 0usize;
