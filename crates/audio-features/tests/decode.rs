@@ -185,6 +185,25 @@ fn unsupported_codec() {
     });
 }
 
+#[test]
+fn an_extensible_wav_with_an_impossible_sample_width_is_refused() {
+    // A fuzzed WAVE_FORMAT_EXTENSIBLE file whose valid-bits field says 24 037 bits a sample
+    // (hound reports it as the width): refused naming the file and the width, not a panic.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("wide.wav");
+    std::fs::write(
+        &path,
+        include_bytes!(
+            "../../../fuzz/artifacts/audio_decode_features/crash-d0646ba34d5c21fcfa6b40c7df228cbde8fca7ee"
+        ),
+    )
+    .unwrap();
+    expect_error(&path, DecodeOptions::default(), |e| {
+        matches!(e, AudioError::UnsupportedCodec { detail, .. } if detail.contains("24037-bit"))
+            && e.to_string().contains("wide.wav")
+    });
+}
+
 fn shared_song_copy(dir: &Path, edit: impl FnOnce(&mut Vec<u8>)) -> Option<PathBuf> {
     let song = common::song("DANCE_C_2")?;
     let mut bytes = std::fs::read(song).unwrap();

@@ -66,6 +66,26 @@ fn open_header(path: &Path) -> Result<hound::WavReader<BufReader<File>>, AudioEr
             path: path.to_owned(),
         });
     }
+    // hound takes a WAVE_FORMAT_EXTENSIBLE header's valid-bits field as the sample width
+    // unchecked (a fuzzed file had 24 037 bits); it reads integers of up to 32 bits and floats
+    // of 32.
+    let readable = match spec.sample_format {
+        hound::SampleFormat::Int => (1..=32).contains(&spec.bits_per_sample),
+        hound::SampleFormat::Float => spec.bits_per_sample == 32,
+    };
+    if !readable {
+        return Err(AudioError::UnsupportedCodec {
+            path: path.to_owned(),
+            detail: format!(
+                "WAV with {}-bit {} samples",
+                spec.bits_per_sample,
+                match spec.sample_format {
+                    hound::SampleFormat::Int => "integer",
+                    hound::SampleFormat::Float => "float",
+                }
+            ),
+        });
+    }
     if reader.duration() == 0 {
         return Err(AudioError::NoSamples {
             path: path.to_owned(),
