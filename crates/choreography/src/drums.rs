@@ -1,6 +1,6 @@
 //! A synthetic drum pattern: kick on beats 1 and 3, snare on 2 and 4, hi-hat on every eighth,
-//! a tone on every downbeat. A song of no training style with a known beat, for the tests, the
-//! `tempo_change` example and the tempo checks of `choreo eval --report`.
+//! a tone on every downbeat. A song of no training style with a known beat, for the tests and
+//! the tempo checks of `choreo eval --report`.
 
 /// The pattern for `seconds` at `sample_rate`, `beat_at(t)` giving the beat period at time
 /// `t` (so that the tempo may change).
