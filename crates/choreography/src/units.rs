@@ -123,7 +123,7 @@ pub fn cut_units(
         boundaries: Vec::new(),
     };
     let last_time = clip.duration();
-    let cuts = snap_to_motion_beats(&song.beats, &motion_beats(&world, clip.fps));
+    let cuts = snap_to_motion_beats(&song.beats, &motion_beats(motion));
     let mut previous_kept: Option<usize> = None;
     for interval in 0..song.intervals() {
         let (start_s, end_s) = (cuts[interval], cuts[interval + 1]);
@@ -175,20 +175,11 @@ pub const SNAP_FRACTION: f64 = 0.3;
 /// (world positions, travel included), the moments where a dancer's motion settles or turns
 /// back (Kim et al. 2003's motion beats; Bailando's kinematic beats, by which the beat
 /// alignment score judges a dance).
-pub fn motion_beats(world: &bvh::WorldPositions, fps: f64) -> Vec<f64> {
-    let points = world.point_count().max(1) as f64;
-    let speed: Vec<f64> = (1..world.frame_count)
-        .map(|f| {
-            let (a, b) = (world.frame(f - 1), world.frame(f));
-            a.iter()
-                .zip(b)
-                .map(|(a, b)| (*b - *a).length())
-                .sum::<f64>()
-                / points
-                * fps
-        })
-        .collect();
-    metrics::beats::kinematic_beats_from_speed(&speed, fps)
+pub fn motion_beats(motion: &Bvh) -> Vec<f64> {
+    // A motion too short or without a minimum has none (the metric's warning is not needed).
+    let mut warnings = Vec::new();
+    metrics::beats::kinematic_beats(&metrics::PointMotion::from_bvh(motion), &mut warnings)
+        .unwrap_or_default()
 }
 
 /// The cut points of a dance: every music beat moved to the nearest motion beat within
@@ -325,28 +316,27 @@ mod tests {
 
     #[test]
     fn motion_beats_are_where_the_motion_turns_back() {
-        // One point swinging along x, x = sin(pi t) / pi at 50 fps: its speed |cos(pi t)| is
+        // One joint swinging along x, x = sin(pi t) / pi at 50 fps: its speed |cos(pi t)| is
         // zero at t = 0.5, 1.5, ..., where it turns back, and nowhere else.
         let fps = 50.0;
-        let frames = 251;
-        let world = bvh::WorldPositions {
-            frame_count: frames,
-            joint_count: 1,
-            parents: vec![None],
-            end_site_joints: Vec::new(),
-            positions: (0..frames)
-                .map(|f| {
-                    let t = f as f64 / fps;
-                    DVec3::new(
-                        (std::f64::consts::PI * t).sin() / std::f64::consts::PI,
-                        0.0,
-                        0.0,
-                    )
-                })
-                .collect(),
-            rotations: vec![rotations::DQuat::IDENTITY; frames],
-        };
-        let beats = motion_beats(&world, fps);
+        let frames: Vec<String> = (0..251)
+            .map(|f| {
+                let t = f as f64 / fps;
+                format!(
+                    "{:.6} 0 0",
+                    (std::f64::consts::PI * t).sin() / std::f64::consts::PI
+                )
+            })
+            .collect();
+        let text = format!(
+            "HIERARCHY\nROOT Hips\n{{\n  OFFSET 0 0 0\n  CHANNELS 3 Xposition Yposition \
+             Zposition\n  End Site\n  {{\n    OFFSET 0 10 0\n  }}\n}}\nMOTION\nFrames: \
+             {}\nFrame Time: 0.02\n{}\n",
+            frames.len(),
+            frames.join("\n")
+        );
+        let motion = Bvh::parse(&text).unwrap();
+        let beats = motion_beats(&motion);
         assert_eq!(beats.len(), 5, "{beats:?}");
         for (beat, want) in beats.iter().zip([0.5, 1.5, 2.5, 3.5, 4.5]) {
             assert!((beat - want).abs() <= 1.0 / fps, "{beats:?}");
