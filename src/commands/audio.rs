@@ -4,8 +4,11 @@ use anyhow::{Context, Result, bail};
 use choreo_model::audio_features::{
     Audio, DecodeOptions, DecodeReport, FeatureConfig, MAX_DURATION_SECONDS, MAX_HOP_LENGTH,
     MAX_N_FFT, MAX_SAMPLE_RATE, MAX_STRETCH_RATE, MIN_N_FFT, MIN_SAMPLE_RATE, MIN_STRETCH_RATE,
-    beat_track, check_sample_rate, features_from_file, load_mono, time_stretch,
+    check_sample_rate, features_from_file, load_mono, time_stretch,
 };
+use choreo_model::audio_features::rhythm::analyse_file;
+use choreo_model::audio_features::scores::{f_measure, trimmed};
+use choreo_model::render;
 use clap::Args;
 use clap::builder::{RangedU64ValueParser, TypedValueParser, ValueParser};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -68,14 +71,29 @@ pub struct StretchArgs {
     decode: DecodeArgs,
 }
 
-/// `choreo beats AUDIO [--json]`: tempo and beat times.
+/// `choreo beats AUDIO [--json] [--plot PNG]`: tempo, beats, metre and downbeats.
 #[derive(Args)]
 pub struct BeatsArgs {
     /// The song (WAV, MP3, FLAC or OGG/Vorbis).
     audio: PathBuf,
-    /// Print {"tempo_bpm": ..., "beat_times": [...]} instead of text.
+    /// Print {"tempo_bpm", "beat_times", "downbeat_times", "beats_per_bar", "beat_division",
+    /// "time_signature", "metre_confidence", "warnings"} as JSON instead of text.
     #[arg(long)]
     json: bool,
+    /// Draw the onset function with the beats and downbeats, the local tempo and the
+    /// tempogram into this PNG.
+    #[arg(long, value_name = "PNG")]
+    plot: Option<PathBuf>,
+    /// Beats to draw beside the tracked ones in --plot, and score them against (a JSON file
+    /// with "beats" and "downbeats" arrays of seconds, e.g. another tracker's).
+    #[arg(long, value_name = "JSON", requires = "plot")]
+    reference: Option<PathBuf>,
+    /// Where the plot starts, seconds.
+    #[arg(long, default_value_t = 0.0, requires = "plot")]
+    start: f64,
+    /// How many seconds the plot shows (0: the whole song).
+    #[arg(long, default_value_t = 20.0, requires = "plot")]
+    duration: f64,
     #[command(flatten)]
     decode: DecodeArgs,
 }
@@ -110,8 +128,6 @@ fn parse_stretch_rate(text: &str) -> Result<f64, String> {
 }
 
 /// Sample rate of the beat tracker (librosa's default rate).
-const BEAT_SAMPLE_RATE: u32 = 22_050;
-
 fn spinner(message: String) -> ProgressBar {
     let bar = ProgressBar::new_spinner();
     bar.set_style(
@@ -205,23 +221,114 @@ pub fn stretch(args: StretchArgs) -> Result<()> {
 
 /// Runs `choreo beats`.
 pub fn beats(args: BeatsArgs) -> Result<()> {
-    let audio = load(&args.audio, Some(BEAT_SAMPLE_RATE), &args.decode)?;
-    let beats = beat_track(&audio.samples, audio.sample_rate);
+    if !(args.start.is_finite() && args.start >= 0.0 && args.duration.is_finite() && args.duration >= 0.0) {
+        bail!(
+            "--start and --duration must be seconds of 0 or more (got {} and {})",
+            args.start,
+            args.duration
+        );
+    }
+    let reference = args.reference.as_deref().map(read_reference).transpose()?;
+    let bar = spinner(format!("listening to {}", args.audio.display()));
+    let result = analyse_file(&args.audio, &args.decode.options());
+    bar.finish_and_clear();
+    let (analysis, report) = result?;
+    print_warnings(&report);
+    let rhythm = &analysis.rhythm;
+    for warning in &rhythm.warnings {
+        eprintln!("warning: {}: {warning}", args.audio.display());
+    }
+    if let Some(path) = &args.plot {
+        let end = if args.duration > 0.0 {
+            args.start + args.duration
+        } else {
+            f64::INFINITY
+        };
+        let title = args
+            .audio
+            .file_name()
+            .map_or_else(|| args.audio.display().to_string(), |n| n.to_string_lossy().into_owned());
+        render::write_rhythm_plot(path, &analysis, reference.as_ref(), &title, (args.start, end))
+            .with_context(|| format!("drawing {}", path.display()))?;
+        eprintln!("drew {}", path.display());
+    }
+    if let Some(reference) = &reference {
+        let score = |truth: &[f64], found: &[f64]| {
+            f_measure(&trimmed(truth, 5.0), &trimmed(found, 5.0), 0.07)
+        };
+        eprintln!(
+            "against {}: beat F-measure {:.3}, downbeat F-measure {:.3} (70 ms, from 5 s)",
+            reference.name,
+            score(&reference.beats, &rhythm.beats),
+            score(&reference.downbeats, &rhythm.downbeats)
+        );
+    }
     // Write errors (a closed pipe) become an error message, not a panic.
     let mut out = std::io::stdout().lock();
     if args.json {
-        let json = serde_json::json!({ "tempo_bpm": beats.tempo_bpm, "beat_times": beats.times });
+        let json = serde_json::json!({
+            "tempo_bpm": rhythm.tempo_bpm,
+            "beat_times": rhythm.beats,
+            "downbeat_times": rhythm.downbeats,
+            "beats_per_bar": rhythm.beats_per_bar,
+            "beat_division": rhythm.division,
+            "time_signature": rhythm.time_signature(),
+            "metre_confidence": rhythm.metre_confidence,
+            "warnings": rhythm.warnings,
+        });
         writeln!(out, "{json}")?;
     } else {
         writeln!(
             out,
-            "tempo {:.2} BPM, {} beats",
-            beats.tempo_bpm,
-            beats.times.len()
+            "tempo {:.2} BPM, {} beats, {} ({} beats a bar, metre confidence {:.2}), {} downbeats",
+            rhythm.tempo_bpm,
+            rhythm.beats.len(),
+            rhythm.time_signature(),
+            rhythm.beats_per_bar,
+            rhythm.metre_confidence,
+            rhythm.downbeats.len()
         )?;
-        for time in &beats.times {
-            writeln!(out, "{time:.3}")?;
+        let mut downbeats = rhythm.downbeat_indices.iter().peekable();
+        for (i, time) in rhythm.beats.iter().enumerate() {
+            let is_downbeat = downbeats.next_if(|&&d| d == i).is_some();
+            writeln!(out, "{time:.3}{}", if is_downbeat { " downbeat" } else { "" })?;
         }
     }
     Ok(())
+}
+
+/// A `--reference` file: `{"beats": [...], "downbeats": [...]}` in seconds.
+fn read_reference(path: &Path) -> Result<render::ReferenceBeats> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading the reference beats {}", path.display()))?;
+    let json: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not JSON", path.display()))?;
+    let times = |key: &str| -> Result<Vec<f64>> {
+        let Some(values) = json.get(key) else {
+            return Ok(Vec::new());
+        };
+        let values = values
+            .as_array()
+            .with_context(|| format!("{}: \"{key}\" is not an array", path.display()))?;
+        let mut times = Vec::with_capacity(values.len());
+        for value in values {
+            match value.as_f64() {
+                Some(t) if t.is_finite() => times.push(t),
+                _ => bail!("{}: \"{key}\" holds {value}, not a time in seconds", path.display()),
+            }
+        }
+        times.sort_by(f64::total_cmp);
+        Ok(times)
+    };
+    let beats = times("beats")?;
+    if beats.is_empty() {
+        bail!("{}: no \"beats\" array of seconds", path.display());
+    }
+    Ok(render::ReferenceBeats {
+        name: path
+            .file_stem()
+            .map_or_else(|| "reference".into(), |s| s.to_string_lossy().into_owned()),
+        beats,
+        downbeats: times("downbeats")?,
+    })
 }

@@ -66,6 +66,10 @@ pub struct DanceArgs {
     /// The same seed and song give the same dance; another seed, another dance.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Say how the song was heard (tempo, metre and how sure) and what was chosen where the
+    /// music left it open.
+    #[arg(long, short)]
+    verbose: bool,
 }
 
 /// Which songs `choreo eval` dances and scores: those of one split (`val`: new to every
@@ -308,6 +312,29 @@ pub fn dance(args: DanceArgs) -> Result<()> {
         .dance(&args.audio, &options)
         .with_context(|| format!("dancing to {}", args.audio.display()))?;
     spinner.finish_and_clear();
+    if args.verbose {
+        for note in &dance.notes {
+            eprintln!("{}: {note}", args.audio.display());
+        }
+        if !dance.steps.is_empty() {
+            let mut clips: Vec<(&str, usize)> = Vec::new();
+            for step in &dance.steps {
+                match clips.iter_mut().find(|(clip, _)| *clip == step.clip) {
+                    Some((_, count)) => *count += 1,
+                    None => clips.push((&step.clip, 1)),
+                }
+            }
+            clips.sort_by(|a, b| b.1.cmp(&a.1));
+            let list: Vec<String> = clips.iter().map(|(c, n)| format!("{c} {n}")).collect();
+            eprintln!(
+                "{}: {} beats danced in {} beats a bar, units from {}",
+                args.audio.display(),
+                dance.steps.len(),
+                dance.beats_per_bar,
+                list.join(", ")
+            );
+        }
+    }
     dance
         .motion
         .save(&args.output, &choreo_model::bvh::WriteOptions::default())

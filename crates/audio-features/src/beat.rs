@@ -1,7 +1,9 @@
-//! Tempo estimation and beat tracking in the manner of `librosa.beat.beat_track` (Ellis 2007):
-//! the tempo is the autocorrelation peak of the onset envelope under a log-normal prior
-//! around 120 BPM; beats are placed by dynamic programming that rewards onset strength and
-//! penalises deviations from that tempo.
+//! librosa's tempo estimation and beat tracking (`librosa.beat.beat_track`, Ellis 2007),
+//! reproduced as the baseline that [`crate::rhythm`] is measured against: the tempo is the
+//! autocorrelation peak of the onset envelope under a log-normal prior around 120 BPM; beats
+//! are placed by dynamic programming that rewards onset strength and penalises deviations
+//! from that tempo. It makes 3:2 and octave errors on a four-on-the-floor and tracks its
+//! off-beats (see [`crate::rhythm::beats`]); use [`crate::beat_track`] for the beats of a song.
 
 use crate::median::median;
 use crate::onset::{Aggregate, ONSET_HOP, onset_strength};
@@ -27,15 +29,15 @@ pub struct Beats {
 /// let sr = 22_050;
 /// let mut signal = vec![0.0f32; sr as usize * 20];
 /// for click in (0..signal.len()).step_by(sr as usize / 2) { signal[click] = 1.0; }
-/// let beats = audio_features::beat_track(&signal, sr);
+/// let beats = audio_features::beat_track_librosa(&signal, sr);
 /// assert!((beats.tempo_bpm - 120.0).abs() < 3.0);
 /// ```
-pub fn beat_track(samples: &[f32], sample_rate: u32) -> Beats {
+pub fn beat_track_librosa(samples: &[f32], sample_rate: u32) -> Beats {
     let envelope = onset_strength(samples, sample_rate, Aggregate::Median);
     beat_track_envelope(&envelope, f64::from(sample_rate) / ONSET_HOP as f64)
 }
 
-/// [`beat_track`] from its onset envelope (`onset_strength(.., Aggregate::Median)`, `frame_rate`
+/// [`beat_track_librosa`] from its onset envelope (`onset_strength(.., Aggregate::Median)`, `frame_rate`
 /// envelope frames per second), for callers that need the envelope too.
 pub fn beat_track_envelope(envelope: &[f32], frame_rate: f64) -> Beats {
     if envelope.iter().all(|&v| v == 0.0) {

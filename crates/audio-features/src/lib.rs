@@ -48,14 +48,16 @@ mod features;
 mod limits;
 mod load;
 mod median;
-mod metre;
 mod onset;
 mod output;
 mod resample;
+pub mod rhythm;
+pub mod scores;
 mod spectrum;
 mod stretch;
+pub mod synthetic;
 
-pub use beat::{Beats, beat_track, beat_track_envelope, estimate_tempo, track_beats};
+pub use beat::{Beats, beat_track_envelope, beat_track_librosa, estimate_tempo, track_beats};
 pub use decode::{DecodeOptions, DecodeReport, DecodeWarning, StreamInfo, decode_mono_chunks};
 pub use error::AudioError;
 pub use features::{FeatureConfig, Features, features_from, stft_features};
@@ -65,8 +67,8 @@ pub use limits::{
     MIN_STRETCH_RATE, check_sample_rate,
 };
 pub use load::{Audio, features_from_file, load_mono};
-pub use metre::{Metre, estimate_metre};
 pub use onset::{Aggregate, ONSET_HOP, ONSET_MELS, ONSET_N_FFT, onset_strength};
 pub use resample::{StreamResampler, resample};
+pub use rhythm::{Rhythm, analyse_rhythm, beat_track};
 pub use spectrum::{Spectrogram, StftPlan, hann_periodic, istft, stft};
 pub use stretch::{STRETCH_HOP, STRETCH_N_FFT, phase_vocoder, time_stretch};

@@ -87,28 +87,7 @@ fn stream_mono(
     }
     let (sender, receiver) = mpsc::sync_channel::<Message>(CHANNEL_CHUNKS);
     std::thread::scope(|scope| {
-        let decoder = scope.spawn(move || {
-            let mut batch = Vec::with_capacity(BATCH_FRAMES);
-            // A send only fails when the receiver is gone, i.e. it already failed.
-            let result = decode_mono_chunks(
-                path,
-                options,
-                |info| {
-                    let _ = sender.send(Message::Start(info));
-                },
-                |chunk| {
-                    batch.extend_from_slice(chunk);
-                    if batch.len() >= BATCH_FRAMES {
-                        let full = std::mem::replace(&mut batch, Vec::with_capacity(BATCH_FRAMES));
-                        let _ = sender.send(Message::Chunk(full));
-                    }
-                },
-            );
-            if !batch.is_empty() {
-                let _ = sender.send(Message::Chunk(batch));
-            }
-            result
-        });
+        let decoder = scope.spawn(move || decode_batches(path, options, &sender));
         let mut resampler: Option<StreamResampler> = None;
         let mut resample_error = None;
         for message in receiver.iter() {
@@ -150,6 +129,85 @@ fn stream_mono(
         };
         Ok((audio, report))
     })
+}
+
+/// Decodes `path` to mono at `sample_rate` Hz and hands the samples to `on_samples` as they
+/// are resampled, keeping none of them: the memory of a stream of any length stays at a few
+/// chunks. Returns the decoder's report.
+///
+/// # Errors
+/// See [`load_mono`].
+pub(crate) fn stream_resampled(
+    path: &Path,
+    sample_rate: u32,
+    options: &DecodeOptions,
+    mut on_samples: impl FnMut(&[f32]),
+) -> Result<DecodeReport, AudioError> {
+    check_sample_rate("sample_rate", sample_rate)?;
+    let (sender, receiver) = mpsc::sync_channel::<Message>(CHANNEL_CHUNKS);
+    std::thread::scope(|scope| {
+        let decoder = scope.spawn(move || decode_batches(path, options, &sender));
+        let mut resampler: Option<StreamResampler> = None;
+        let mut resample_error = None;
+        for message in receiver.iter() {
+            match message {
+                Message::Start(info) => match StreamResampler::new(info.sample_rate, sample_rate) {
+                    Ok(created) => resampler = Some(created),
+                    Err(error) => {
+                        resample_error = Some(error);
+                        break;
+                    }
+                },
+                Message::Chunk(chunk) => {
+                    if let Some(resampler) = resampler.as_mut() {
+                        resampler.push(&chunk);
+                        on_samples(&resampler.take_output());
+                    }
+                }
+            }
+        }
+        drop(receiver);
+        let report = match decoder.join() {
+            Ok(result) => result?,
+            Err(panic) => std::panic::resume_unwind(panic),
+        };
+        if let Some(error) = resample_error {
+            return Err(error);
+        }
+        let resampler = resampler.ok_or_else(|| AudioError::NoSamples {
+            path: path.to_owned(),
+        })?;
+        on_samples(&resampler.finish());
+        Ok(report)
+    })
+}
+
+/// Decodes `path` on the calling thread, sending its start and its mono samples in batches
+/// of [`BATCH_FRAMES`] (a send only fails once the receiver gave up, i.e. already failed).
+fn decode_batches(
+    path: &Path,
+    options: &DecodeOptions,
+    sender: &mpsc::SyncSender<Message>,
+) -> Result<DecodeReport, AudioError> {
+    let mut batch = Vec::with_capacity(BATCH_FRAMES);
+    let result = decode_mono_chunks(
+        path,
+        options,
+        |info| {
+            let _ = sender.send(Message::Start(info));
+        },
+        |chunk| {
+            batch.extend_from_slice(chunk);
+            if batch.len() >= BATCH_FRAMES {
+                let full = std::mem::replace(&mut batch, Vec::with_capacity(BATCH_FRAMES));
+                let _ = sender.send(Message::Chunk(full));
+            }
+        },
+    );
+    if !batch.is_empty() {
+        let _ = sender.send(Message::Chunk(batch));
+    }
+    result
 }
 
 /// The whole `stft755` pipeline for one file: decode, mono, resample to

@@ -92,14 +92,14 @@ fn mel_power_db(samples: &[f32], sample_rate: u32) -> Vec<f32> {
 }
 
 /// One triangular mel filter: its non-zero weights, starting at FFT bin `first_bin`.
-struct MelFilter {
-    first_bin: usize,
-    weights: Vec<f32>,
+pub(crate) struct MelFilter {
+    pub(crate) first_bin: usize,
+    pub(crate) weights: Vec<f32>,
 }
 
 /// `librosa.filters.mel(sr=sample_rate, n_fft=n_fft, n_mels=n_mels)`: Slaney mel scale,
 /// `fmin = 0`, `fmax = sr / 2`, Slaney area normalisation.
-fn mel_filters(sample_rate: u32, n_fft: usize, n_mels: usize) -> Vec<MelFilter> {
+pub(crate) fn mel_filters(sample_rate: u32, n_fft: usize, n_mels: usize) -> Vec<MelFilter> {
     let nyquist = f64::from(sample_rate) / 2.0;
     let bins = n_fft / 2 + 1;
     let fft_freqs: Vec<f64> = (0..bins)

@@ -146,8 +146,14 @@ pub struct StreamResampler {
     resampler: Option<ChunkResampler>,
     /// Input that does not fill a chunk yet.
     pending: Vec<f32>,
-    /// Raw output, the resampler's delay included.
+    /// Raw output not yet taken, the resampler's delay included until it is dropped.
     raw: Vec<f32>,
+    /// Samples of the resampler's delay still at the front of `raw`.
+    delay_left: usize,
+    /// Raw samples made so far (delay included, taken ones too).
+    produced: usize,
+    /// Output samples handed out by [`StreamResampler::take_output`].
+    taken: usize,
     input_frames: u64,
     from: u32,
     to: u32,
@@ -168,9 +174,12 @@ impl StreamResampler {
             Some(ChunkResampler::new(from, to)?)
         };
         Ok(StreamResampler {
+            delay_left: resampler.as_ref().map_or(0, |r| r.delay),
             resampler,
             pending: Vec::new(),
             raw: Vec::new(),
+            produced: 0,
+            taken: 0,
             input_frames: 0,
             from,
             to,
@@ -182,6 +191,7 @@ impl StreamResampler {
         self.input_frames += input.len() as u64;
         let Some(resampler) = self.resampler.as_mut() else {
             self.raw.extend_from_slice(input);
+            self.produced += input.len();
             return;
         };
         if !self.pending.is_empty() {
@@ -192,35 +202,50 @@ impl StreamResampler {
                 return;
             }
             Self::append_chunk(resampler, &self.pending, &mut self.raw);
+            self.produced += resampler.chunk_out;
             self.pending.clear();
         }
         let mut chunks = input.chunks_exact(resampler.chunk_in);
         for chunk in &mut chunks {
             Self::append_chunk(resampler, chunk, &mut self.raw);
+            self.produced += resampler.chunk_out;
         }
         self.pending.extend_from_slice(chunks.remainder());
     }
 
-    /// Flushes the filter and returns the whole output: `ceil(n * to / from)` samples.
+    /// Flushes the filter and returns the output not yet taken: all of it is `ceil(n * to /
+    /// from)` samples.
     pub fn finish(mut self) -> Vec<f32> {
         let expected = output_len(self.input_frames, self.from, self.to);
         if let Some(resampler) = self.resampler.as_mut() {
             // The last partial chunk, then silence until the delayed tail is out.
             let chunks = resampler.chunks_for(expected);
-            while self.raw.len() < chunks * resampler.chunk_out {
+            while self.produced < chunks * resampler.chunk_out {
                 Self::append_chunk(resampler, &self.pending, &mut self.raw);
+                self.produced += resampler.chunk_out;
                 self.pending.clear();
             }
-            self.raw.drain(..resampler.delay);
         }
-        self.raw.truncate(expected);
+        let skip = self.delay_left.min(self.raw.len());
+        self.raw.drain(..skip);
+        self.raw.truncate(expected.saturating_sub(self.taken));
         self.raw
     }
 
-    /// Output samples produced so far (after delay compensation).
+    /// Output samples produced so far and not taken (after delay compensation).
     pub fn output(&self) -> &[f32] {
-        let delay = self.resampler.as_ref().map_or(0, |r| r.delay);
-        &self.raw[delay.min(self.raw.len())..]
+        &self.raw[self.delay_left.min(self.raw.len())..]
+    }
+
+    /// Hands out the output produced so far and forgets it, so that a long stream is
+    /// resampled in bounded memory; [`StreamResampler::finish`] then returns the rest.
+    pub fn take_output(&mut self) -> Vec<f32> {
+        let skip = self.delay_left.min(self.raw.len());
+        self.delay_left -= skip;
+        let output = self.raw.split_off(skip);
+        self.raw.clear();
+        self.taken += output.len();
+        output
     }
 
     fn append_chunk(resampler: &mut ChunkResampler, chunk: &[f32], raw: &mut Vec<f32>) {
@@ -457,6 +482,26 @@ mod tests {
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0f32, f32::max);
             assert!(worst <= 1e-6, "{parts} parts: max difference {worst}");
+        }
+    }
+
+    #[test]
+    fn output_taken_as_it_comes_is_the_output_of_one_pass() {
+        let signal = chirp(44_100 * 3 + 123, 44_100.0);
+        for to in [16_000, 22_050, 44_100] {
+            let mut whole = StreamResampler::new(44_100, to).unwrap();
+            whole.push(&signal);
+            let whole = whole.finish();
+            let mut stream = StreamResampler::new(44_100, to).unwrap();
+            let mut taken = Vec::new();
+            for piece in signal.chunks(5_000) {
+                stream.push(piece);
+                taken.extend(stream.take_output());
+                // Nothing handed out stays held.
+                assert!(stream.output().is_empty());
+            }
+            taken.extend(stream.finish());
+            assert_eq!(taken, whole, "to {to} Hz");
         }
     }
 

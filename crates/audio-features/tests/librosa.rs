@@ -5,8 +5,8 @@
 mod common;
 
 use audio_features::{
-    DecodeOptions, FeatureConfig, beat_track, features_from_file, load_mono, stft, stft_features,
-    time_stretch,
+    DecodeOptions, FeatureConfig, beat_track_librosa, features_from_file, load_mono, stft,
+    stft_features, time_stretch,
 };
 use common::{SONGS, librosa_reference, read_npy, relative_rms, song};
 
@@ -126,7 +126,7 @@ fn c_beats_and_tempo_match_librosa_beat_track() {
             &DecodeOptions::default(),
         )
         .unwrap();
-        let beats = beat_track(&audio.samples, audio.sample_rate);
+        let beats = beat_track_librosa(&audio.samples, audio.sample_rate);
         let f = f_measure(&beats.times, &expected_times, 0.070);
         eprintln!(
             "{name}: tempo {:.2} vs {expected_tempo:.2} BPM, {} vs {} beats, F {f:.3}",

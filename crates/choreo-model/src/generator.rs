@@ -13,7 +13,7 @@ use crate::error::{ModelError, Result};
 use thesis_lstm::ThesisNetwork;
 
 /// Sample rate the choreography generator analyses songs at.
-pub const ANALYSIS_SAMPLE_RATE: u32 = 22_050;
+pub const ANALYSIS_SAMPLE_RATE: u32 = audio_features::rhythm::ANALYSIS_SAMPLE_RATE;
 
 /// Which generator dances.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -63,6 +63,9 @@ pub struct GeneratedDance {
     pub steps: Vec<Step>,
     /// Beats per bar the steps were danced in (0 for the thesis network).
     pub beats_per_bar: usize,
+    /// How the song was heard and what was chosen where it was unclear (`choreo dance
+    /// --verbose`; empty for the thesis network).
+    pub notes: Vec<String>,
 }
 
 /// A model that dances: the choreography library or the thesis network.
@@ -142,16 +145,32 @@ impl Choreographer {
     pub fn dance(&self, audio: impl AsRef<Path>, options: &DanceOptions) -> Result<GeneratedDance> {
         let audio = audio.as_ref();
         match self {
-            Choreographer::Choreography(_) => {
-                let (song, _) =
-                    load_mono(audio, Some(ANALYSIS_SAMPLE_RATE), &DecodeOptions::default())?;
-                self.dance_to_samples(&song.samples, song.sample_rate, options)
-                    .map_err(|e| name_song(e, audio))
+            Choreographer::Choreography(library) => {
+                // The song is analysed as it is decoded: memory holds its frame features, not
+                // its samples, so a two-hour mix dances in bounded memory.
+                let (rhythm, _) = audio_features::rhythm::analyse_file(audio, &DecodeOptions::default())?;
+                if rhythm.rhythm.duration_s <= 0.0 {
+                    return Err(ModelError::NoData(format!(
+                        "{}: the song has no samples",
+                        audio.display()
+                    )));
+                }
+                let song = choreography::song_from_rhythm(&rhythm, true);
+                drop(rhythm);
+                let dance = choreography::dance(library, &song, options)
+                    .map_err(|e| name_song(e.into(), audio))?;
+                Ok(GeneratedDance {
+                    motion: dance.motion,
+                    steps: dance.steps,
+                    beats_per_bar: dance.beats_per_bar,
+                    notes: dance.notes,
+                })
             }
             Choreographer::Thesis(model) => Ok(GeneratedDance {
                 motion: model.dance(audio)?,
                 steps: Vec::new(),
                 beats_per_bar: 0,
+                notes: Vec::new(),
             }),
         }
     }
@@ -174,6 +193,7 @@ impl Choreographer {
                     motion: dance.motion,
                     steps: dance.steps,
                     beats_per_bar: dance.beats_per_bar,
+                    notes: dance.notes,
                 })
             }
             Choreographer::Thesis(model) => {
@@ -184,6 +204,7 @@ impl Choreographer {
                     motion: model.dance_to_features(&features.data)?,
                     steps: Vec::new(),
                     beats_per_bar: 0,
+                    notes: Vec::new(),
                 })
             }
         }

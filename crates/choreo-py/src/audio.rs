@@ -167,11 +167,13 @@ pub fn time_stretch<'py>(
     Ok(new_array(py, stretched, &[length])?.into_any())
 }
 
-/// Estimate the tempo and the beat positions of a signal (Ellis 2007 dynamic programming).
+/// Estimate the tempo and the beat positions of a signal.
 ///
-/// Same method and defaults as ``librosa.beat.beat_track(y=y, sr=sr)``: onset strength with
-/// hop 512, tempo from the autocorrelation of the onset envelope under a log-normal prior
-/// around 120 BPM, beats by dynamic programming with ``tightness=100``.
+/// The beats of :func:`rhythm` (which also gives the metre and the downbeats), in the shape of
+/// ``librosa.beat.beat_track(y=y, sr=sr)``'s answer. Unlike librosa's tracker (Ellis 2007),
+/// it chooses among the tempogram's periodicities the level whose beats carry the music's
+/// kicks and snares, follows a tempo that drifts or changes, and finds no beat in silence or
+/// noise.
 ///
 /// Parameters
 /// ----------
@@ -180,12 +182,13 @@ pub fn time_stretch<'py>(
 /// sr : int
 ///     Its sample rate in Hz (default 22050; 4000 to 384000).
 /// units : {'frames', 'time'}
-///     Beat positions as onset frames (one per 512 samples) or in seconds.
+///     Beat positions as analysis frames (one per 512 samples at 22050 Hz, the hop scaled with
+///     ``sr``) or in seconds.
 ///
 /// Returns
 /// -------
 /// tempo : float
-///     Global tempo in beats per minute (0.0 for a signal without onsets).
+///     Global tempo in beats per minute (0.0 for a signal without a steady beat).
 /// beats : np.ndarray [shape=(m,)]
 ///     Beat positions: int64 frame indices, or float64 seconds with ``units='time'``.
 ///

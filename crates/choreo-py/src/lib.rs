@@ -16,6 +16,7 @@ mod json;
 mod model;
 mod motion;
 mod player;
+mod rhythm;
 mod training;
 
 use pyo3::prelude::*;
@@ -36,6 +37,7 @@ fn _choreo(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(audio::audio_features, module)?)?;
     module.add_function(wrap_pyfunction!(audio::time_stretch, module)?)?;
     module.add_function(wrap_pyfunction!(audio::beat_track, module)?)?;
+    module.add_function(wrap_pyfunction!(rhythm::rhythm, module)?)?;
     module.add_class::<model::Model>()?;
     module.add_function(wrap_pyfunction!(dance::dance, module)?)?;
     module.add_function(wrap_pyfunction!(training::_train, module)?)?;

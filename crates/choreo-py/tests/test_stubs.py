@@ -36,6 +36,7 @@ def test_package_ships_its_stubs() -> None:
         (choreo.load_audio, ["Returns", "shape=(n,)", "Hz"]),
         (choreo.time_stretch, ["rate : float", "faster"]),
         (choreo.beat_track, ["tempo : float", "beats per minute", "512 samples"]),
+        (choreo.rhythm, ["beats_per_bar", "time_signature", "seconds", "Hz"]),
         (choreo.Model.generate, ["shape=(frames, feature_dim)", "ceil(n * fps / sr)", "Hz"]),
         (choreo.Model.load, ["Parameters", "ModelFileNotFoundError"]),
         (choreo.evaluate, ["split : {'train', 'val'}", "degrees", "'mse'", "baselines"]),

@@ -48,7 +48,7 @@ pub use feet::{Leg, find_legs, lock_feet, two_bone};
 pub use graph::{Edge, Graph, GraphOptions, GraphStats, build_graph};
 pub use library::{Floor, Library, TrainingPair, library_dir};
 pub use matching::{MatchKind, Matcher, Standardiser};
-pub use music::{BANDS, MUSIC_DIM, SongAnalysis, analyse_song, beats_following_tempo};
+pub use music::{BANDS, MUSIC_DIM, SongAnalysis, analyse_song, song_from_rhythm};
 pub use synth::{Dance, DanceOptions, ROTATION_ORDER, Step, dance};
 pub use units::{
     Boundary, ClipUnits, MOTION_DIM, SNAP_FRACTION, Unit, boundary_distance, cut_units,

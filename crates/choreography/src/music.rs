@@ -1,10 +1,8 @@
 //! What the generator hears: the beats, metre and downbeats of a song, and one music
 //! descriptor per beat interval.
 
-use audio_features::{
-    Aggregate, Beats, ONSET_HOP, beat_track_envelope, estimate_metre, estimate_tempo,
-    onset_strength, stft, track_beats,
-};
+use audio_features::rhythm::frames::TIMBRE_BANDS;
+use audio_features::rhythm::{FrameFeatures, RhythmAnalysis, analyse_rhythm};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ChoreographyError, Result};
@@ -13,11 +11,9 @@ use crate::error::{ChoreographyError, Result};
 /// and the local tempo.
 pub const MUSIC_DIM: usize = BANDS + 3;
 
-/// Log-spaced frequency bands of the descriptor, from 40 Hz to 8 kHz.
-pub const BANDS: usize = 8;
-const LOWEST_HZ: f64 = 40.0;
-const HIGHEST_HZ: f64 = 8000.0;
-const BAND_N_FFT: usize = 2048;
+/// Log-spaced frequency bands of the descriptor, from 40 Hz to 8 kHz (the rhythm analysis's
+/// timbre bands).
+pub const BANDS: usize = TIMBRE_BANDS;
 
 /// Beat intervals shorter or longer than this (seconds) are not a beat a dancer steps to.
 pub const BEAT_PERIOD_RANGE: (f64, f64) = (0.25, 1.5);
@@ -35,6 +31,12 @@ pub struct SongAnalysis {
     pub beats_per_bar: usize,
     /// Index in `beats` of the first downbeat (`< beats_per_bar`).
     pub downbeat_phase: usize,
+    /// How clearly the music showed its metre, in `[0, 1)` (0 when it could not tell).
+    #[serde(default)]
+    pub metre_confidence: f64,
+    /// What the analysis could not tell, in words (no beat, too few beats).
+    #[serde(default)]
+    pub warnings: Vec<String>,
     /// One raw (not standardised) descriptor per beat interval, `beats.len() - 1` of them.
     pub descriptors: Vec<[f32; MUSIC_DIM]>,
 }
@@ -79,6 +81,8 @@ impl SongAnalysis {
             beats: kept.iter().map(|&i| self.beats[i]).collect(),
             beats_per_bar: self.beats_per_bar,
             downbeat_phase: (self.downbeat_phase / 2) % self.beats_per_bar,
+            metre_confidence: self.metre_confidence,
+            warnings: self.warnings.clone(),
             descriptors,
         }
     }
@@ -101,17 +105,20 @@ impl SongAnalysis {
             beats,
             beats_per_bar: self.beats_per_bar,
             downbeat_phase: (self.downbeat_phase * 2) % self.beats_per_bar,
+            metre_confidence: self.metre_confidence,
+            warnings: self.warnings.clone(),
             descriptors,
         }
     }
 }
 
-/// Analyses a mono song: beats (`audio-features`' tracker), metre and downbeats, and the
-/// descriptor of every beat interval.
+/// Analyses a mono song: beats, metre and downbeats (`audio-features`' rhythm analysis), and
+/// the descriptor of every beat interval.
 ///
 /// With `cover_whole_song` the beat grid is extended before the first and after the last
 /// tracked beat by the median beat period, so that its intervals cover `0..duration` (what a
-/// generated dance needs); the extended intervals are described by the sound they cover, like the others. Without it only tracked beats count (what training units need).
+/// generated dance needs); the extended intervals are described by the sound they cover, like
+/// the others. Without it only tracked beats count (what training units need).
 pub fn analyse_song(
     samples: &[f32],
     sample_rate: u32,
@@ -123,13 +130,19 @@ pub fn analyse_song(
     if samples.iter().any(|s| !s.is_finite()) {
         return Err(ChoreographyError::Song("non-finite samples".into()));
     }
-    let duration_s = samples.len() as f64 / f64::from(sample_rate);
-    let onset = onset_strength(samples, sample_rate, Aggregate::Mean);
-    let tracked = dance_tempo(beats_following_tempo(samples, sample_rate), &onset);
-    let metre = estimate_metre(samples, sample_rate, &tracked);
-    let mut beats: Vec<f64> = tracked.times.clone();
-    let mut phase = metre.downbeat_phase;
-    let beats_per_bar = metre.beats_per_bar.clamp(2, 4);
+    Ok(song_from_rhythm(
+        &analyse_rhythm(samples, sample_rate),
+        cover_whole_song,
+    ))
+}
+
+/// [`analyse_song`] from a rhythm analysis already made (e.g. while the song was decoded).
+pub fn song_from_rhythm(analysis: &RhythmAnalysis, cover_whole_song: bool) -> SongAnalysis {
+    let rhythm = &analysis.rhythm;
+    let duration_s = rhythm.duration_s;
+    let beats_per_bar = rhythm.beats_per_bar.clamp(2, 4);
+    let mut beats: Vec<f64> = rhythm.beats.clone();
+    let mut phase = rhythm.downbeat_phase();
     if cover_whole_song {
         let downbeat = beats.get(phase).copied();
         beats = fill_gaps(&beats);
@@ -137,10 +150,10 @@ pub fn analyse_song(
         if let Some(index) = downbeat.and_then(|t| beats.iter().position(|&b| b == t)) {
             phase = index % beats_per_bar;
         }
-        let fallback = if tracked.tempo_bpm > 0.0 {
-            60.0 / tracked.tempo_bpm
+        let fallback = if rhythm.tempo_bpm > 0.0 {
+            60.0 / rhythm.tempo_bpm
         } else {
-            0.5
+            DEFAULT_BEAT_S
         };
         // Each end is extended at the tempo of the beats next to it (a song whose tempo
         // changes ends at its last tempo, not its average one).
@@ -165,16 +178,21 @@ pub fn analyse_song(
             beats.push(next);
         }
     }
-    let descriptors = describe_intervals(samples, sample_rate, &onset, &beats);
-    Ok(SongAnalysis {
+    let descriptors = describe_intervals(&analysis.frames, &beats);
+    SongAnalysis {
         duration_s,
-        tempo_bpm: tracked.tempo_bpm,
+        tempo_bpm: rhythm.tempo_bpm,
         beats,
         beats_per_bar,
         downbeat_phase: phase % beats_per_bar,
+        metre_confidence: rhythm.metre_confidence,
+        warnings: rhythm.warnings.clone(),
         descriptors,
-    })
+    }
 }
+
+/// The beat a song without one is danced to, seconds (120 bpm).
+const DEFAULT_BEAT_S: f64 = 0.5;
 
 /// Beats each side of an interval whose median period says whether it is a gap.
 const GAP_NEIGHBOURS: usize = 8;
@@ -213,147 +231,6 @@ fn fill_gaps(beats: &[f64]) -> Vec<f64> {
 /// Beats at each end of a song whose median period extends its grid to the song's ends.
 const EDGE_BEATS: usize = 9;
 
-/// Seconds of music over which a local tempo is estimated, and between two estimates.
-const LOCAL_TEMPO_WINDOW_S: f64 = 8.0;
-const LOCAL_TEMPO_HOP_S: f64 = 2.0;
-/// Local tempi within this factor of each other are one tempo.
-const SAME_TEMPO: f64 = 1.1;
-
-/// The beats of a song whose tempo may change: `audio-features`' tracker (librosa's, which
-/// assumes one tempo for the whole song) where the local tempo (estimated on 8-second windows
-/// every 2 seconds, each folded into the octave of the global tempo) stays within 8 % of the
-/// global one; otherwise the song is cut where the local tempo changes and each part is tracked
-/// at its own tempo. A change counts when the median of 5 windows differs by more than 10 %
-/// (tempi in a 2:1 or 3:2 relation are the same) for 6 windows (12 s) in a row: on the 32
-/// shared songs, whose tempo is steady, 3 are cut into parts (DANCE_R_4, DANCE_R_5,
-/// DANCE_W_10, changing their beat counts by 1-16 %), 29 keep the tracker's beats exactly.
-pub fn beats_following_tempo(samples: &[f32], sample_rate: u32) -> Beats {
-    let envelope = onset_strength(samples, sample_rate, Aggregate::Median);
-    let frame_rate = f64::from(sample_rate) / ONSET_HOP as f64;
-    let whole = beat_track_envelope(&envelope, frame_rate);
-    if whole.tempo_bpm <= 0.0 {
-        return whole;
-    }
-    let window = (LOCAL_TEMPO_WINDOW_S * frame_rate) as usize;
-    let hop = ((LOCAL_TEMPO_HOP_S * frame_rate) as usize).max(1);
-    if envelope.len() < 2 * window {
-        return whole;
-    }
-    let fold = |tempo: f64| -> f64 {
-        let mut t = tempo;
-        while t > whole.tempo_bpm * std::f64::consts::SQRT_2 {
-            t /= 2.0;
-        }
-        while t > 0.0 && t < whole.tempo_bpm / std::f64::consts::SQRT_2 {
-            t *= 2.0;
-        }
-        t
-    };
-    let starts: Vec<usize> = (0..=envelope.len() - window).step_by(hop).collect();
-    let raw: Vec<f64> = starts
-        .iter()
-        .map(|&start| fold(estimate_tempo(&envelope[start..start + window], frame_rate)))
-        .collect();
-    // A window's estimate jumps between related tempi (the beat, its double, the dotted
-    // rhythm's 3:2) even where the music keeps one tempo: the median of 5 windows (10 s), and
-    // tempi in a 3:2 relation count as the same.
-    let local: Vec<f64> = (0..raw.len())
-        .map(|w| {
-            let mut near = raw[w.saturating_sub(2)..(w + 3).min(raw.len())].to_vec();
-            near.sort_by(f64::total_cmp);
-            near[near.len() / 2]
-        })
-        .collect();
-    let same = |a: f64, b: f64| {
-        [1.0f64, 1.5, 1.0 / 1.5]
-            .iter()
-            .any(|r| (a / b / r).ln().abs() < SAME_TEMPO.ln())
-    };
-    if local.iter().all(|&t| same(t, whole.tempo_bpm)) {
-        return whole;
-    }
-    // Parts of one tempo: a new part starts where at least `SUSTAINED` windows in a row agree
-    // on a tempo other than the part's; the cut is half-way between the two windows' centres.
-    const SUSTAINED: usize = 6;
-    let mut cuts = vec![(0usize, local[0])];
-    let mut w = 1;
-    while w + SUSTAINED <= local.len() {
-        let (_, part_tempo) = *cuts.last().expect("not empty");
-        let run = &local[w..w + SUSTAINED];
-        if run.iter().all(|&t| !same(t, part_tempo) && same(t, run[0])) {
-            cuts.push((starts[w] + window / 2 - hop / 2, run[0]));
-            w += SUSTAINED;
-        } else {
-            w += 1;
-        }
-    }
-    if cuts.len() == 1 {
-        return whole;
-    }
-    let mut frames: Vec<usize> = Vec::new();
-    for (i, &(start, tempo)) in cuts.iter().enumerate() {
-        let end = cuts.get(i + 1).map_or(envelope.len(), |c| c.0);
-        let period = frame_rate * 60.0 / tempo;
-        for beat in track_beats(&envelope[start..end], tempo, frame_rate, 100.0) {
-            let frame = start + beat;
-            if frames
-                .last()
-                .is_none_or(|&last| (frame - last) as f64 > 0.6 * period)
-            {
-                frames.push(frame);
-            }
-        }
-    }
-    Beats {
-        tempo_bpm: whole.tempo_bpm,
-        times: frames.iter().map(|&f| f as f64 / frame_rate).collect(),
-        frames,
-    }
-}
-
-/// Beat periods below this (seconds; above 150 bpm) are taken for half beats.
-pub const SHORTEST_DANCE_BEAT_S: f64 = 0.4;
-
-/// The beats at the rate people dance to: a tracker that locked onto half beats (a waltz at
-/// 172 instead of 86 bpm, as happens on a quarter of the shared waltzes) keeps every other
-/// beat, the set whose onsets are stronger. Bars of the wrong length would otherwise be cut
-/// into the units and the metre.
-fn dance_tempo(tracked: Beats, onset: &[f32]) -> Beats {
-    let Some(period) = median_period(&tracked.times) else {
-        return tracked;
-    };
-    if period >= SHORTEST_DANCE_BEAT_S || tracked.frames.len() < 4 {
-        return tracked;
-    }
-    let strength = |parity: usize| -> f32 {
-        tracked
-            .frames
-            .iter()
-            .skip(parity)
-            .step_by(2)
-            .map(|&f| onset.get(f).copied().unwrap_or(0.0))
-            .sum()
-    };
-    let parity = usize::from(strength(1) > strength(0));
-    Beats {
-        tempo_bpm: tracked.tempo_bpm / 2.0,
-        frames: tracked
-            .frames
-            .iter()
-            .copied()
-            .skip(parity)
-            .step_by(2)
-            .collect(),
-        times: tracked
-            .times
-            .iter()
-            .copied()
-            .skip(parity)
-            .step_by(2)
-            .collect(),
-    }
-}
-
 fn median_period(beats: &[f64]) -> Option<f64> {
     let mut periods: Vec<f64> = beats
         .windows(2)
@@ -369,62 +246,29 @@ fn median_period(beats: &[f64]) -> Option<f64> {
 
 /// Descriptor of every interval of `beats`: mean log energy of [`BANDS`] bands, mean and peak
 /// onset strength, `log2(local tempo / 120 bpm)`.
-fn describe_intervals(
-    samples: &[f32],
-    sample_rate: u32,
-    onset: &[f32],
-    beats: &[f64],
-) -> Vec<[f32; MUSIC_DIM]> {
-    let frame_rate = f64::from(sample_rate) / ONSET_HOP as f64;
-    let bands = band_energies(samples, sample_rate);
-    let frames = onset.len().min(bands.len()).max(1);
+fn describe_intervals(frames: &FrameFeatures, beats: &[f64]) -> Vec<[f32; MUSIC_DIM]> {
+    let count = frames.len().max(1);
     beats
         .windows(2)
         .map(|w| {
-            let lo = ((w[0].max(0.0) * frame_rate).round() as usize).min(frames - 1);
-            let hi = ((w[1].max(0.0) * frame_rate).round() as usize).clamp(lo + 1, frames);
+            let lo = ((w[0].max(0.0) * frames.frame_rate).round() as usize).min(count - 1);
+            let hi = ((w[1].max(0.0) * frames.frame_rate).round() as usize).clamp(lo + 1, count);
             let mut descriptor = [0.0f32; MUSIC_DIM];
-            let count = (hi - lo) as f32;
-            if !bands.is_empty() && !onset.is_empty() {
+            if !frames.is_empty() {
+                let span = (hi - lo) as f32;
                 for frame in lo..hi {
-                    for (band, value) in bands[frame.min(bands.len() - 1)].iter().enumerate() {
-                        descriptor[band] += value / count;
+                    let frame = frame.min(frames.len() - 1);
+                    for (band, value) in frames.timbre[frame].iter().enumerate() {
+                        descriptor[band] += value / span;
                     }
-                    let strength = onset[frame.min(onset.len() - 1)];
-                    descriptor[BANDS] += strength / count;
+                    let strength = frames.mean_db[frame];
+                    descriptor[BANDS] += strength / span;
                     descriptor[BANDS + 1] = descriptor[BANDS + 1].max(strength);
                 }
             }
             let period = (w[1] - w[0]).max(1e-3);
             descriptor[BANDS + 2] = (60.0 / period / 120.0).log2() as f32;
             descriptor
-        })
-        .collect()
-}
-
-/// Per onset frame (hop [`ONSET_HOP`]), the log power of each band.
-fn band_energies(samples: &[f32], sample_rate: u32) -> Vec<[f32; BANDS]> {
-    if samples.is_empty() {
-        return Vec::new();
-    }
-    let spectrogram = stft(samples, BAND_N_FFT, ONSET_HOP);
-    let hz_per_bin = f64::from(sample_rate) / BAND_N_FFT as f64;
-    let ratio = (HIGHEST_HZ / LOWEST_HZ).powf(1.0 / BANDS as f64);
-    let edges: Vec<usize> = (0..=BANDS)
-        .map(|b| ((LOWEST_HZ * ratio.powi(b as i32)) / hz_per_bin).round() as usize)
-        .map(|bin| bin.clamp(1, spectrogram.bins))
-        .collect();
-    (0..spectrogram.frames)
-        .map(|t| {
-            let frame = spectrogram.frame(t);
-            std::array::from_fn(|band| {
-                let (lo, hi) = (edges[band], edges[band + 1].max(edges[band] + 1));
-                let power: f32 = frame[lo.min(frame.len())..hi.min(frame.len())]
-                    .iter()
-                    .map(|c| c.norm_sqr())
-                    .sum();
-                (power + 1e-8).ln()
-            })
         })
         .collect()
 }

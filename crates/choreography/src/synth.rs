@@ -166,6 +166,9 @@ pub struct Dance {
     pub steps: Vec<Step>,
     /// Beats per bar it danced in.
     pub beats_per_bar: usize,
+    /// How the song was heard and what was chosen where it was unclear, in words: its tempo
+    /// and metre, a metre chosen by the priors, the analysis's warnings.
+    pub notes: Vec<String>,
 }
 
 #[derive(Clone)]
@@ -188,7 +191,24 @@ pub fn dance(library: &Library, song: &SongAnalysis, options: &DanceOptions) -> 
     if song.intervals() == 0 || song.duration_s <= 0.0 {
         return Err(ChoreographyError::Song("no beat interval to dance".into()));
     }
-    let metre = chosen_metre(library, song.beats_per_bar);
+    let mut notes = vec![format!(
+        "heard {:.1} bpm, {} beats a bar (metre confidence {:.2})",
+        song.tempo_bpm, song.beats_per_bar, song.metre_confidence
+    )];
+    notes.extend(song.warnings.iter().cloned());
+    let wanted = match prior_metre(library, song) {
+        Some((prior, why)) if prior != song.beats_per_bar => {
+            notes.push(why);
+            prior
+        }
+        _ => song.beats_per_bar,
+    };
+    let metre = chosen_metre(library, wanted);
+    if metre != wanted {
+        notes.push(format!(
+            "the library has no units in {wanted} beats a bar: danced in {metre}"
+        ));
+    }
     let counted = at_dance_tempo(library, song, metre);
     let song = &counted;
     let path = search(library, song, metre, options);
@@ -220,7 +240,43 @@ pub fn dance(library: &Library, song: &SongAnalysis, options: &DanceOptions) -> 
         motion,
         steps,
         beats_per_bar: metre,
+        notes,
     })
+}
+
+/// Below this metre confidence the music does not say whether it is in three or in four.
+pub const UNCERTAIN_METRE: f64 = 0.25;
+
+/// The metre the priors favour when the music leaves it uncertain, and why in words: of the
+/// library's units whose beat lies within 10 % of the song's (the styles danced at that
+/// tempo), the metre most of them are in; 4 when none is near (most music is in four).
+/// `None` when the metre is clear.
+fn prior_metre(library: &Library, song: &SongAnalysis) -> Option<(usize, String)> {
+    if song.metre_confidence >= UNCERTAIN_METRE || song.intervals() == 0 {
+        return None;
+    }
+    let period = song.median_period()?;
+    let near = |metre: usize| {
+        library
+            .units
+            .iter()
+            .filter(|u| u.beats_per_bar == metre)
+            .filter(|u| ((u.end_s - u.start_s) / period).ln().abs() < 1.1f64.ln())
+            .count()
+    };
+    let (triple, duple) = (near(3), near(4));
+    let metre = if triple > duple { 3 } else { 4 };
+    Some((
+        metre,
+        format!(
+            "the metre is uncertain (confidence {:.2} < {UNCERTAIN_METRE}): danced in {metre}, \
+             the metre of {} of the {} training units at this tempo{}",
+            song.metre_confidence,
+            triple.max(duple),
+            triple + duple,
+            if triple + duple == 0 { " (none: four, the common metre)" } else { "" }
+        ),
+    ))
 }
 
 /// A tracked beat more than this factor away from the library's typical beat (of the metre)
@@ -279,7 +335,9 @@ fn within_song(mut song: SongAnalysis) -> SongAnalysis {
     song
 }
 
-/// The song's metre if the library has units in it, else the library's most common one.
+/// The song's metre if the library has units in it; a bar of two (6/8 in dotted quarters,
+/// 2/4) as a bar of four, two bars at a time, when it has those; else the library's most
+/// common metre.
 fn chosen_metre(library: &Library, wanted: usize) -> usize {
     let count = |m: usize| {
         library
@@ -290,6 +348,8 @@ fn chosen_metre(library: &Library, wanted: usize) -> usize {
     };
     if count(wanted) > 0 {
         wanted
+    } else if wanted == 2 && count(4) > 0 {
+        4
     } else {
         (2..=4).max_by_key(|&m| count(m)).unwrap_or(4)
     }
@@ -772,6 +832,8 @@ mod tests {
             beats: beats.clone(),
             beats_per_bar: 4,
             downbeat_phase: 3,
+            metre_confidence: 0.9,
+            warnings: Vec::new(),
             descriptors: (0..11)
                 .map(|i| [i as f32; crate::music::MUSIC_DIM])
                 .collect(),

@@ -42,6 +42,7 @@ mod figure;
 mod gif_file;
 mod html;
 mod plot;
+mod rhythm_plot;
 mod scene;
 mod sheet;
 mod video;
@@ -59,6 +60,7 @@ pub use html::{
     PLAYER_SAMPLE_RATE, html_player, player_page, write_html_player, write_player_page,
 };
 pub use plot::{LinePlot, MarkerStyle, Markers, Series};
+pub use rhythm_plot::{ReferenceBeats, rhythm_plot, write_rhythm_plot};
 pub use scene::{Bounds, FIGURE_COLOURS, Scene, frame_times};
 pub use sheet::{ContactSheet, write_frame_png};
 pub use tiny_skia;

@@ -24,6 +24,7 @@ from ._choreo import (
     import_dance_with_melody,
     load_audio,
     read_bvh,
+    rhythm,
     time_stretch,
 )
 from ._errors import (
@@ -61,6 +62,7 @@ __all__ = [
     "import_dance_with_melody",
     "load_audio",
     "read_bvh",
+    "rhythm",
     "time_stretch",
     "train",
 ]

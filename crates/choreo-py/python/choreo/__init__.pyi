@@ -3,7 +3,7 @@
 import os
 import pathlib
 from collections.abc import Callable, Mapping
-from typing import Any, Literal, final, overload
+from typing import Any, Literal, TypedDict, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -43,6 +43,7 @@ __all__ = [
     "import_dance_with_melody",
     "load_audio",
     "read_bvh",
+    "rhythm",
     "time_stretch",
     "train",
 ]
@@ -156,6 +157,19 @@ def beat_track(
 def beat_track(
     y: npt.ArrayLike, sr: int = 22050, *, units: Literal["time"]
 ) -> tuple[float, npt.NDArray[np.float64]]: ...
+
+class Rhythm(TypedDict):
+    tempo_bpm: float
+    beats: npt.NDArray[np.float64]
+    downbeats: npt.NDArray[np.float64]
+    beats_per_bar: int
+    beat_division: int
+    time_signature: str
+    metre_confidence: float
+    warnings: list[str]
+
+def rhythm(path_or_y: _Path | npt.ArrayLike, sr: int = 22050) -> Rhythm:
+    """Beats, tempo, metre and downbeats (seconds) of a song file or a mono signal."""
 
 @final
 class Model:

@@ -1,0 +1,220 @@
+//! A picture of how a song's rhythm was heard (`choreo beats --plot`): three panels over the
+//! same stretch of time, stacked in one PNG.
+//!
+//! 1. the onset function the beats were tracked on, with the tracked beats (solid) and
+//!    downbeats (thick), and the reference beats and downbeats (dashed) when there are some;
+//! 2. the local tempo the tracker followed and the reference's, beats per minute over time;
+//! 3. the song's mean tempogram (its onset autocorrelation) over tempo, with the chosen tempo.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use audio_features::rhythm::RhythmAnalysis;
+use tiny_skia::{Pixmap, PixmapPaint, Transform};
+
+use crate::atomic::write_file;
+use crate::error::{RenderError, Result};
+use crate::plot::{LinePlot, MarkerStyle, Markers, Series};
+
+/// Beats and downbeats from elsewhere (an annotation, another tracker), seconds.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ReferenceBeats {
+    /// Its name in the legend.
+    pub name: String,
+    /// Beat times.
+    pub beats: Vec<f64>,
+    /// Downbeat times.
+    pub downbeats: Vec<f64>,
+}
+
+const TRACKED: [u8; 3] = [200, 40, 40];
+const REFERENCE: [u8; 3] = [40, 110, 200];
+const ONSET: [u8; 3] = [90, 90, 90];
+const WIDTH: u32 = 1200;
+const PANEL_HEIGHT: u32 = 300;
+
+/// The three panels of `analysis` between `from_s` and `to_s` (clamped to the song), titled
+/// `title`, with `reference` over them when given.
+pub fn rhythm_plot(
+    analysis: &RhythmAnalysis,
+    reference: Option<&ReferenceBeats>,
+    title: &str,
+    (from_s, to_s): (f64, f64),
+) -> Result<Pixmap> {
+    let rhythm = &analysis.rhythm;
+    let rate = analysis.frames.frame_rate;
+    let end = rhythm.duration_s.max(1e-3);
+    let (from, to) = (from_s.clamp(0.0, end), to_s.clamp(0.0, end));
+    let (from, to) = if to > from { (from, to) } else { (0.0, end) };
+    let inside = |times: &[f64]| -> Vec<f64> {
+        times.iter().copied().filter(|t| (from..=to).contains(t)).collect()
+    };
+
+    let first = (from * rate) as usize;
+    let last = ((to * rate) as usize).min(analysis.onset.len());
+    let onset: Vec<(f64, f64)> = (first..last)
+        .map(|t| (t as f64 / rate, f64::from(analysis.onset[t])))
+        .collect();
+    let mut panel = LinePlot::new(format!(
+        "{title}: {:.1} bpm, {} (metre confidence {:.2})",
+        rhythm.tempo_bpm,
+        rhythm.time_signature(),
+        rhythm.metre_confidence
+    ))
+    .x_label("time (s)")
+    .y_label("onset strength")
+    .size(WIDTH, PANEL_HEIGHT)
+    .x_range(from, to)
+    .series(Series::new("onset function", onset, ONSET))
+    .markers(Markers::new(
+        "beats",
+        inside(&rhythm.beats),
+        TRACKED,
+        MarkerStyle::Solid,
+    ))
+    .markers(Markers::new(
+        "downbeats",
+        inside(&rhythm.downbeats),
+        [120, 0, 0],
+        MarkerStyle::Solid,
+    ));
+    if let Some(reference) = reference {
+        panel = panel
+            .markers(Markers::new(
+                format!("{} beats", reference.name),
+                inside(&reference.beats),
+                REFERENCE,
+                MarkerStyle::Dashed,
+            ))
+            .markers(Markers::new(
+                format!("{} downbeats", reference.name),
+                inside(&reference.downbeats),
+                [0, 40, 140],
+                MarkerStyle::Dashed,
+            ));
+    }
+
+    let local: Vec<(f64, f64)> = analysis
+        .track
+        .local_period
+        .iter()
+        .filter(|(t, _)| (from..=to).contains(t))
+        .map(|&(t, period)| (t, 60.0 / period))
+        .collect();
+    let mut tempo = LinePlot::new("local tempo")
+        .x_label("time (s)")
+        .y_label("bpm")
+        .size(WIDTH, PANEL_HEIGHT)
+        .x_range(from, to)
+        .series(Series::new("tracked", local, TRACKED));
+    if let Some(reference) = reference {
+        tempo = tempo.series(Series::new(
+            format!("{} (8 beats)", reference.name),
+            local_tempo(&reference.beats, from, to),
+            REFERENCE,
+        ));
+    }
+
+    let autocorrelation: Vec<(f64, f64)> = analysis
+        .track
+        .autocorrelation
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(lag, &value)| (60.0 * rate / lag as f64, value))
+        .filter(|(bpm, _)| (40.0..=240.0).contains(bpm))
+        .collect();
+    let mut chosen = vec![rhythm.tempo_bpm];
+    chosen.retain(|bpm| *bpm > 0.0);
+    let tempogram = LinePlot::new("mean tempogram (onset autocorrelation by tempo)")
+        .x_label("tempo (bpm)")
+        .y_label("autocorrelation")
+        .size(WIDTH, PANEL_HEIGHT)
+        .x_range(40.0, 240.0)
+        .series(Series::new("autocorrelation", autocorrelation, ONSET))
+        .markers(Markers::new(
+            "tracked tempo",
+            chosen,
+            TRACKED,
+            MarkerStyle::Solid,
+        ));
+    stack(&[panel, tempo, tempogram])
+}
+
+/// The tempo of `beats` between `from` and `to`: 60 over the mean interval of 8 beats, at the
+/// middle of each window of 8.
+fn local_tempo(beats: &[f64], from: f64, to: f64) -> Vec<(f64, f64)> {
+    beats
+        .windows(9)
+        .map(|w| ((w[0] + w[8]) / 2.0, 60.0 * 8.0 / (w[8] - w[0])))
+        .filter(|(t, _)| (from..=to).contains(t))
+        .collect()
+}
+
+/// The plots drawn one under the other.
+fn stack(plots: &[LinePlot]) -> Result<Pixmap> {
+    let panels: Vec<Pixmap> = plots.iter().map(LinePlot::render).collect::<Result<_>>()?;
+    let width = panels.iter().map(Pixmap::width).max().unwrap_or(1);
+    let height = panels.iter().map(Pixmap::height).sum::<u32>();
+    let mut out = Pixmap::new(width, height).ok_or(RenderError::ImageSize { width, height })?;
+    let mut top = 0;
+    for panel in &panels {
+        out.draw_pixmap(
+            0,
+            top as i32,
+            panel.as_ref(),
+            &PixmapPaint::default(),
+            Transform::identity(),
+            None,
+        );
+        top += panel.height();
+    }
+    Ok(out)
+}
+
+/// [`rhythm_plot`] written as a PNG at `path` (atomically).
+pub fn write_rhythm_plot(
+    path: &Path,
+    analysis: &RhythmAnalysis,
+    reference: Option<&ReferenceBeats>,
+    title: &str,
+    window: (f64, f64),
+) -> Result<()> {
+    let bytes = rhythm_plot(analysis, reference, title, window)?
+        .encode_png()
+        .map_err(|error| RenderError::Png {
+            path: PathBuf::from(path),
+            message: error.to_string(),
+        })?;
+    write_file(path, |file| {
+        file.write_all(&bytes)
+            .map_err(|source| RenderError::io(path, source))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use audio_features::rhythm::analyse_rhythm;
+    use audio_features::synthetic::{Groove, SongSpec, synthesize};
+
+    #[test]
+    fn the_three_panels_stack_into_one_picture() {
+        let song = synthesize(&SongSpec::steady(Groove::Waltz, 90.0, 20.0), 22_050);
+        let analysis = analyse_rhythm(&song.samples, song.sample_rate);
+        let reference = ReferenceBeats {
+            name: "truth".into(),
+            beats: song.beats.clone(),
+            downbeats: song.downbeats.clone(),
+        };
+        let picture = rhythm_plot(&analysis, Some(&reference), "waltz", (5.0, 15.0)).unwrap();
+        assert_eq!((picture.width(), picture.height()), (WIDTH, 3 * PANEL_HEIGHT));
+        // Not blank: the panels drew lines in the tracked colour.
+        let red = picture
+            .pixels()
+            .iter()
+            .filter(|p| p.red() > 150 && p.green() < 80 && p.blue() < 80)
+            .count();
+        assert!(red > 500, "{red} red pixels");
+    }
+}
