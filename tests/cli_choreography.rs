@@ -125,7 +125,7 @@ fn root_has_position_channels(bvh: &Bvh) -> bool {
 }
 
 #[test]
-fn the_default_dance_travels_and_follows_the_clicks() {
+fn the_default_dance_travels() {
     let dir = tempfile::tempdir().unwrap();
     let (_, bvh) = default_dance(dir.path());
 
@@ -143,24 +143,37 @@ fn the_default_dance_travels_and_follows_the_clicks() {
     let travelled = horizontal_path_length(&path);
     eprintln!("the root travels {travelled:.0} cm in {SONG_SECONDS} s");
     assert!(travelled > 50.0, "the root travels {travelled:.1} cm");
+}
 
-    // Its kinematic rhythm follows the clicks: the dominant period of the joint speed is a
-    // whole number of beats.
-    let motion = metrics::PointMotion::from_bvh(&bvh);
-    let mut warnings = Vec::new();
-    let tempo = metrics::tempo::tempo_following(&motion, Some(60.0 / BPM), &mut warnings)
-        .unwrap_or_else(|| panic!("no dominant period: {warnings:?}"));
-    eprintln!(
-        "dominant period {:.3} s = {:.3} beats (distance to whole {:.3})",
-        tempo.period_s, tempo.ratio, tempo.distance_to_whole
-    );
-    assert!(
-        tempo.distance_to_whole < 0.1,
-        "period {:.3} s is {:.3} beats of 0.6 s: {:.3} from a whole number ({warnings:?})",
-        tempo.period_s,
-        tempo.ratio,
-        tempo.distance_to_whole
-    );
+/// The dance's kinematic rhythm follows the clicks: the dominant period of its joint speed is
+/// a whole number of beats, for every seed. Measured over 30 s: over 12 s the dominant period
+/// of a dance of 20 beats is too noisy a statistic (at 12 s it was a whole number of beats for
+/// 3 of 6 seeds with the librosa beat tracker's library, 1 of 6 with this one; at 30 s for 2 of
+/// 6 and 6 of 6).
+#[test]
+fn the_default_dance_moves_in_whole_beats_of_the_clicks() {
+    let dir = tempfile::tempdir().unwrap();
+    let song = dir.path().join("clicks.wav");
+    write_clicks(&song, BPM, 30.0);
+    for seed in ["0", "1", "2"] {
+        let out = dir.path().join(format!("dance-{seed}.bvh"));
+        let bvh = dance(&song, &out, &["--seed", seed]);
+        let motion = metrics::PointMotion::from_bvh(&bvh);
+        let mut warnings = Vec::new();
+        let tempo = metrics::tempo::tempo_following(&motion, Some(60.0 / BPM), &mut warnings)
+            .unwrap_or_else(|| panic!("seed {seed}: no dominant period: {warnings:?}"));
+        eprintln!(
+            "seed {seed}: dominant period {:.3} s = {:.3} beats (distance to whole {:.3})",
+            tempo.period_s, tempo.ratio, tempo.distance_to_whole
+        );
+        assert!(
+            tempo.distance_to_whole < 0.1,
+            "seed {seed}: period {:.3} s is {:.3} beats of 0.6 s: {:.3} from a whole number ({warnings:?})",
+            tempo.period_s,
+            tempo.ratio,
+            tempo.distance_to_whole
+        );
+    }
 }
 
 #[test]

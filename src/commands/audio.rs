@@ -1,13 +1,13 @@
 //! `choreo features`, `choreo stretch`, `choreo beats`: the music side (crate `audio-features`).
 
 use anyhow::{Context, Result, bail};
+use choreo_model::audio_features::rhythm::analyse_file;
+use choreo_model::audio_features::scores::{f_measure, trimmed};
 use choreo_model::audio_features::{
     Audio, DecodeOptions, DecodeReport, FeatureConfig, MAX_DURATION_SECONDS, MAX_HOP_LENGTH,
     MAX_N_FFT, MAX_SAMPLE_RATE, MAX_STRETCH_RATE, MIN_N_FFT, MIN_SAMPLE_RATE, MIN_STRETCH_RATE,
     check_sample_rate, features_from_file, load_mono, time_stretch,
 };
-use choreo_model::audio_features::rhythm::analyse_file;
-use choreo_model::audio_features::scores::{f_measure, trimmed};
 use choreo_model::render;
 use clap::Args;
 use clap::builder::{RangedU64ValueParser, TypedValueParser, ValueParser};
@@ -221,7 +221,11 @@ pub fn stretch(args: StretchArgs) -> Result<()> {
 
 /// Runs `choreo beats`.
 pub fn beats(args: BeatsArgs) -> Result<()> {
-    if !(args.start.is_finite() && args.start >= 0.0 && args.duration.is_finite() && args.duration >= 0.0) {
+    if !(args.start.is_finite()
+        && args.start >= 0.0
+        && args.duration.is_finite()
+        && args.duration >= 0.0)
+    {
         bail!(
             "--start and --duration must be seconds of 0 or more (got {} and {})",
             args.start,
@@ -244,12 +248,18 @@ pub fn beats(args: BeatsArgs) -> Result<()> {
         } else {
             f64::INFINITY
         };
-        let title = args
-            .audio
-            .file_name()
-            .map_or_else(|| args.audio.display().to_string(), |n| n.to_string_lossy().into_owned());
-        render::write_rhythm_plot(path, &analysis, reference.as_ref(), &title, (args.start, end))
-            .with_context(|| format!("drawing {}", path.display()))?;
+        let title = args.audio.file_name().map_or_else(
+            || args.audio.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        render::write_rhythm_plot(
+            path,
+            &analysis,
+            reference.as_ref(),
+            &title,
+            (args.start, end),
+        )
+        .with_context(|| format!("drawing {}", path.display()))?;
         eprintln!("drew {}", path.display());
     }
     if let Some(reference) = &reference {
@@ -291,7 +301,11 @@ pub fn beats(args: BeatsArgs) -> Result<()> {
         let mut downbeats = rhythm.downbeat_indices.iter().peekable();
         for (i, time) in rhythm.beats.iter().enumerate() {
             let is_downbeat = downbeats.next_if(|&&d| d == i).is_some();
-            writeln!(out, "{time:.3}{}", if is_downbeat { " downbeat" } else { "" })?;
+            writeln!(
+                out,
+                "{time:.3}{}",
+                if is_downbeat { " downbeat" } else { "" }
+            )?;
         }
     }
     Ok(())
@@ -301,8 +315,8 @@ pub fn beats(args: BeatsArgs) -> Result<()> {
 fn read_reference(path: &Path) -> Result<render::ReferenceBeats> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("reading the reference beats {}", path.display()))?;
-    let json: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not JSON", path.display()))?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
     let times = |key: &str| -> Result<Vec<f64>> {
         let Some(values) = json.get(key) else {
             return Ok(Vec::new());
@@ -314,7 +328,10 @@ fn read_reference(path: &Path) -> Result<render::ReferenceBeats> {
         for value in values {
             match value.as_f64() {
                 Some(t) if t.is_finite() => times.push(t),
-                _ => bail!("{}: \"{key}\" holds {value}, not a time in seconds", path.display()),
+                _ => bail!(
+                    "{}: \"{key}\" holds {value}, not a time in seconds",
+                    path.display()
+                ),
             }
         }
         times.sort_by(f64::total_cmp);

@@ -22,7 +22,9 @@ fn songs() -> Vec<(&'static str, Vec<f32>)> {
     )];
     let data = std::env::var_os("CHOREO_DATA")
         .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data")));
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"))
+        });
     let path = data.join("dance-with-melody/DANCE_W_3/audio.mp3");
     match load_mono(&path, Some(SR), &DecodeOptions::default()) {
         Ok((audio, _)) => songs.push(("dance_w_3_204s", audio.samples)),
@@ -41,7 +43,9 @@ fn rhythm(c: &mut Criterion) {
         group.bench_function("whole_analysis", |b| {
             b.iter(|| analyse_rhythm(black_box(&samples), SR))
         });
-        group.bench_function("frames", |b| b.iter(|| frame_features(black_box(&samples), SR)));
+        group.bench_function("frames", |b| {
+            b.iter(|| frame_features(black_box(&samples), SR))
+        });
         let frames = frame_features(&samples, SR);
         let duration = samples.len() as f64 / f64::from(SR);
         group.bench_function("beats_and_bars", |b| {

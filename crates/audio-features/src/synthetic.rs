@@ -479,7 +479,11 @@ fn drum_hits(groove: Groove, bar: usize, beat: usize) -> Vec<(usize, Sound, f32)
             hits.push((1, ClosedHat, 0.1));
             // The 3-2 son clave in eighths: bar 1 on 0, 3, 6; bar 2 on 2, 4.
             let eighth = 2 * beat;
-            let clave: &[usize] = if bar.is_multiple_of(2) { &[0, 3, 6] } else { &[2, 4] };
+            let clave: &[usize] = if bar.is_multiple_of(2) {
+                &[0, 3, 6]
+            } else {
+                &[2, 4]
+            };
             for &e in clave {
                 if e == eighth || e == eighth + 1 {
                     hits.push((e - eighth, Clave, 0.5));

@@ -417,3 +417,69 @@ fn input_without_a_beat_gives_no_beats_and_says_so() {
     assert!(rhythm.beats.iter().all(|b| b.is_finite()));
     assert!(rhythm.tempo_bpm.is_finite() && rhythm.metre_confidence.is_finite());
 }
+
+/// The F-measure of `scores` equals `mir_eval.beat.f_measure` (the field's reference
+/// implementation, through `CHOREO_PYTHON`) on pairs of beat sequences with jitter, misses,
+/// extra beats and off-beats, and on the trimming of the first 5 s.
+#[test]
+fn the_f_measure_is_mir_evals() {
+    let test = "the_f_measure_is_mir_evals";
+    let Some(python) = std::env::var_os("CHOREO_PYTHON") else {
+        test_support::skip(
+            test,
+            "CHOREO_PYTHON is not set (mir_eval, see requirements-dev.txt)",
+        );
+        return;
+    };
+    let mut state = 0x9e37_79b9u32;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 17;
+        state ^= state << 5;
+        f64::from(state) / f64::from(u32::MAX)
+    };
+    let mut cases = Vec::new();
+    for case in 0..40 {
+        let period = 0.3 + 0.5 * next();
+        let reference: Vec<f64> = (0..60).map(|i| 0.2 + period * f64::from(i)).collect();
+        let estimated: Vec<f64> = reference
+            .iter()
+            .filter(|_| next() > 0.1 * f64::from(case % 4))
+            .map(|&t| t + (next() - 0.5) * 0.2 + if case % 5 == 0 { period / 2.0 } else { 0.0 })
+            .chain((0..case % 7).map(|_| next() * 20.0))
+            .collect();
+        let mut estimated = estimated;
+        estimated.sort_by(f64::total_cmp);
+        cases.push((reference, estimated));
+    }
+    let json = serde_json::to_string(&cases).unwrap();
+    let script = "import json, sys\nimport numpy as np\nimport mir_eval\n\
+        cases = json.load(sys.stdin)\n\
+        print(json.dumps([mir_eval.beat.f_measure(mir_eval.beat.trim_beats(np.array(r)), \
+        mir_eval.beat.trim_beats(np.array(e)), 0.07) for r, e in cases]))";
+    let mut child = std::process::Command::new(python)
+        .args(["-c", script])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("CHOREO_PYTHON runs");
+    use std::io::Write as _;
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(json.as_bytes())
+        .unwrap();
+    let output = child.wait_with_output().unwrap();
+    assert!(output.status.success(), "mir_eval failed");
+    let theirs: Vec<f64> = serde_json::from_slice(&output.stdout).unwrap();
+    for ((reference, estimated), their) in cases.iter().zip(&theirs) {
+        let ours = f_measure(
+            &trimmed(reference, SKIP_S),
+            &trimmed(estimated, SKIP_S),
+            WINDOW,
+        );
+        assert!((ours - their).abs() < 1e-9, "ours {ours} mir_eval {their}");
+    }
+    eprintln!("{} cases equal to mir_eval's", theirs.len());
+}

@@ -148,7 +148,8 @@ impl Choreographer {
             Choreographer::Choreography(library) => {
                 // The song is analysed as it is decoded: memory holds its frame features, not
                 // its samples, so a two-hour mix dances in bounded memory.
-                let (rhythm, _) = audio_features::rhythm::analyse_file(audio, &DecodeOptions::default())?;
+                let (rhythm, _) =
+                    audio_features::rhythm::analyse_file(audio, &DecodeOptions::default())?;
                 if rhythm.rhythm.duration_s <= 0.0 {
                     return Err(ModelError::NoData(format!(
                         "{}: the song has no samples",

@@ -80,7 +80,10 @@ pub fn rhythm<'py>(
     let beats = rhythm.beats.len();
     out.set_item("beats", new_array(py, rhythm.beats.clone(), &[beats])?)?;
     let downbeats = rhythm.downbeats.len();
-    out.set_item("downbeats", new_array(py, rhythm.downbeats.clone(), &[downbeats])?)?;
+    out.set_item(
+        "downbeats",
+        new_array(py, rhythm.downbeats.clone(), &[downbeats])?,
+    )?;
     out.set_item("beats_per_bar", rhythm.beats_per_bar)?;
     out.set_item("beat_division", rhythm.division)?;
     out.set_item("time_signature", rhythm.time_signature())?;

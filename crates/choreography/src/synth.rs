@@ -274,37 +274,40 @@ fn prior_metre(library: &Library, song: &SongAnalysis) -> Option<(usize, String)
             song.metre_confidence,
             triple.max(duple),
             triple + duple,
-            if triple + duple == 0 { " (none: four, the common metre)" } else { "" }
+            if triple + duple == 0 {
+                " (none: four, the common metre)"
+            } else {
+                ""
+            }
         ),
     ))
 }
 
-/// A tracked beat more than this factor away from the library's typical beat (of the metre)
-/// is taken for a half or double beat.
-pub const OCTAVE_TOLERANCE: f64 = std::f64::consts::SQRT_2;
+/// A unit's beat within this factor of the song's counts as one at the song's tempo.
+pub const SAME_TEMPO: f64 = 1.1;
 
-/// The song counted at the beat level the library dances at: beat trackers pick between
-/// half, whole and double beats by a prior around 120 bpm, so the same song a little slower
-/// or faster can be tracked an octave apart (a waltz at 86 bpm stretched to 69 bpm is tracked
-/// at 136). A median beat period more than [`OCTAVE_TOLERANCE`] from the median period of the
-/// library's units in `metre` is halved or doubled, whichever comes nearer.
+/// The song counted at the beat level the library dances at: a song can be counted at half,
+/// whole or double beats (a slow waltz's eighth notes, a fast song's half notes), and its
+/// units only fit one of them. Of the song's median beat period, half of it and twice it, the
+/// one that most of the library's units in `metre` lie within [`SAME_TEMPO`] of wins (the
+/// song's own count on a tie). The library's median period alone is no guide: its 4/4 units
+/// gather round two tempi (cha-cha and tango near 0.48 s, rumba near 0.7 s).
 fn at_dance_tempo(library: &Library, song: &SongAnalysis, metre: usize) -> SongAnalysis {
-    let mut periods: Vec<f64> = library
-        .units
-        .iter()
-        .filter(|u| u.beats_per_bar == metre)
-        .map(|u| u.end_s - u.start_s)
-        .collect();
-    periods.sort_by(f64::total_cmp);
-    let (Some(&typical), Some(period)) = (periods.get(periods.len() / 2), song.median_period())
-    else {
+    let Some(period) = song.median_period() else {
         return song.clone();
     };
-    let ratio = period / typical;
-    // Beyond the tolerance the other octave is always nearer (|ln 2r| < |ln r| for r < 1/√2).
-    if ratio < 1.0 / OCTAVE_TOLERANCE && song.intervals() >= 4 {
+    let near = |beat: f64| {
+        library
+            .units
+            .iter()
+            .filter(|u| u.beats_per_bar == metre)
+            .filter(|u| ((u.end_s - u.start_s) / beat).ln().abs() < SAME_TEMPO.ln())
+            .count()
+    };
+    let (own, half_tempo, double_tempo) = (near(period), near(2.0 * period), near(period / 2.0));
+    if half_tempo > own && half_tempo >= double_tempo && song.intervals() >= 4 {
         within_song(song.at_half_tempo())
-    } else if ratio > OCTAVE_TOLERANCE {
+    } else if double_tempo > own && double_tempo > half_tempo {
         within_song(song.at_double_tempo())
     } else {
         song.clone()

@@ -47,7 +47,11 @@ pub fn rhythm_plot(
     let (from, to) = (from_s.clamp(0.0, end), to_s.clamp(0.0, end));
     let (from, to) = if to > from { (from, to) } else { (0.0, end) };
     let inside = |times: &[f64]| -> Vec<f64> {
-        times.iter().copied().filter(|t| (from..=to).contains(t)).collect()
+        times
+            .iter()
+            .copied()
+            .filter(|t| (from..=to).contains(t))
+            .collect()
     };
 
     let first = (from * rate) as usize;
@@ -208,7 +212,10 @@ mod tests {
             downbeats: song.downbeats.clone(),
         };
         let picture = rhythm_plot(&analysis, Some(&reference), "waltz", (5.0, 15.0)).unwrap();
-        assert_eq!((picture.width(), picture.height()), (WIDTH, 3 * PANEL_HEIGHT));
+        assert_eq!(
+            (picture.width(), picture.height()),
+            (WIDTH, 3 * PANEL_HEIGHT)
+        );
         // Not blank: the panels drew lines in the tracked colour.
         let red = picture
             .pixels()

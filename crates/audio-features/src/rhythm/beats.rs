@@ -540,7 +540,12 @@ fn dynamic_programme(onset: &[f32], period: &[f64], tightness: f64) -> Vec<usize
         let mut best = (0.0f64, usize::MAX);
         if t >= nearest {
             let from = t.saturating_sub(farthest);
-            for (s, &score) in cumulative.iter().enumerate().take(t - nearest + 1).skip(from) {
+            for (s, &score) in cumulative
+                .iter()
+                .enumerate()
+                .take(t - nearest + 1)
+                .skip(from)
+            {
                 let d = (t - s) as f64;
                 let value = score - tightness * (d / p).ln().powi(2);
                 if best.1 == usize::MAX || value > best.0 {

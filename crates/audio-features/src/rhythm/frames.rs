@@ -395,7 +395,11 @@ mod tests {
         // Long enough for two parts, loudest late (the second part's peak comes from the first
         // part's samples and its own).
         let signal: Vec<f32> = (0..sr * 60)
-            .map(|n| (n as f32 * 0.021).sin() * (n as f32 / (sr * 60) as f32) * ((n % 7_919) as f32 / 7_919.0))
+            .map(|n| {
+                (n as f32 * 0.021).sin()
+                    * (n as f32 / (sr * 60) as f32)
+                    * ((n % 7_919) as f32 / 7_919.0)
+            })
             .collect();
         let parallel = frame_features(&signal, sr);
         let mut one = FrameAnalyser::new(sr);
