@@ -12,11 +12,21 @@
 //! - the file is flushed and `fsync`ed, renamed over the target, and the folder is `fsync`ed
 //!   (best effort) so that the rename survives a power cut;
 //! - on any error, a writer that fails or panics included, the temporary file is removed and
-//!   the target is untouched (a process killed outright can still leave its temporary file).
+//!   the target is untouched; a process killed outright leaves its temporary file, which the
+//!   next write of the same target removes (Unix: see `stale.rs` for how a live writer's file
+//!   is told from a dead one's).
+//!
+//! Only a regular file (or nothing) at the target is replaced. An existing FIFO or character
+//! device (`/dev/null`, a terminal), and a name of an open descriptor (`/dev/stdout`,
+//! `/dev/stderr`, `/dev/fd/N`, `/proc/self/fd/N`), is written into as a stream, so that
+//! `choreo dance song.mp3 -o /dev/stdout | tool` works and `-o /dev/null` leaves `/dev/null`
+//! alone; such a write is not atomic (a reader sees the bytes as they come). A folder, a socket
+//! or a block device is refused.
 //!
 //! [`write_atomic`] writes bytes, [`write_atomic_with`] runs a streaming writer, and
 //! [`AtomicFile`] is the same with the caller's own error type, or for a program (ffmpeg)
-//! that writes the temporary path itself. [`AtomicDir`] does the same for a whole folder.
+//! that writes the temporary path itself. [`AtomicDir`] does the same for a whole folder, and
+//! [`FolderLock`] keeps a second writer out of one.
 //!
 //! Errors are plain [`std::io::Error`]s that do not name the path: callers wrap them.
 
@@ -24,9 +34,14 @@
 
 mod dir;
 mod file;
+mod lock;
+mod stale;
+mod stream;
 
 pub use dir::AtomicDir;
 pub use file::{AtomicFile, write_atomic, write_atomic_with};
+pub use lock::FolderLock;
+pub use stream::is_standard_output;
 
 use std::ffi::OsStr;
 use std::fs::{File, OpenOptions};
@@ -92,15 +107,20 @@ const NAME_BYTES: usize = 128;
 /// How many taken temporary names to step over before giving up.
 const NAME_TRIES: u32 = 64;
 
-/// A hidden name beside `name`, unique to this call: `.{name}.{pid}.{counter}.{random}.{tail}`.
-fn temp_name(name: &OsStr, tail: &str) -> String {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let counter = COUNTER.fetch_add(1, Ordering::Relaxed);
+/// The start of every temporary name of `name`: `.{name}.`, the name cut to [`NAME_BYTES`].
+fn temp_prefix(name: &OsStr) -> String {
     let name = name.to_string_lossy();
     let mut end = name.len().min(NAME_BYTES);
     while !name.is_char_boundary(end) {
         end -= 1;
     }
+    format!(".{}.", &name[..end])
+}
+
+/// A hidden name beside `name`, unique to this call: `.{name}.{pid}.{counter}.{random}.{tail}`.
+fn temp_name(name: &OsStr, tail: &str) -> String {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let counter = COUNTER.fetch_add(1, Ordering::Relaxed);
     let nanos = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_nanos());
@@ -108,8 +128,8 @@ fn temp_name(name: &OsStr, tail: &str) -> String {
     // restarted, a PID namespace) still picks other names.
     let random = std::hash::RandomState::new().hash_one((nanos, counter));
     format!(
-        ".{}.{}.{counter}.{:08x}.{tail}",
-        &name[..end],
+        "{}{}.{counter}.{:08x}.{tail}",
+        temp_prefix(name),
         std::process::id(),
         random as u32
     )

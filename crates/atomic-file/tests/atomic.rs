@@ -415,3 +415,226 @@ fn the_sync_helpers_name_missing_paths() {
     let error = atomic_file::sync_file(dir.path().join("missing")).unwrap_err();
     assert_eq!(error.kind(), io::ErrorKind::NotFound);
 }
+
+/// A FIFO made with `mkfifo` in `dir`.
+#[cfg(unix)]
+fn fifo(dir: &Path, name: &str) -> PathBuf {
+    let path = dir.join(name);
+    let status = std::process::Command::new("mkfifo")
+        .arg(&path)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    path
+}
+
+#[cfg(unix)]
+fn is_fifo(path: &Path) -> bool {
+    use std::os::unix::fs::FileTypeExt;
+    std::fs::symlink_metadata(path)
+        .unwrap()
+        .file_type()
+        .is_fifo()
+}
+
+/// Reads the FIFO `path` to its end on a thread of its own (it waits for a writer).
+#[cfg(unix)]
+fn read_fifo(path: &Path) -> std::thread::JoinHandle<Vec<u8>> {
+    let path = path.to_path_buf();
+    std::thread::spawn(move || std::fs::read(path).unwrap())
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_written_into_and_stays_a_fifo() {
+    let dir = tempfile::tempdir().unwrap();
+    let pipe = fifo(dir.path(), "out.bvh");
+    let reader = read_fifo(&pipe);
+    write_atomic_with(&pipe, |writer| writer.write_all(b"streamed")).unwrap();
+    // Checked before waiting for the reader: a FIFO replaced by a file would keep it waiting.
+    assert!(is_fifo(&pipe), "the FIFO was replaced");
+    assert_eq!(reader.join().unwrap(), b"streamed");
+    assert_eq!(entries(dir.path()), ["out.bvh"]);
+}
+
+#[cfg(unix)]
+#[test]
+fn a_program_writing_the_temporary_path_of_a_fifo_target_is_staged_and_copied() {
+    let dir = tempfile::tempdir().unwrap();
+    let pipe = fifo(dir.path(), "video.mp4");
+    let reader = read_fifo(&pipe);
+    let file = AtomicFile::create_keeping_extension(&pipe).unwrap();
+    assert!(file.is_stream());
+    let staged = file.temp_path().to_path_buf();
+    assert_eq!(staged.parent(), Some(std::env::temp_dir().as_path()));
+    assert!(staged.to_string_lossy().ends_with(".tmp.mp4"), "{staged:?}");
+    // As ffmpeg does: it seeks in a regular file, then the bytes go into the stream.
+    std::fs::write(&staged, b"written by another program").unwrap();
+    file.commit().unwrap();
+    assert!(is_fifo(&pipe));
+    assert_eq!(reader.join().unwrap(), b"written by another program");
+    assert!(!staged.exists());
+    assert_eq!(entries(dir.path()), ["video.mp4"]);
+}
+
+#[cfg(unix)]
+#[test]
+fn a_character_device_is_written_into_never_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempfile::tempdir().unwrap();
+    // A null device of our own (`mknod NAME c 1 3`, as /dev/null), which needs root.
+    let device = dir.path().join("null");
+    let made = std::process::Command::new("mknod")
+        .arg(&device)
+        .args(["c", "1", "3"])
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|status| status.success());
+    if !made {
+        eprintln!("skipped: mknod needs root (run as root to test a device node)");
+        return;
+    }
+    write_atomic(&device, b"into the void").unwrap();
+    let kind = std::fs::symlink_metadata(&device).unwrap().file_type();
+    assert!(kind.is_char_device(), "the device became {kind:?}");
+    assert_eq!(std::fs::read(&device).unwrap(), b"");
+    assert_eq!(entries(dir.path()), ["null"]);
+}
+
+const CHILD_STDOUT: &str = "ATOMIC_FILE_TEST_CHILD_STDOUT";
+
+/// Not a test of its own: writes to the file its parent names (a name of its standard output).
+#[test]
+#[ignore = "run in a child process by the standard output test"]
+fn child_writes_its_standard_output() {
+    if let Some(path) = std::env::var_os(CHILD_STDOUT) {
+        assert!(atomic_file::is_standard_output(&path));
+        write_atomic(&path, b"<<through the descriptor>>").unwrap();
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn names_of_the_standard_output_are_written_through_it() {
+    for name in ["/dev/stdout", "/dev/fd/1", "/proc/self/fd/1"] {
+        if !Path::new(name).exists() {
+            eprintln!("skipped {name}: this system has no such name");
+            continue;
+        }
+        let output = std::process::Command::new(std::env::current_exe().unwrap())
+            .args(["--exact", "child_writes_its_standard_output", "--ignored"])
+            .args(["--quiet", "--test-threads=1"])
+            .env(CHILD_STDOUT, name)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        assert!(output.status.success(), "{name}: {stdout}");
+        assert!(
+            stdout.contains("<<through the descriptor>>"),
+            "{name}: {stdout}"
+        );
+        assert!(
+            stdout.contains("1 passed"),
+            "{name}: the child ran no test: {stdout}"
+        );
+    }
+}
+
+#[test]
+fn a_folder_or_a_socket_is_refused_saying_what_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("empty");
+    std::fs::create_dir(&folder).unwrap();
+    let error = write_atomic(&folder, b"x").unwrap_err();
+    assert!(error.to_string().contains("a folder"), "{error}");
+    assert!(folder.is_dir());
+    #[cfg(unix)]
+    {
+        let socket = dir.path().join("socket");
+        let _listener = std::os::unix::net::UnixListener::bind(&socket).unwrap();
+        let error = write_atomic(&socket, b"x").unwrap_err();
+        assert!(error.to_string().contains("a socket"), "{error}");
+        use std::os::unix::fs::FileTypeExt;
+        assert!(
+            std::fs::symlink_metadata(&socket)
+                .unwrap()
+                .file_type()
+                .is_socket()
+        );
+    }
+    assert_eq!(entries(dir.path()).len(), if cfg!(unix) { 2 } else { 1 });
+}
+
+/// The id of a process that has ended.
+#[cfg(unix)]
+fn ended_process() -> u32 {
+    let mut child = std::process::Command::new("true").spawn().unwrap();
+    child.wait().unwrap();
+    child.id()
+}
+
+#[cfg(unix)]
+#[test]
+fn temporary_files_of_killed_writers_are_removed_by_the_next_write() {
+    use std::os::fd::AsRawFd;
+    let dir = tempfile::tempdir().unwrap();
+    let dead = ended_process();
+    let stale = [
+        format!(".o.gif.{dead}.0.1f2e3d4c.tmp"),
+        format!(".o.gif.{dead}.3.0badf00d.tmp.gif"),
+    ];
+    for name in &stale {
+        std::fs::write(dir.path().join(name), b"26 MB of a killed render").unwrap();
+    }
+    // Kept: a live writer's (this process's, another running process's), one whose lock is
+    // held (a writer in another PID namespace), and names that are not temporary files of
+    // `o.gif`.
+    let mut running = std::process::Command::new("sleep")
+        .arg("60")
+        .spawn()
+        .unwrap();
+    let kept = [
+        format!(".o.gif.{}.0.1f2e3d4c.tmp", std::process::id()),
+        format!(".o.gif.{}.0.1f2e3d4c.tmp", running.id()),
+        format!(".o.gif.{dead}.1.00000000.tmp"),
+        format!(".o.gif.{dead}.0.1f2e3d4c.old"),
+        format!(".other.gif.{dead}.0.1f2e3d4c.tmp"),
+        "o.gif.keep".to_string(),
+    ];
+    for name in &kept {
+        std::fs::write(dir.path().join(name), b"kept").unwrap();
+    }
+    let locked = std::fs::File::open(dir.path().join(&kept[2])).unwrap();
+    // SAFETY: flock only reads the descriptor, which `locked` keeps open.
+    assert_eq!(
+        unsafe { libc::flock(locked.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) },
+        0
+    );
+    write_atomic(dir.path().join("o.gif"), b"new").unwrap();
+    running.kill().unwrap();
+    running.wait().unwrap();
+    let mut expected: Vec<String> = kept.to_vec();
+    expected.push("o.gif".into());
+    expected.sort();
+    assert_eq!(entries(dir.path()), expected);
+    drop(locked);
+}
+
+#[test]
+fn a_locked_folder_refuses_a_second_lock_until_released() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = atomic_file::FolderLock::try_lock(dir.path()).unwrap();
+    if cfg!(unix) {
+        let error = atomic_file::FolderLock::try_lock(dir.path()).unwrap_err();
+        assert_eq!(error.kind(), io::ErrorKind::WouldBlock);
+        assert!(error.to_string().contains("another process"), "{error}");
+    }
+    drop(first);
+    let _again = atomic_file::FolderLock::try_lock(dir.path()).unwrap();
+    // Nothing is written into the folder.
+    assert!(entries(dir.path()).is_empty());
+    let file = dir.path().join("file");
+    std::fs::write(&file, b"x").unwrap();
+    let error = atomic_file::FolderLock::try_lock(&file).unwrap_err();
+    assert_eq!(error.kind(), io::ErrorKind::NotADirectory);
+}
