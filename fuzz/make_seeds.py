@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Writes the hand-made seed corpora under fuzz/corpus/ (run from anywhere).
 
-Every seed is synthetic: hand-written BVH text, sine tones, dataset.toml texts, and a thesis
-model directory's config.toml, manifest.json and pointer texts. Nothing
+Every seed is synthetic: hand-written BVH text, sine tones, dataset.toml texts, a thesis
+model directory's config.toml, manifest.json and pointer texts, and small choreography
+libraries (library.json, rotations.npy and root.npy, one after the other). Nothing
 comes from the shared data (its licences forbid copying it into the repository);
 scripts/fuzz.sh passes those folders to libFuzzer as extra read-only corpora at run time.
 
@@ -10,6 +11,7 @@ Needs Python 3 and, for the MP3/OGG/FLAC seeds, ffmpeg on PATH (skipped with a n
 absent). Re-running rewrites the seeds; the names are stable.
 """
 
+import json
 import math
 import os
 import shutil
@@ -378,11 +380,103 @@ def model_file_seeds():
     write(t, "err_pointer_dots", "..\n")
 
 
+# --------------------------------------------------------------------- choreography library
+
+# The choreography crate's MUSIC_DIM (BANDS + 3) and MOTION_DIM.
+MUSIC_DIM = 11
+MOTION_DIM = 6
+
+LIBRARY_SKELETON = """HIERARCHY
+ROOT Hips
+{
+\tOFFSET 0.000000 0.000000 0.000000
+\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
+\tJOINT Spine
+\t{
+\t\tOFFSET 0.000000 10.000000 0.000000
+\t\tCHANNELS 3 Zrotation Xrotation Yrotation
+\t\tEnd Site
+\t\t{
+\t\t\tOFFSET 0.000000 10.000000 0.000000
+\t\t}
+\t}
+}
+MOTION
+Frames: 0
+Frame Time: 0.04
+"""
+
+
+def npy(descr, shape, data, fortran=False, version=1, declared=None):
+    """A .npy file as numpy writes it: the header padded to 64 bytes, then `data`."""
+    dims = ", ".join(str(n) for n in shape) + ("," if len(shape) == 1 else "")
+    header = f"{{'descr': '{descr}', 'fortran_order': {fortran}, 'shape': ({dims}), }}"
+    prefix = 10 if version == 1 else 12
+    header += " " * (63 - (prefix + len(header)) % 64) + "\n"
+    length = len(header) if declared is None else declared
+    size = struct.pack("<H", length) if version == 1 else struct.pack("<I", length)
+    return b"\x93NUMPY" + bytes([version, 0]) + size + header.encode() + data
+
+
+def library(frames=50, joints=2, units=3, metre=4, fps=25.0, edges=None, **changes):
+    """A small library folder's three files, concatenated (the target splits them at the NumPy
+    magic): one clip of `frames` frames, `units` one-beat units of 0.5 s in bars of `metre`."""
+    unit_list = []
+    for k in range(units):
+        unit_list.append({
+            "clip": 0, "start_s": 0.5 * k, "end_s": 0.5 * (k + 1),
+            "beats_per_bar": metre, "bar_position": k % metre,
+            "next": k + 1 if k + 1 < units else None,
+            "music": [0.1 * (k + d) for d in range(MUSIC_DIM)],
+            "motion": [1.0 + d for d in range(MOTION_DIM)],
+            "displacement": [0.0, 10.0], "turn": 0.1 * k, "settled_ends": k % 3,
+        })
+    if edges is None:
+        edges = [[{"to": (k + 1) % units, "distance": 1.0}, {"to": (k + 2) % units, "distance": 5.0}]
+                 for k in range(units)]
+    file = {
+        "format": "choreo-choreography", "version": 1, "skeleton": LIBRARY_SKELETON,
+        "fps": fps, "clips": [{"name": "a", "frames": frames}], "units": unit_list,
+        "graph": {"edges": edges}, "graph_options": {"max_distance": 20.0, "max_edges": 24},
+        "matcher": {
+            "music": {"mean": [0.0] * MUSIC_DIM, "std": [1.0] * MUSIC_DIM},
+            "motion": {"mean": [0.0] * MOTION_DIM, "std": [1.0] * MOTION_DIM},
+            "ridge": [0.01 * i for i in range((MUSIC_DIM + 1) * MOTION_DIM)], "ridge_lambda": 1.0,
+        },
+        "floor": {"min": [-100.0, -100.0], "max": [100.0, 100.0]},
+        "stats": {"units": units, "edges": 2 * units, "jumps": units, "reachable": 1.0,
+                  "can_continue": 1.0, "largest_component": 1.0},
+    }
+    file.update(changes.pop("json", {}))
+    rotations = b"".join(struct.pack("<3h", 3000 * ((f + j) % 5 - 2), 1000, -500)
+                         for f in range(frames) for j in range(joints))
+    root = b"".join(struct.pack("<3f", 2.0 * f, 90.0, 0.0) for f in range(frames))
+    rotations_npy = changes.pop("rotations", None) or npy("<i2", (frames, joints, 3), rotations)
+    root_npy = changes.pop("root", None) or npy("<f4", (frames, 3), root)
+    return json.dumps(file).encode() + rotations_npy + root_npy
+
+
+def library_seeds():
+    t = "model_library"
+    write(t, "minimal", library())
+    write(t, "waltz", library(frames=80, units=6, metre=3))
+    write(t, "dead_ends", library(edges=[[], [], []]))
+    write(t, "err_header_4gib", library(rotations=npy("<i2", (50, 2, 3), b"", version=3,
+                                                       declared=0xFFFFFFFF)))
+    write(t, "err_fortran", library(rotations=npy("<i2", (50, 2, 3), bytes(600), fortran=True)))
+    write(t, "err_fps", library(json={"fps": 1e-30}))
+    write(t, "err_edge", library(edges=[[{"to": 7, "distance": 1.0}], [], []]))
+    long_music = library()
+    write(t, "err_music_length", long_music.replace(b'"music": [0.0,', b'"music": [0.0, 0.0,', 1))
+    write(t, "err_short_root", library(root=npy("<f4", (50, 3), bytes(100))))
+
+
 if __name__ == "__main__":
     bvh_seeds()
     audio_seeds()
     dataset_seeds()
     model_file_seeds()
+    library_seeds()
     for target in sorted(os.listdir(CORPUS)):
         folder = os.path.join(CORPUS, target)
         files = os.listdir(folder)

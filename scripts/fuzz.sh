@@ -7,7 +7,7 @@
 #   scripts/fuzz.sh [-t SECONDS] [--no-shared] [--grow] [TARGET...]
 #
 # Targets (default all): bvh_parse_write, audio_decode_features, dataset_manifest,
-# model_files.
+# model_files, model_library.
 #
 # Corpora. libFuzzer reads every corpus folder it is given and writes the inputs it finds to
 # the first one. The seeds in fuzz/corpus/<target>/ are hand-made (fuzz/make_seeds.py);
@@ -47,7 +47,7 @@ while [ $# -gt 0 ]; do
     *) targets+=("$1"); shift ;;
   esac
 done
-[ ${#targets[@]} -gt 0 ] || targets=(bvh_parse_write audio_decode_features dataset_manifest model_files)
+[ ${#targets[@]} -gt 0 ] || targets=(bvh_parse_write audio_decode_features dataset_manifest model_files model_library)
 
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$root/fuzz/target}
 data=${CHOREO_DATA:-$root/../shared/data}
@@ -74,6 +74,8 @@ for target in "${targets[@]}"; do
     bvh_parse_write) max_len=65536; [ $shared = 0 ] || extra=("$data/bvh") ;;
     audio_decode_features) max_len=16384; [ $shared = 0 ] || extra=("$data/dance-with-melody") ;;
     dataset_manifest | model_files) max_len=4096 ;;
+    # A small library's three files: 4 to 6 KB.
+    model_library) max_len=16384 ;;
     *) echo "unknown target $target" >&2; exit 2 ;;
   esac
   if [ ${#extra[@]} -gt 0 ] && [ ! -d "${extra[0]}" ]; then

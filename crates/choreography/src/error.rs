@@ -30,7 +30,8 @@ pub enum ChoreographyError {
         /// What it must be.
         expected: &'static str,
     },
-    /// A file of a library directory could not be read or written.
+    /// A file of a library directory could not be read or written (or was not read: not a
+    /// regular file, such as a FIFO or a device, or too large).
     #[error("{}: {source}", path.display())]
     Io {
         /// The file.

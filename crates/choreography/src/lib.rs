@@ -34,11 +34,13 @@
 mod clip;
 pub mod drums;
 mod error;
+mod exact_array;
 mod feet;
 mod graph;
 mod library;
 mod matching;
 mod music;
+mod npy;
 mod synth;
 mod units;
 

@@ -10,15 +10,15 @@
 use std::path::{Path, PathBuf};
 
 use bvh::Bvh;
-use npyz::WriterBuilder;
 use rotations::{DQuat, DVec3, make_hemisphere_continuous};
 use serde::{Deserialize, Serialize};
 
 use crate::clip::{Clip, heading, unwrap_angles};
 use crate::error::{ChoreographyError, Result};
 use crate::graph::{Graph, GraphOptions, GraphStats, build_graph};
-use crate::matching::Matcher;
+use crate::matching::{Matcher, Standardiser};
 use crate::music::{MUSIC_DIM, analyse_song};
+use crate::npy;
 use crate::units::{MOTION_DIM, Unit, cut_units};
 
 /// The `format` of `library.json`.
@@ -48,8 +48,10 @@ pub struct TrainingPair {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Floor {
     /// Smallest `x` and `z`.
+    #[serde(deserialize_with = "crate::exact_array::exactly")]
     pub min: [f64; 2],
     /// Largest `x` and `z`.
+    #[serde(deserialize_with = "crate::exact_array::exactly")]
     pub max: [f64; 2],
 }
 
@@ -283,18 +285,25 @@ impl Library {
             (LIBRARY_FILE, json),
             (
                 ROTATIONS_FILE,
-                npy(&quantised, &[frames as u64, joints as u64, 3])?,
+                npy::write(&quantised, &[frames as u64, joints as u64, 3])?,
             ),
-            (ROOT_FILE, npy(&root, &[frames as u64, 3])?),
+            (ROOT_FILE, npy::write(&root, &[frames as u64, 3])?),
         ])
     }
 
-    /// Loads the library folder `dir`.
+    /// Loads the library folder `dir`. Its files are read as any model directory's are
+    /// ([`thesis_files::read_bytes`]): regular files only, opened without waiting (a FIFO
+    /// planted there is refused, not waited on), of bounded size.
     pub fn load(dir: impl AsRef<Path>) -> Result<Library> {
         let dir = dir.as_ref();
         let read = |name: &str| -> Result<Vec<u8>> {
             let path = dir.join(name);
-            std::fs::read(&path).map_err(|e| ChoreographyError::io(&path, e))
+            thesis_files::read_bytes(&path).map_err(|error| match error {
+                thesis_files::FileError::Io { path, source } => {
+                    ChoreographyError::Io { path, source }
+                }
+                other => ChoreographyError::format(&path, other.to_string()),
+            })
         };
         Library::from_files(
             dir,
@@ -324,29 +333,31 @@ impl Library {
             ));
         }
         let skeleton = Bvh::parse(&file.skeleton)?;
-        let joints = skeleton.skeleton.rotating_joints().len();
+        let rotating = skeleton.skeleton.rotating_joints();
+        if rotating.first() != Some(&0) {
+            return Err(ChoreographyError::format(
+                &json_path,
+                "the skeleton's root joint has no rotation channels",
+            ));
+        }
+        let joints = rotating.len();
+        check_library(&json_path, &file)?;
+        // Bounded by check_library: every clip's frames, summed without overflow.
         let frames: usize = file.clips.iter().map(|c| c.frames).sum();
         let rotations_path = dir.join(ROTATIONS_FILE);
-        let quantised: Vec<i16> = read_npy(
+        let quantised: Vec<i16> = npy::read(
             &rotations_path,
             rotations,
             &[frames as u64, joints as u64, 3],
         )?;
         let root_path = dir.join(ROOT_FILE);
-        let root: Vec<f32> = read_npy(&root_path, root, &[frames as u64, 3])?;
-        if !(file.fps.is_finite() && file.fps > 0.0 && root.iter().all(|v| v.is_finite())) {
-            return Err(ChoreographyError::format(&json_path, "non-finite values"));
+        let root: Vec<f32> = npy::read(&root_path, root, &[frames as u64, 3])?;
+        if !root.iter().all(|v| v.is_finite()) {
+            return Err(ChoreographyError::format(&root_path, "non-finite values"));
         }
-        check_indices(&json_path, &file)?;
         let mut clips = Vec::new();
         let mut offset = 0;
         for entry in &file.clips {
-            if entry.frames < 2 {
-                return Err(ChoreographyError::format(
-                    &json_path,
-                    format!("clip {} has {} frames", entry.name, entry.frames),
-                ));
-            }
             let mut rotations = vec![DQuat::IDENTITY; entry.frames * joints];
             for joint in 0..joints {
                 let mut track: Vec<DQuat> = (0..entry.frames)
@@ -395,41 +406,113 @@ impl Library {
     }
 }
 
-/// Every index in the file points at something that exists.
-fn check_indices(path: &Path, file: &LibraryFile) -> Result<()> {
+/// Everything `library.json` says is usable: counts and indices point at what exists, numbers
+/// are finite and in range, and the graph's edges lead to units. A tampered or damaged file is
+/// refused here, naming what is wrong, rather than making synthesis panic or dance NaNs.
+fn check_library(path: &Path, file: &LibraryFile) -> Result<()> {
+    let bad = |what: String| ChoreographyError::format(path, what);
+    let fps = file.fps;
+    if !(fps.is_finite() && (bvh::limits::MIN_FPS..=bvh::limits::MAX_FPS).contains(&fps)) {
+        return Err(bad(format!(
+            "fps {fps:?}, expected {} to {} (the frame rates of BVH files)",
+            bvh::limits::MIN_FPS,
+            bvh::limits::MAX_FPS
+        )));
+    }
+    check_clips(&file.clips).map_err(bad)?;
+    check_units(file).map_err(bad)?;
+    check_graph(&file.graph, file.units.len()).map_err(bad)?;
+    check_matcher(&file.matcher).map_err(bad)?;
+    let floor = [file.floor.min, file.floor.max].concat();
+    if !floor.iter().all(|v| v.is_finite()) || !file.graph_options.max_distance.is_finite() {
+        return Err(bad("non-finite floor or graph options".into()));
+    }
+    Ok(())
+}
+
+/// At least one clip, each of at least 2 frames, and a frame count that sums.
+fn check_clips(clips: &[ClipEntry]) -> std::result::Result<(), String> {
+    if clips.is_empty() {
+        return Err("no clips".into());
+    }
+    if let Some(clip) = clips.iter().find(|c| c.frames < 2) {
+        return Err(format!("clip {} has {} frames", clip.name, clip.frames));
+    }
+    clips
+        .iter()
+        .try_fold(0usize, |sum, c| sum.checked_add(c.frames))
+        .map(|_| ())
+        .ok_or_else(|| "the clips' frame counts overflow".to_string())
+}
+
+/// At least one unit, each inside its clip, in a bar of 2 to 4 beats, with finite numbers.
+fn check_units(file: &LibraryFile) -> std::result::Result<(), String> {
     let units = file.units.len();
-    let bad = |what: String| Err(ChoreographyError::format(path, what));
-    if file.graph.edges.len() != units {
-        return bad(format!(
-            "{} edge lists for {units} units",
-            file.graph.edges.len()
-        ));
+    if units == 0 {
+        return Err("no units".into());
     }
     for (index, unit) in file.units.iter().enumerate() {
         let Some(clip) = file.clips.get(unit.clip) else {
-            return bad(format!("unit {index} names clip {}", unit.clip));
+            return Err(format!("unit {index} names clip {}", unit.clip));
         };
         let duration = (clip.frames - 1) as f64 / file.fps;
         let times_ok =
             unit.start_s >= 0.0 && unit.end_s > unit.start_s && unit.end_s <= duration + 1e-6;
         let bar_ok =
             (2..=4).contains(&unit.beats_per_bar) && unit.bar_position < unit.beats_per_bar;
-        if !times_ok || !bar_ok || unit.next.is_some_and(|n| n >= units) {
-            return bad(format!("unit {index} is inconsistent"));
+        let finite = unit.music.iter().chain(&unit.motion).all(|v| v.is_finite())
+            && unit.displacement.iter().all(|v| v.is_finite())
+            && unit.turn.is_finite();
+        if !times_ok || !bar_ok || !finite || unit.next.is_some_and(|n| n >= units) {
+            return Err(format!("unit {index} is inconsistent"));
         }
     }
-    if file.graph.edges.iter().flatten().any(|e| e.to >= units) {
-        return bad("an edge to a unit that does not exist".into());
+    Ok(())
+}
+
+/// One edge list per unit, every edge to a unit that exists, at a finite distance. A unit
+/// without edges is a dead end, which synthesis jumps out of.
+fn check_graph(graph: &Graph, units: usize) -> std::result::Result<(), String> {
+    if graph.edges.len() != units {
+        return Err(format!(
+            "{} edge lists for {units} units",
+            graph.edges.len()
+        ));
     }
+    for (from, edges) in graph.edges.iter().enumerate() {
+        if let Some(edge) = edges.iter().find(|e| e.to >= units) {
+            return Err(format!(
+                "unit {from} has an edge to unit {}, which does not exist",
+                edge.to
+            ));
+        }
+        if edges
+            .iter()
+            .any(|e| !(e.distance.is_finite() && e.distance >= 0.0))
+        {
+            return Err(format!("unit {from} has an edge of no finite distance"));
+        }
+    }
+    Ok(())
+}
+
+/// The match's dimensions, finite weights and positive deviations.
+fn check_matcher(m: &Matcher) -> std::result::Result<(), String> {
     let ridge = (MUSIC_DIM + 1) * MOTION_DIM;
-    let m = &file.matcher;
+    let standardiser_ok = |s: &Standardiser, dim: usize| {
+        s.mean.len() == dim
+            && s.std.len() == dim
+            && s.mean.iter().all(|v| v.is_finite())
+            && s.std.iter().all(|v| v.is_finite() && *v > 0.0)
+    };
     if m.ridge.len() != ridge
-        || m.music.mean.len() != MUSIC_DIM
-        || m.music.std.len() != MUSIC_DIM
-        || m.motion.mean.len() != MOTION_DIM
-        || m.motion.std.len() != MOTION_DIM
+        || !standardiser_ok(&m.music, MUSIC_DIM)
+        || !standardiser_ok(&m.motion, MOTION_DIM)
     {
-        return bad("the match has the wrong dimensions".into());
+        return Err("the match has the wrong dimensions or non-finite values".into());
+    }
+    if !m.ridge.iter().all(|v| v.is_finite()) || !m.ridge_lambda.is_finite() {
+        return Err("the match has non-finite weights".into());
     }
     Ok(())
 }
@@ -487,39 +570,6 @@ fn analyse_pairs(
             r.unwrap_or_else(|| Err(ChoreographyError::NoData("a pair was not analysed".into())))
         })
         .collect()
-}
-
-fn npy<T: npyz::Serialize + npyz::AutoSerialize + Copy>(
-    values: &[T],
-    shape: &[u64],
-) -> Result<Vec<u8>> {
-    let mut bytes = Vec::new();
-    let mut writer = npyz::WriteOptions::<T>::new()
-        .default_dtype()
-        .shape(shape)
-        .writer(&mut bytes)
-        .begin_nd()
-        .map_err(|e| ChoreographyError::io(Path::new("<npy>"), e))?;
-    writer
-        .extend(values.iter().copied())
-        .map_err(|e| ChoreographyError::io(Path::new("<npy>"), e))?;
-    writer
-        .finish()
-        .map_err(|e| ChoreographyError::io(Path::new("<npy>"), e))?;
-    Ok(bytes)
-}
-
-fn read_npy<T: npyz::Deserialize>(path: &Path, bytes: &[u8], shape: &[u64]) -> Result<Vec<T>> {
-    let file =
-        npyz::NpyFile::new(bytes).map_err(|e| ChoreographyError::format(path, e.to_string()))?;
-    if file.shape() != shape {
-        return Err(ChoreographyError::format(
-            path,
-            format!("shape {:?}, expected {shape:?}", file.shape()),
-        ));
-    }
-    file.into_vec()
-        .map_err(|e| ChoreographyError::format(path, e.to_string()))
 }
 
 /// Where a model directory keeps its choreography library.

@@ -185,6 +185,15 @@ struct State {
 /// Dances `library`'s units to `song` (analysed with its beats covering the whole song).
 pub fn dance(library: &Library, song: &SongAnalysis, options: &DanceOptions) -> Result<Dance> {
     options.validate()?;
+    // A library loaded from files has both (the loader checks it); one built in code may not.
+    if library.units.is_empty()
+        || library.clips.is_empty()
+        || library.graph.edges.len() != library.units.len()
+    {
+        return Err(ChoreographyError::NoData(
+            "the library has no units, or no edge list for each".into(),
+        ));
+    }
     if song.intervals() == 0 || song.duration_s <= 0.0 {
         return Err(ChoreographyError::Song("no beat interval to dance".into()));
     }
@@ -361,8 +370,26 @@ fn search(
         (x + step.x, z + step.z, heading + u.turn)
     };
 
+    // Where the dance starts: a unit on the first beat's place in the bar that can continue;
+    // in a library where none can (every unit a dead end: a damaged or tampered graph), any
+    // unit there, or any at all. Never none, so that every later beat has a path to extend.
+    let entry = {
+        let continuing = starts(0);
+        let on_beat = |u: &usize| {
+            let unit = &library.units[*u];
+            unit.beats_per_bar == metre && unit.bar_position == bar_position(song, metre, 0)
+        };
+        let on_first_beat: Vec<usize> = (0..library.units.len()).filter(on_beat).collect();
+        if !continuing.is_empty() {
+            continuing
+        } else if !on_first_beat.is_empty() {
+            on_first_beat
+        } else {
+            (0..library.units.len()).collect()
+        }
+    };
     let mut steps: Vec<Vec<State>> = Vec::with_capacity(intervals);
-    let first: Vec<State> = starts(0)
+    let first: Vec<State> = entry
         .into_iter()
         .map(|unit| {
             let u = &library.units[unit];

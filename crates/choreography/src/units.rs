@@ -30,11 +30,14 @@ pub struct Unit {
     /// The unit of the next beat of the same dance, if it was kept.
     pub next: Option<usize>,
     /// The raw music descriptor of its beat interval.
+    #[serde(deserialize_with = "crate::exact_array::exactly")]
     pub music: [f32; MUSIC_DIM],
     /// The raw motion descriptor.
+    #[serde(deserialize_with = "crate::exact_array::exactly")]
     pub motion: [f32; MOTION_DIM],
     /// The root's horizontal displacement over the unit, in the unit's starting heading frame
     /// (`x` sideways, `y` forward), file units.
+    #[serde(deserialize_with = "crate::exact_array::exactly")]
     pub displacement: [f64; 2],
     /// The change of heading over the unit, radians.
     pub turn: f64,

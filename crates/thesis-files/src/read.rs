@@ -1,5 +1,6 @@
 //! Bounded reads of a model directory's files: regular files only (a FIFO would block, a device
-//! never end) and at most [`MAX_MODEL_FILE_BYTES`], checked before opening.
+//! never end) and at most [`MAX_MODEL_FILE_BYTES`], checked on the file as opened (without
+//! waiting: a FIFO opens at once and is refused).
 
 use std::fs::{self, File};
 use std::io::{ErrorKind, Read};
@@ -18,21 +19,39 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>, FileError> {
         source,
     };
     let refuse = |message: String| io(std::io::Error::new(ErrorKind::InvalidData, message));
-    let metadata = fs::metadata(path).map_err(io)?;
+    let file = open_without_waiting(path).map_err(io)?;
+    // The file as opened, not as it was named a moment before.
+    let metadata = file.metadata().map_err(io)?;
     if !metadata.is_file() {
         return Err(refuse("not a regular file".into()));
     }
+    let too_large = |bytes: u64| {
+        refuse(format!(
+            "{bytes} bytes, more than a model file may hold ({MAX_MODEL_FILE_BYTES})"
+        ))
+    };
     if metadata.len() > MAX_MODEL_FILE_BYTES {
-        return Err(refuse(format!(
-            "{} bytes, more than a model file may hold ({MAX_MODEL_FILE_BYTES})",
-            metadata.len()
-        )));
+        return Err(too_large(metadata.len()));
     }
     let mut bytes = Vec::new();
-    File::open(path)
-        .and_then(|file| file.take(MAX_MODEL_FILE_BYTES + 1).read_to_end(&mut bytes))
+    file.take(MAX_MODEL_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
         .map_err(io)?;
+    // It grew while being read.
+    if bytes.len() as u64 > MAX_MODEL_FILE_BYTES {
+        return Err(too_large(bytes.len() as u64));
+    }
     Ok(bytes)
+}
+
+/// Opens `path` for reading without waiting: a FIFO opens at once (no writer is awaited), and
+/// is then refused as not a regular file; on a regular file the flag changes nothing.
+fn open_without_waiting(path: &Path) -> std::io::Result<File> {
+    let mut options = fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::custom_flags(&mut options, libc::O_NONBLOCK);
+    options.open(path)
 }
 
 /// Reads a whole text file of a model directory ([`read_bytes`]), naming it on failure.
