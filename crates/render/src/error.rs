@@ -57,9 +57,21 @@ pub enum RenderError {
         /// The value found.
         position: [f32; 3],
     },
+    /// A requested start or duration is not a number of seconds it can be: a start below 0,
+    /// a duration of 0 or below, or either not finite.
+    #[error("the segment's {what} must be {expected}, got {value} s")]
+    SegmentRange {
+        /// `"start"` or `"duration"`.
+        what: &'static str,
+        /// What it must be.
+        expected: &'static str,
+        /// The value given.
+        value: f64,
+    },
     /// A requested time range holds no frame of the motion.
     #[error(
-        "the segment from {start} s lasting {duration:?} s holds no frame of a {motion} s motion"
+        "the segment from {start} s {} holds no frame of a {motion} s motion",
+        lasting(*.duration)
     )]
     Segment {
         /// Requested start in seconds.
@@ -68,6 +80,28 @@ pub enum RenderError {
         duration: Option<f64>,
         /// Duration of the motion in seconds.
         motion: f64,
+    },
+    /// A contact sheet would be a picture too large to allocate.
+    #[error(
+        "a contact sheet of {frames} frames of {tile_width}x{tile_height} in rows of {columns} \
+         would be {width}x{height} pixels, more than the {max_pixels} a sheet may have: fewer \
+         frames or smaller pictures"
+    )]
+    SheetSize {
+        /// Pictures asked for.
+        frames: usize,
+        /// Pictures per row.
+        columns: usize,
+        /// Width of one picture.
+        tile_width: u32,
+        /// Height of one picture.
+        tile_height: u32,
+        /// Width of the sheet.
+        width: u64,
+        /// Height of the sheet.
+        height: u64,
+        /// The bound, [`MAX_SHEET_PIXELS`](crate::MAX_SHEET_PIXELS).
+        max_pixels: u64,
     },
     /// The image size is zero or too large to allocate.
     #[error("cannot draw a {width}x{height} image: sides must be between 16 and 8192 pixels")]
@@ -115,6 +149,15 @@ pub enum RenderError {
         "writing MP4 needs ffmpeg, which was not found on PATH: install it (e.g. `apt-get install ffmpeg`) or write .gif/.html instead"
     )]
     FfmpegMissing,
+    /// `ffmpeg` reported success but what it wrote is no complete MP4 (a full disk: a file
+    /// cut short, without its `moov` index).
+    #[error("{}: ffmpeg wrote no complete MP4 ({reason}); the disk may be full", path.display())]
+    IncompleteMp4 {
+        /// The file being written.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// `ffmpeg` ran but failed.
     #[error("{}: ffmpeg failed ({status}): {stderr}", path.display())]
     Ffmpeg {
@@ -125,6 +168,14 @@ pub enum RenderError {
         /// The last lines ffmpeg printed.
         stderr: String,
     },
+}
+
+/// "lasting 5 s", or "to the end" without a duration.
+fn lasting(duration: Option<f64>) -> String {
+    match duration {
+        Some(seconds) => format!("lasting {seconds} s"),
+        None => "to the end".to_string(),
+    }
 }
 
 /// `Result` with [`RenderError`].

@@ -191,14 +191,25 @@ impl Figure {
     /// The first frame is the one shown at `start` ([`Figure::frame_at`]); the returned time is
     /// that frame's own time, which is what a song must be offset by to stay in sync.
     pub fn segment(&self, start: f64, duration: Option<f64>) -> Result<(Figure, f64)> {
+        if !(start.is_finite() && start >= 0.0) {
+            return Err(RenderError::SegmentRange {
+                what: "start",
+                expected: "a number of seconds from 0 on",
+                value: start,
+            });
+        }
+        if let Some(seconds) = duration.filter(|d| !(d.is_finite() && *d > 0.0)) {
+            return Err(RenderError::SegmentRange {
+                what: "duration",
+                expected: "a positive number of seconds",
+                value: seconds,
+            });
+        }
         let error = RenderError::Segment {
             start,
             duration,
             motion: self.duration(),
         };
-        if !start.is_finite() || start < 0.0 || duration.is_some_and(|d| d.is_nan() || d <= 0.0) {
-            return Err(error);
-        }
         let first = (start * self.frames_per_second + 1e-6).floor() as usize;
         if first >= self.frame_count() {
             return Err(error);

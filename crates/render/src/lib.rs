@@ -60,6 +60,6 @@ pub use html::{
 };
 pub use plot::{LinePlot, MarkerStyle, Markers, Series};
 pub use scene::{Bounds, FIGURE_COLOURS, Scene, frame_times};
-pub use sheet::{ContactSheet, write_frame_png};
+pub use sheet::{ContactSheet, MAX_SHEET_PIXELS, write_frame_png};
 pub use tiny_skia;
 pub use video::write_mp4;

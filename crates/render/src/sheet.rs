@@ -8,6 +8,13 @@ use std::io::Write;
 use std::path::Path;
 use tiny_skia::{Color, Pixmap, PixmapPaint, Transform};
 
+/// The most pixels a contact sheet may have: 8192 x 8192 (256 MiB of RGBA, and the largest
+/// single picture [`RenderOptions`] allows); 100 000 frames of 640x480 would ask for 124 GB.
+pub const MAX_SHEET_PIXELS: u64 = 8192 * 8192;
+
+/// Pixels of grey between the pictures of a sheet.
+const GAP: u64 = 2;
+
 /// The layout of a contact sheet: `frames` pictures of the size in [`RenderOptions`], in rows
 /// of `columns`, taken at the middles of `frames` equal parts of the scene's duration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,16 +42,41 @@ impl ContactSheet {
         (0..frames).map(move |k| (k as f64 + 0.5) * duration / frames as f64)
     }
 
+    /// The sheet's width and height in pixels for pictures of `width` x `height`, checked
+    /// against [`MAX_SHEET_PIXELS`] before anything is drawn.
+    pub fn size(&self, width: u32, height: u32) -> Result<(u32, u32)> {
+        let frames = self.frames.max(1) as u64;
+        let columns = (self.columns.max(1) as u64).min(frames);
+        let rows = frames.div_ceil(columns);
+        // In u64: 100 000 frames of 640x480 overflow u32.
+        let side = |count: u64, tile: u32| {
+            count
+                .saturating_mul(u64::from(tile))
+                .saturating_add((count - 1).saturating_mul(GAP))
+        };
+        let (sheet_width, sheet_height) = (side(columns, width), side(rows, height));
+        let pixels = sheet_width.saturating_mul(sheet_height);
+        match (u32::try_from(sheet_width), u32::try_from(sheet_height)) {
+            (Ok(w), Ok(h)) if pixels <= MAX_SHEET_PIXELS => Ok((w, h)),
+            _ => Err(RenderError::SheetSize {
+                frames: self.frames,
+                columns: columns as usize,
+                tile_width: width,
+                tile_height: height,
+                width: sheet_width,
+                height: sheet_height,
+                max_pixels: MAX_SHEET_PIXELS,
+            }),
+        }
+    }
+
     /// Draws the sheet: every picture through the same camera, with a 2-pixel grey gap
     /// between pictures.
     pub fn render(&self, scene: Scene<'_>, options: &RenderOptions) -> Result<Pixmap> {
-        const GAP: u32 = 2;
+        let (width, height) = self.size(options.width, options.height)?;
         let renderer = FrameRenderer::new(scene, options)?;
         let frames = self.frames.max(1) as u32;
         let columns = (self.columns.max(1) as u32).min(frames);
-        let rows = frames.div_ceil(columns);
-        let width = columns * options.width + (columns - 1) * GAP;
-        let height = rows * options.height + (rows - 1) * GAP;
         let mut sheet =
             Pixmap::new(width, height).ok_or(RenderError::ImageSize { width, height })?;
         sheet.fill(Color::from_rgba8(160, 160, 160, 255));
@@ -53,8 +85,8 @@ impl ContactSheet {
             renderer.render_into(&mut tile, seconds);
             let (column, row) = (index as u32 % columns, index as u32 / columns);
             sheet.draw_pixmap(
-                (column * (options.width + GAP)) as i32,
-                (row * (options.height + GAP)) as i32,
+                (column * (options.width + GAP as u32)) as i32,
+                (row * (options.height + GAP as u32)) as i32,
                 tile.as_ref(),
                 &PixmapPaint::default(),
                 Transform::identity(),
@@ -94,6 +126,31 @@ fn write_png(pixmap: &Pixmap, path: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_sheet_is_bounded_by_pixels_before_it_is_drawn() {
+        let sheet = |frames| ContactSheet { frames, columns: 8 };
+        assert_eq!(sheet(8).size(640, 480).unwrap(), (5134, 480));
+        assert_eq!(sheet(9).size(640, 480).unwrap(), (5134, 962));
+        let error = sheet(100_000).size(640, 480).unwrap_err();
+        assert!(
+            matches!(
+                error,
+                RenderError::SheetSize {
+                    height: 6_024_998,
+                    ..
+                }
+            ),
+            "{error:?}"
+        );
+        let message = error.to_string();
+        assert!(
+            message.contains("100000 frames") && message.contains("67108864"),
+            "{message}"
+        );
+        // Sides beyond u32 do not wrap around into a small sheet.
+        assert!(sheet(usize::MAX).size(8192, 8192).is_err());
+    }
 
     #[test]
     fn times_are_middles_of_equal_parts() {

@@ -50,9 +50,10 @@ fn write_mp4_with(
     // file is never committed: dropping it removes it.
     let sound = match audio {
         Some(clip) => {
-            let sound_path = path.with_extension(format!("audio.{}", clip.extension()));
-            let mut staged = AtomicFile::create_keeping_extension(&sound_path)
-                .map_err(|source| RenderError::io(&sound_path, source))?;
+            // One of the output's own temporary files (`.o.mp4.….tmp.mp3`): a kill leaves it
+            // where the next write of the output removes it.
+            let mut staged = AtomicFile::create_with_extension(path, clip.extension())
+                .map_err(|source| RenderError::io(path, source))?;
             staged
                 .write_all(clip.bytes())
                 .and_then(|()| staged.flush())
@@ -121,22 +122,170 @@ fn write_mp4_with(
     let stderr = stderr_reader.join().unwrap_or_default();
     if !status.success() || piped.is_err() {
         let last_lines: Vec<&str> = stderr.lines().rev().take(5).collect();
+        let status = match piped {
+            Err(error) if status.success() => {
+                format!("{status}, but it stopped reading the frames: {error}")
+            }
+            _ => status.to_string(),
+        };
         return Err(RenderError::Ffmpeg {
             path: path.to_path_buf(),
-            status: status.to_string(),
+            status,
             stderr: last_lines.into_iter().rev().collect::<Vec<_>>().join(" | "),
         });
     }
     drop(sound);
+    // ffmpeg can exit 0 with a file cut short (a full disk while it moves the index to the
+    // front): what it wrote must be a whole MP4 before it replaces anything.
+    check_mp4(output.temp_path()).map_err(|reason| RenderError::IncompleteMp4 {
+        path: path.to_path_buf(),
+        reason,
+    })?;
     output
         .commit()
         .map_err(|source| RenderError::io(path, source))
+}
+
+/// The file at `path` is a whole MP4: its top-level boxes tile it exactly, and it has its
+/// header (`ftyp`), index (`moov`) and media (`mdat`).
+fn check_mp4(path: &Path) -> std::result::Result<(), String> {
+    use std::io::{Seek, SeekFrom};
+    let mut file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let length = file.metadata().map_err(|e| e.to_string())?.len();
+    let mut found = Vec::new();
+    let mut at = 0u64;
+    while at < length {
+        let mut header = [0u8; 16];
+        let short = length - at < 8;
+        if short || file.read_exact(&mut header[..8]).is_err() {
+            return Err(format!(
+                "{length} bytes, cut inside a box header at byte {at}"
+            ));
+        }
+        let kind = String::from_utf8_lossy(&header[4..8]).into_owned();
+        let size = match u32::from_be_bytes([header[0], header[1], header[2], header[3]]) {
+            // 64-bit size after the type.
+            1 => {
+                file.read_exact(&mut header[8..16])
+                    .map_err(|_| format!("{length} bytes, cut inside the {kind:?} box header"))?;
+                u64::from_be_bytes(header[8..16].try_into().expect("8 bytes"))
+            }
+            // To the end of the file.
+            0 => length - at,
+            size => u64::from(size),
+        };
+        if size < 8 || at + size > length {
+            return Err(format!(
+                "{length} bytes, the {kind:?} box at byte {at} claims {size}"
+            ));
+        }
+        found.push(kind);
+        at += size;
+        file.seek(SeekFrom::Start(at)).map_err(|e| e.to_string())?;
+    }
+    for needed in ["ftyp", "moov", "mdat"] {
+        if !found.iter().any(|kind| kind == needed) {
+            return Err(format!("{length} bytes without a {needed:?} box"));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::Figure;
+
+    /// An executable shell script `ffmpeg` in `dir` running `body` (`$last`: its output).
+    #[cfg(unix)]
+    fn fake_ffmpeg(dir: &Path, body: &str) -> std::path::PathBuf {
+        use std::os::unix::fs::PermissionsExt;
+        let program = dir.join("ffmpeg");
+        std::fs::write(
+            &program,
+            format!("#!/bin/sh\nfor last; do :; done\n{body}\n"),
+        )
+        .unwrap();
+        std::fs::set_permissions(&program, std::fs::Permissions::from_mode(0o755)).unwrap();
+        program
+    }
+
+    /// Writes an MP4 of a one-point figure with `ffmpeg` into `folder/out.mp4`.
+    fn mp4_with(ffmpeg: &Path, folder: &Path) -> Result<()> {
+        let figure = Figure::new(10.0, vec!["p".into()], vec![None], vec![[0.0; 3]; 20]).unwrap();
+        let options = RenderOptions {
+            width: 64,
+            height: 48,
+            ..RenderOptions::default()
+        };
+        write_mp4_with(
+            ffmpeg.as_os_str(),
+            Scene::from(&figure),
+            &options,
+            None,
+            &folder.join("out.mp4"),
+        )
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn an_mp4_cut_short_is_an_error_even_when_ffmpeg_succeeds() {
+        let tools = tempfile::tempdir().unwrap();
+        // What a full disk left: 64 KiB and exit status 0.
+        let ffmpeg = fake_ffmpeg(
+            tools.path(),
+            "cat > /dev/null\nhead -c 65536 /dev/zero > \"$last\"\nexit 0",
+        );
+        let folder = tempfile::tempdir().unwrap();
+        std::fs::write(folder.path().join("out.mp4"), b"the old video").unwrap();
+        let error = mp4_with(&ffmpeg, folder.path()).unwrap_err();
+        assert!(
+            matches!(error, RenderError::IncompleteMp4 { .. }),
+            "{error:?}"
+        );
+        assert!(error.to_string().contains("out.mp4"), "{error}");
+        assert_eq!(
+            std::fs::read(folder.path().join("out.mp4")).unwrap(),
+            b"the old video"
+        );
+        assert_eq!(std::fs::read_dir(folder.path()).unwrap().count(), 1);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn an_ffmpeg_that_stops_reading_is_an_error_and_leaves_no_file() {
+        let tools = tempfile::tempdir().unwrap();
+        let ffmpeg = fake_ffmpeg(tools.path(), "echo 'No space left on device' >&2\nexit 0");
+        let folder = tempfile::tempdir().unwrap();
+        let error = mp4_with(&ffmpeg, folder.path()).unwrap_err();
+        let message = error.to_string();
+        assert!(
+            matches!(error, RenderError::Ffmpeg { .. }) && message.contains("stopped reading"),
+            "{message}"
+        );
+        assert!(message.contains("No space left on device"), "{message}");
+        assert_eq!(std::fs::read_dir(folder.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn only_a_whole_mp4_passes_the_check() {
+        let folder = tempfile::tempdir().unwrap();
+        let path = folder.path().join("v.mp4");
+        let boxed = |kind: &[u8; 4], body: usize| {
+            let mut bytes = ((8 + body) as u32).to_be_bytes().to_vec();
+            bytes.extend(kind);
+            bytes.extend(vec![0u8; body]);
+            bytes
+        };
+        let whole = [boxed(b"ftyp", 8), boxed(b"moov", 100), boxed(b"mdat", 1000)].concat();
+        std::fs::write(&path, &whole).unwrap();
+        check_mp4(&path).unwrap();
+        std::fs::write(&path, &whole[..whole.len() - 1]).unwrap();
+        assert!(check_mp4(&path).unwrap_err().contains("claims"));
+        let no_index = [boxed(b"ftyp", 8), boxed(b"mdat", 1000)].concat();
+        std::fs::write(&path, no_index).unwrap();
+        assert!(check_mp4(&path).unwrap_err().contains("moov"));
+    }
 
     #[test]
     fn a_missing_ffmpeg_is_named_in_the_error() {
