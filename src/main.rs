@@ -39,8 +39,12 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    restore_default_sigpipe();
     let cli = Cli::parse();
+    // `render` pipes frames into ffmpeg: when ffmpeg dies (a full disk), the write must fail
+    // with an error that is reported and cleaned up after, not kill choreo silently.
+    if !matches!(cli.command, Command::Render(_)) {
+        restore_default_sigpipe();
+    }
     let result = match cli.command {
         Command::Features(args) => commands::audio::features(args),
         Command::Stretch(args) => commands::audio::stretch(args),

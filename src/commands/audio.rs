@@ -34,8 +34,9 @@ impl DecodeArgs {
 pub struct FeaturesArgs {
     /// The song (WAV, MP3, FLAC or OGG/Vorbis).
     audio: PathBuf,
-    /// Where to write the features (a float32 .npy of shape (frames, dim)).
-    #[arg(short, long)]
+    /// Where to write the features (a float32 .npy of shape (frames, dim)); `-` for
+    /// standard output.
+    #[arg(short, long, value_parser = super::output_path)]
     output: PathBuf,
     /// Motion frames per second.
     #[arg(long, default_value_t = FeatureConfig::default().fps)]
@@ -61,8 +62,9 @@ pub struct StretchArgs {
     /// Speed factor: > 1 is faster (shorter), < 1 slower (0.1 to 10).
     #[arg(long, value_parser = ValueParser::new(parse_stretch_rate))]
     rate: f64,
-    /// Where to write the stretched mono song (32-bit float WAV at the song's own rate).
-    #[arg(short, long)]
+    /// Where to write the stretched mono song (32-bit float WAV at the song's own rate); `-`
+    /// for standard output.
+    #[arg(short, long, value_parser = super::output_path)]
     output: PathBuf,
     #[command(flatten)]
     decode: DecodeArgs,

@@ -23,7 +23,9 @@ pub enum BvhCommand {
     Convert {
         /// The BVH file to read.
         input: PathBuf,
-        /// The BVH file to write (written atomically; the input may be the same file).
+        /// The BVH file to write (written atomically; the input may be the same file); `-`
+        /// for standard output.
+        #[arg(value_parser = super::output_path)]
         output: PathBuf,
         /// Resample to this many frames per second (slerp for rotations), 0.1 to 10000.
         #[arg(long, value_parser = parse_fps)]

@@ -21,7 +21,8 @@ use std::time::Instant;
 pub struct TrainArgs {
     /// The data set folder (a dataset.toml, e.g. from `choreo dataset import`, or stem pairs).
     data: PathBuf,
-    /// The model directory to write (created if missing).
+    /// The model directory to write (created if missing; locked while training, so that a
+    /// second run into it is refused).
     #[arg(short, long)]
     output: PathBuf,
     /// A TOML file with the model's `ChoreoConfig` (`fps`, `[model]`, `[training]`); the
@@ -53,8 +54,8 @@ pub struct TrainArgs {
 pub struct DanceArgs {
     /// The song (wav, mp3, flac or ogg).
     audio: PathBuf,
-    /// The BVH file to write.
-    #[arg(short, long)]
+    /// The BVH file to write; `-` for standard output (a FIFO or a device is written into).
+    #[arg(short, long, value_parser = super::output_path)]
     output: PathBuf,
     /// A model directory from `choreo train`; the built-in model when absent.
     #[arg(long)]
@@ -106,11 +107,12 @@ pub struct EvalArgs {
     #[arg(long, default_value = "val", value_parser = eval_split_parser())]
     split: EvalSplit,
     /// A model directory: its choreography library and/or thesis network replace the
-    /// built-in ones in the table.
+    /// built-in ones in the table (a directory that holds neither is refused).
     #[arg(long)]
     model: Option<PathBuf>,
     /// A folder of BVH files named like the data set's pairs (`DANCE_W_3.bvh`), scored as
-    /// one more row: any generator's dances, ours or another's.
+    /// one more row: any generator's dances, ours or another's. A song whose file is missing
+    /// or unreadable is listed with the reason; when no file can be scored, eval fails.
     #[arg(long)]
     generated: Option<PathBuf>,
     /// Write `report.md` with the tables and plots into this folder (with --split all, one
@@ -146,6 +148,16 @@ pub fn train(args: TrainArgs) -> Result<()> {
             "--epochs and --max-steps must be at least 1: 0 would publish an untrained model"
         );
     }
+    // Taken before anything is trained and held until the model is written: a second run
+    // into the same directory is refused, instead of replacing the first one's model.
+    let lock = ModelDirLock::take(&args.output)?;
+    let result = train_locked(&args, method, network_options);
+    lock.release(result.is_ok());
+    result
+}
+
+/// `choreo train` once the model directory is locked.
+fn train_locked(args: &TrainArgs, method: Method, network_options: bool) -> Result<()> {
     let existing = match method {
         Method::Choreography => {
             choreo_model::choreography::library_dir(&args.output).join("library.json")
@@ -171,7 +183,7 @@ pub fn train(args: TrainArgs) -> Result<()> {
                  add --method thesis, or leave them out"
             );
         }
-        return train_choreography_cli(&args);
+        return train_choreography_cli(args);
     }
     let mut config = match &args.config {
         Some(path) => ChoreoConfig::from_toml_file(path)?,
@@ -236,6 +248,54 @@ pub fn train(args: TrainArgs) -> Result<()> {
         args.output.display()
     );
     Ok(())
+}
+
+/// The lock of a model directory that `choreo train` writes (created if missing).
+struct ModelDirLock {
+    dir: PathBuf,
+    created: bool,
+    _lock: choreo_model::atomic_file::FolderLock,
+}
+
+impl ModelDirLock {
+    /// Creates `dir` if missing and locks it; refused, naming `dir`, when it is not a folder
+    /// or another run holds its lock.
+    fn take(dir: &Path) -> Result<ModelDirLock> {
+        match std::fs::metadata(dir) {
+            Ok(metadata) if !metadata.is_dir() => anyhow::bail!(
+                "{}: exists and is not a folder; a model directory is one (choose another -o)",
+                dir.display()
+            ),
+            _ => {}
+        }
+        let created = !dir.exists();
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let lock = choreo_model::atomic_file::FolderLock::try_lock(dir).map_err(|error| {
+            if error.kind() == std::io::ErrorKind::WouldBlock {
+                anyhow::anyhow!(
+                    "{}: another `choreo train` is writing this model directory; wait for it \
+                     to end, or choose another -o",
+                    dir.display()
+                )
+            } else {
+                anyhow::anyhow!("{}: cannot lock it: {error}", dir.display())
+            }
+        })?;
+        Ok(ModelDirLock {
+            dir: dir.to_path_buf(),
+            created,
+            _lock: lock,
+        })
+    }
+
+    /// Unlocks; a directory this run created is removed again when nothing was written into
+    /// it (a failed run leaves no empty model directory behind).
+    fn release(self, succeeded: bool) {
+        if self.created && !succeeded {
+            // Only removes an empty folder.
+            let _ = std::fs::remove_dir(&self.dir);
+        }
+    }
 }
 
 /// The epoch a progress report is about, numbered from 1: the one running, or at an epoch's
@@ -312,13 +372,14 @@ pub fn dance(args: DanceArgs) -> Result<()> {
         .motion
         .save(&args.output, &choreo_model::bvh::WriteOptions::default())
         .with_context(|| format!("writing {}", args.output.display()))?;
-    println!(
+    let line = format!(
         "wrote {} ({} frames at {} fps, {})",
         args.output.display(),
         dance.motion.motion.frame_count(),
         generator.fps(&options),
         generator.method()
     );
+    super::say(&args.output, &line);
     Ok(())
 }
 
@@ -334,22 +395,21 @@ fn load_generator(dir: Option<&Path>, method: Option<Method>) -> Result<Choreogr
 
 /// Runs `choreo eval`.
 pub fn eval(args: EvalArgs) -> Result<()> {
-    let choreography = match &args.model {
-        Some(dir)
-            if choreo_model::choreography::Library::exists_in(
-                choreo_model::choreography::library_dir(dir),
-            ) =>
-        {
-            Some(load_generator(Some(dir), Some(Method::Choreography))?)
-        }
-        _ => None,
+    // A --model that holds nothing is an error, never a silent fall-back on the built-in one.
+    let methods = match &args.model {
+        Some(dir) => choreo_model::methods_in(dir)?,
+        None => Vec::new(),
     };
-    let thesis = match &args.model {
-        Some(dir) if dir.join("MODEL").is_file() => {
-            Some(load_generator(Some(dir), Some(Method::Thesis))?)
+    let load = |method| -> Result<Option<Choreographer>> {
+        match &args.model {
+            Some(dir) if methods.contains(&method) => {
+                Ok(Some(load_generator(Some(dir), Some(method))?))
+            }
+            _ => Ok(None),
         }
-        _ => None,
     };
+    let choreography = load(Method::Choreography)?;
+    let thesis = load(Method::Thesis)?;
     let splits: &[Split] = match &args.split {
         EvalSplit::One(split) => std::slice::from_ref(split),
         EvalSplit::All => &[Split::Train, Split::Val],
@@ -414,6 +474,15 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     };
     bar.finish_and_clear();
     if args.json {
+        // The table goes to standard output as JSON; a person still hears what was skipped.
+        for (_, evaluation) in &evaluations {
+            for skipped in evaluation.iter().flat_map(|e| &e.not_scored) {
+                eprintln!(
+                    "warning: --generated: {} not scored: {}: {}",
+                    skipped.song, skipped.file, skipped.reason
+                );
+            }
+        }
         let dance = match (args.split, evaluations.as_slice()) {
             (EvalSplit::All, evaluations) => serde_json::Value::Object(
                 evaluations

@@ -93,6 +93,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
     };
     // The song time that plays with the first frame drawn.
     let song_start = args.audio_offset + first_frame_time;
+    let sheet = ContactSheet {
+        frames: args.sheet_frames.max(1),
+        columns: args.sheet_frames.clamp(1, 8),
+    };
+    if args.contact_sheet.is_some() {
+        // Refused before anything is drawn, not after the video.
+        sheet.size(options.width, options.height)?;
+    }
 
     if let (Some(path), Some(kind)) = (&args.output, output) {
         let started = Instant::now();
@@ -124,7 +132,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
                 choreo_model::render::write_mp4(scene, &options, clip.as_ref(), path)?;
             }
         }
-        println!(
+        let line = format!(
             "wrote {} ({} frames, {:.2} s of motion, {}x{}) in {:.2} s",
             path.display(),
             figure.frame_count(),
@@ -133,14 +141,11 @@ pub fn run(args: RenderArgs) -> Result<()> {
             options.height,
             started.elapsed().as_secs_f64()
         );
+        super::say(path, &line);
     }
     if let Some(sheet_path) = &args.contact_sheet {
-        let sheet = ContactSheet {
-            frames: args.sheet_frames.max(1),
-            columns: args.sheet_frames.clamp(1, 8),
-        };
         sheet.write(scene, &options, sheet_path)?;
-        println!("wrote {}", sheet_path.display());
+        super::say(sheet_path, &format!("wrote {}", sheet_path.display()));
     }
     Ok(())
 }

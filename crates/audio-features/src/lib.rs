@@ -62,7 +62,7 @@ pub use features::{FeatureConfig, Features, features_from, stft_features};
 pub use limits::{
     MAX_DURATION_SECONDS, MAX_FEATURE_DIM, MAX_FEATURE_VALUES, MAX_HOP_LENGTH, MAX_N_FFT,
     MAX_SAMPLE_MAGNITUDE, MAX_SAMPLE_RATE, MAX_STRETCH_RATE, MIN_N_FFT, MIN_SAMPLE_RATE,
-    MIN_STRETCH_RATE, check_sample_rate,
+    MIN_STRETCH_RATE, check_sample_rate, check_signal, sample_rate_argument,
 };
 pub use load::{Audio, features_from_file, load_mono};
 pub use metre::{Metre, estimate_metre};

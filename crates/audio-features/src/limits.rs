@@ -73,11 +73,51 @@ pub fn check_sample_rate(name: &'static str, rate: u32) -> Result<(), AudioError
     if (MIN_SAMPLE_RATE..=MAX_SAMPLE_RATE).contains(&rate) {
         Ok(())
     } else {
-        Err(AudioError::invalid(
+        Err(AudioError::invalid(name, rate, SAMPLE_RATES))
+    }
+}
+
+/// What [`check_sample_rate`] accepts, in its errors.
+const SAMPLE_RATES: &str = "a sample rate between 4000 and 384000 Hz";
+
+/// A sample rate given as any integer (a Python `int` may be negative or beyond `u32`),
+/// checked as by [`check_sample_rate`]; the error names the parameter and the value given.
+///
+/// ```
+/// use audio_features::sample_rate_argument;
+///
+/// assert_eq!(sample_rate_argument("sr", 22_050).unwrap(), 22_050);
+/// let error = sample_rate_argument("sr", -1).unwrap_err().to_string();
+/// assert!(error.contains("sr = -1") && error.contains("between 4000 and 384000 Hz"), "{error}");
+/// ```
+pub fn sample_rate_argument(name: &'static str, rate: i64) -> Result<u32, AudioError> {
+    match u32::try_from(rate) {
+        Ok(rate) => check_sample_rate(name, rate).map(|()| rate),
+        Err(_) => Err(AudioError::invalid(name, rate, SAMPLE_RATES)),
+    }
+}
+
+/// A signal handed over by a caller (not decoded from a file, whose decoder checks its
+/// samples) has only finite samples; otherwise an [`AudioError::InvalidParameter`] naming the
+/// parameter `name` and the first sample that is not. The one check of such signals, so that
+/// every function given one (Python's `audio_features`, `beat_track`, `time_stretch`)
+/// refuses the same signal the same way instead of returning NaNs or nothing.
+///
+/// ```
+/// use audio_features::check_signal;
+///
+/// assert!(check_signal("y", &[0.0, 0.5, -1.0]).is_ok());
+/// let error = check_signal("y", &[0.0, f32::NAN]).unwrap_err().to_string();
+/// assert!(error.contains("y = a signal whose sample 1 is NaN"), "{error}");
+/// ```
+pub fn check_signal(name: &'static str, samples: &[f32]) -> Result<(), AudioError> {
+    match samples.iter().position(|sample| !sample.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(AudioError::invalid(
             name,
-            rate,
-            "a sample rate between 4000 and 384000 Hz",
-        ))
+            format!("a signal whose sample {index} is {}", samples[index]),
+            "finite samples",
+        )),
     }
 }
 

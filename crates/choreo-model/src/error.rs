@@ -59,6 +59,14 @@ pub enum ModelError {
         /// Why it holds none.
         reason: String,
     },
+    /// `choreo eval --generated`: the folder holds no dance that could be scored.
+    #[error("{path}: no generated dance could be scored ({reasons})")]
+    NothingScored {
+        /// The folder of generated dances.
+        path: PathBuf,
+        /// Why, for the first songs.
+        reasons: String,
+    },
     /// An array handed to the crate has the wrong length or shape.
     #[error("{what}: expected {expected}, found {found}")]
     Shape {
@@ -159,7 +167,12 @@ impl ModelError {
             ModelError::Dataset(_) => ErrorKind::Dataset,
             ModelError::Shape { .. } | ModelError::Mismatch { .. } => ErrorKind::ModelInput,
             ModelError::InvalidConfig(_) | ModelError::Edit(_) => ErrorKind::InvalidArgument,
-            ModelError::Render(R::ImageSize { .. } | R::FrameRate(_)) => ErrorKind::InvalidArgument,
+            ModelError::Render(
+                R::ImageSize { .. }
+                | R::FrameRate(_)
+                | R::SheetSize { .. }
+                | R::SegmentRange { .. },
+            ) => ErrorKind::InvalidArgument,
             // The song a video or player page is made with.
             ModelError::Render(R::Audio(_) | R::Io { .. }) => ErrorKind::Audio,
             ModelError::Render(_) => ErrorKind::Render,

@@ -57,6 +57,21 @@ pub struct DanceEvaluation {
     pub table: EvalTable,
     /// Per song, how the default generator's dance draws on the training dances.
     pub novelty: Vec<Novelty>,
+    /// The songs whose dance in the `--generated` folder was not scored, and why (empty
+    /// without one).
+    pub not_scored: Vec<NotScored>,
+}
+
+/// A song of the split whose dance in the `--generated` folder could not be scored.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NotScored {
+    /// The song (pair) name.
+    pub song: String,
+    /// The file looked for, `<folder>/<song>.bvh`.
+    pub file: String,
+    /// Why it was not scored: missing, a dangling or looping link, not a regular file, or the
+    /// reader's error.
+    pub reason: String,
 }
 
 /// A progress report of [`evaluate_dances_with`].
@@ -157,6 +172,11 @@ pub fn evaluate_dances_with(
             data_dir.display()
         )));
     }
+    // Read before any dancing: a folder that gives nothing to score fails at once.
+    let generated = options
+        .generated
+        .map(|folder| generated_dances(folder, evaluated))
+        .transpose()?;
     let builtin_choreography;
     let choreography = match options.choreography {
         Some(generator) => generator,
@@ -250,9 +270,13 @@ pub fn evaluate_dances_with(
     rows.push(nearest_neighbour_row(thesis, data_dir, evaluated)?);
     rows.push(mean_pose_row(&training, evaluated)?);
     rows.push(random_motion_row(&training, evaluated, options.seed));
-    if let Some(folder) = options.generated {
-        rows.push(folder_row(folder, evaluated)?);
-    }
+    let not_scored = match generated {
+        Some((row, not_scored)) => {
+            rows.push(row);
+            not_scored
+        }
+        None => Vec::new(),
+    };
     if !progress.next("scoring") {
         return Ok(None);
     }
@@ -282,6 +306,7 @@ pub fn evaluate_dances_with(
         split: options.split,
         table: evaluate(&input),
         novelty,
+        not_scored,
     };
     if let Some(dir) = options.report {
         if !progress.next("writing the report") {
@@ -572,24 +597,83 @@ fn random_segments(
         .collect()
 }
 
-/// The BVH files `<pair name>.bvh` of `folder`, one per song (missing ones are `None`).
-fn folder_row(folder: &Path, songs: &[TrainingPair]) -> Result<EvalRow> {
-    let motions = songs
+/// The row of the BVH files `<pair name>.bvh` of `folder`, one per song, and the songs whose
+/// file was not scored. An error naming `folder` when it is missing, not a folder, unreadable,
+/// or gives no dance to score.
+fn generated_dances(folder: &Path, songs: &[TrainingPair]) -> Result<(EvalRow, Vec<NotScored>)> {
+    match std::fs::metadata(folder) {
+        Ok(metadata) if !metadata.is_dir() => {
+            return Err(ModelError::io(
+                folder,
+                std::io::Error::new(
+                    std::io::ErrorKind::NotADirectory,
+                    "not a folder of generated dances",
+                ),
+            ));
+        }
+        Ok(_) => {}
+        Err(error) => return Err(ModelError::io(folder, error)),
+    }
+    std::fs::read_dir(folder).map_err(|error| ModelError::io(folder, error))?;
+    let mut not_scored = Vec::new();
+    let motions: Vec<Option<PointMotion>> = songs
         .iter()
         .map(|song| {
             let path = folder.join(format!("{}.bvh", song.name));
-            if !path.is_file() {
-                return Ok(None);
+            match generated_dance(&path) {
+                Ok(motion) => Some(PointMotion::from_bvh(&motion)),
+                Err(reason) => {
+                    not_scored.push(NotScored {
+                        song: song.name.clone(),
+                        file: path.display().to_string(),
+                        reason,
+                    });
+                    None
+                }
             }
-            let motion = Bvh::from_path(&path)?;
-            Ok(Some(PointMotion::from_bvh(&motion)))
         })
-        .collect::<Result<_>>()?;
-    Ok(EvalRow {
+        .collect();
+    if motions.iter().all(Option::is_none) {
+        return Err(ModelError::NothingScored {
+            path: folder.to_path_buf(),
+            reasons: not_scored
+                .iter()
+                .take(3)
+                .map(|n| format!("{}: {}", n.song, n.reason))
+                .chain((not_scored.len() > 3).then(|| format!("{} more", not_scored.len() - 3)))
+                .collect::<Vec<_>>()
+                .join("; "),
+        });
+    }
+    let row = EvalRow {
         name: format!("generated ({})", folder.display()),
         motions,
         stretched: Vec::new(),
-    })
+    };
+    Ok((row, not_scored))
+}
+
+/// The dance in the file `path`, or why it cannot be scored.
+fn generated_dance(path: &Path) -> std::result::Result<Bvh, String> {
+    let link = match std::fs::symlink_metadata(path) {
+        Ok(metadata) => metadata.file_type().is_symlink(),
+        Err(error) if error.kind() == std::io::ErrorKind::NotFound => {
+            return Err("no such file".into());
+        }
+        Err(error) => return Err(error.to_string()),
+    };
+    match std::fs::metadata(path) {
+        Ok(metadata) if !metadata.is_file() => Err("not a regular file".into()),
+        Ok(_) => Bvh::from_path(path).map_err(|error| error.to_string()),
+        Err(error) if link && error.kind() == std::io::ErrorKind::NotFound => {
+            Err("a dangling symbolic link".into())
+        }
+        #[cfg(unix)]
+        Err(error) if link && error.raw_os_error() == Some(libc::ELOOP) => {
+            Err("a symbolic link that loops".into())
+        }
+        Err(error) => Err(error.to_string()),
+    }
 }
 
 /// The copying figures of one dance's steps.
@@ -631,6 +715,12 @@ pub fn evaluation_text(evaluation: &DanceEvaluation) -> String {
             "  {:<12} {:>5.1} training dances a minute, unchanged stretches: median {:.1} bars, longest {:.1} bars\n",
             n.song, n.sequences_per_minute, n.median_copy_bars, n.longest_copy_bars
         ));
+    }
+    if !evaluation.not_scored.is_empty() {
+        text.push_str("\ngenerated dances not scored:\n");
+        for n in &evaluation.not_scored {
+            text.push_str(&format!("  {:<12} {}: {}\n", n.song, n.file, n.reason));
+        }
     }
     text
 }

@@ -86,15 +86,15 @@ impl Choreographer {
     }
 
     /// The model of `method` in the model directory `dir`; with `None`, the choreography
-    /// library if the directory has one, else the thesis network.
+    /// library if the directory has one, else the thesis network ([`methods_in`]: an error
+    /// naming both when it has neither).
     pub fn load(dir: impl AsRef<Path>, method: Option<Method>) -> Result<Choreographer> {
         let dir = dir.as_ref();
         let library_dir = choreography::library_dir(dir);
-        let method = method.unwrap_or(if Library::exists_in(&library_dir) {
-            Method::Choreography
-        } else {
-            Method::Thesis
-        });
+        let method = match method {
+            Some(method) => method,
+            None => methods_in(dir)?[0],
+        };
         Ok(match method {
             Method::Choreography => {
                 if !Library::exists_in(&library_dir) {
@@ -188,6 +188,45 @@ impl Choreographer {
             }
         }
     }
+}
+
+/// The thesis network's pointer file in a model directory.
+const THESIS_POINTER: &str = "MODEL";
+
+/// The generators the model directory `dir` holds, the choreography library first: never
+/// empty. [`ModelError::NoModel`] naming `dir` when it does not exist, is not a folder, or
+/// holds neither a choreography library (`choreography/library.json`) nor a thesis network
+/// (its `MODEL` pointer).
+pub fn methods_in(dir: impl AsRef<Path>) -> Result<Vec<Method>> {
+    let dir = dir.as_ref();
+    let no_model = |reason: &str| ModelError::NoModel {
+        path: dir.to_path_buf(),
+        reason: reason.to_string(),
+    };
+    match std::fs::metadata(dir) {
+        Err(error) if error.kind() == std::io::ErrorKind::NotFound => {
+            return Err(no_model("the folder does not exist"));
+        }
+        Err(error) => return Err(ModelError::io(dir, error)),
+        Ok(metadata) if !metadata.is_dir() => {
+            return Err(no_model("it is not a folder, and a model directory is one"));
+        }
+        Ok(_) => {}
+    }
+    let mut methods = Vec::new();
+    if Library::exists_in(choreography::library_dir(dir)) {
+        methods.push(Method::Choreography);
+    }
+    if dir.join(THESIS_POINTER).is_file() {
+        methods.push(Method::Thesis);
+    }
+    if methods.is_empty() {
+        return Err(no_model(
+            "neither a choreography library (choreography/library.json) nor a thesis network \
+             (a MODEL file); train one with `choreo train DATA -o DIR`",
+        ));
+    }
+    Ok(methods)
 }
 
 fn name_song(error: ModelError, audio: &Path) -> ModelError {

@@ -26,6 +26,7 @@ mod generator;
 pub mod tempo_checks;
 
 pub use ::metrics as dance_metrics;
+pub use atomic_file;
 pub use audio_features;
 pub use bvh;
 pub use choreography;
@@ -38,5 +39,5 @@ pub use choreography::DanceOptions;
 pub use error::{ErrorKind, ModelError, Result};
 pub use generator::{
     ANALYSIS_SAMPLE_RATE, Choreographer, GeneratedDance, Method, load_choreography_pairs,
-    train_choreography,
+    methods_in, train_choreography,
 };

@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 
 use choreo_model::audio_features::{
-    DecodeOptions, DecodeReport, FeatureConfig, check_sample_rate, features_from_file, load_mono,
-    stft_features,
+    DecodeOptions, DecodeReport, FeatureConfig, check_signal, features_from_file, load_mono,
+    sample_rate_argument, stft_features,
 };
 use pyo3::exceptions::{PyUserWarning, PyValueError};
 use pyo3::prelude::*;
@@ -50,8 +50,9 @@ const MONO: [Axis; 1] = [Axis::any("samples")];
 pub fn load_audio<'py>(
     py: Python<'py>,
     path: PathBuf,
-    sr: Option<u32>,
+    sr: Option<i64>,
 ) -> PyResult<(Bound<'py, PyAny>, u32)> {
+    let sr = sr.map(|sr| sample_rate(py, sr)).transpose()?;
     let (audio, report) = detached(py, || load_mono(&path, sr, &DecodeOptions::default()))?;
     warn_skipped_packets(py, &report)?;
     let length = audio.samples.len();
@@ -92,7 +93,8 @@ pub fn load_audio<'py>(
 /// Raises
 /// ------
 /// ValueError
-///     For a parameter out of range, an array that is not 1-D, or a dtype that is not real.
+///     For a parameter out of range, an array that is not 1-D or holds a NaN or an infinity,
+///     or a dtype that is not real.
 /// AudioFileNotFoundError, AudioError
 ///     For a missing or undecodable file.
 ///
@@ -105,13 +107,13 @@ pub fn load_audio<'py>(
 pub fn audio_features<'py>(
     py: Python<'py>,
     path_or_array: &Bound<'py, PyAny>,
-    sr: u32,
+    sr: i64,
     fps: u32,
     n_fft: usize,
     hop_length: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
     let config = FeatureConfig {
-        sample_rate: sr,
+        sample_rate: sample_rate(py, sr)?,
         fps,
         n_fft,
         hop_length,
@@ -125,6 +127,7 @@ pub fn audio_features<'py>(
     } else {
         let samples = float32_array(path_or_array, "path_or_array", &MONO)?;
         let samples = samples.as_slice()?;
+        checked_signal(py, "path_or_array", samples)?;
         detached(py, || stft_features(samples, &config))?
     };
     let shape = [features.frames, features.dim];
@@ -150,7 +153,8 @@ pub fn audio_features<'py>(
 /// Raises
 /// ------
 /// ValueError
-///     If ``rate`` is not a finite number > 0, or ``y`` is not a 1-D real array.
+///     If ``rate`` is not a finite number > 0, or ``y`` is not a 1-D real array of finite
+///     numbers.
 #[pyfunction]
 #[pyo3(signature = (y, rate))]
 pub fn time_stretch<'py>(
@@ -160,6 +164,7 @@ pub fn time_stretch<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let samples = float32_array(y, "y", &MONO)?;
     let samples = samples.as_slice()?;
+    checked_signal(py, "y", samples)?;
     let stretched = detached(py, || {
         choreo_model::audio_features::time_stretch(samples, rate)
     })?;
@@ -193,13 +198,13 @@ pub fn time_stretch<'py>(
 /// ------
 /// ValueError
 ///     For an ``sr`` outside 4000 to 384000 Hz, an unknown ``units``, or a ``y`` that is not
-///     a 1-D real array.
+///     a 1-D real array or holds a NaN or an infinity.
 #[pyfunction]
 #[pyo3(signature = (y, sr = 22_050, units = "frames"))]
 pub fn beat_track<'py>(
     py: Python<'py>,
     y: &Bound<'py, PyAny>,
-    sr: u32,
+    sr: i64,
     units: &str,
 ) -> PyResult<(f64, Bound<'py, PyAny>)> {
     if units != "frames" && units != "time" {
@@ -207,9 +212,12 @@ pub fn beat_track<'py>(
             "units: expected 'frames' or 'time', got {units:?}"
         )));
     }
-    check_sample_rate("sr", sr).map_err(|error| to_exception(py, error))?;
+    let sr = sample_rate(py, sr)?;
     let samples = float32_array(y, "y", &MONO)?;
     let samples = samples.as_slice()?;
+    // A NaN would give `(0.0, [])`, as if the signal had no beat: refused, as
+    // `audio_features` refuses it.
+    checked_signal(py, "y", samples)?;
     let beats = detached_infallible(py, || choreo_model::audio_features::beat_track(samples, sr))?;
     let count = beats.frames.len();
     let positions = if units == "time" {
@@ -219,6 +227,17 @@ pub fn beat_track<'py>(
         new_array(py, frames, &[count])?.into_any()
     };
     Ok((beats.tempo_bpm, positions))
+}
+
+/// The sample rate `sr=` as a `u32`, or a `ValueError` naming `sr` (a Python `int` can be
+/// negative or huge: pyo3's own conversion would raise `OverflowError`).
+fn sample_rate(py: Python<'_>, sr: i64) -> PyResult<u32> {
+    sample_rate_argument("sr", sr).map_err(|error| to_exception(py, error))
+}
+
+/// The signal `samples` (the argument `name`) is finite, or a `ValueError` naming it.
+fn checked_signal(py: Python<'_>, name: &'static str, samples: &[f32]) -> PyResult<()> {
+    check_signal(name, samples).map_err(|error| to_exception(py, error))
 }
 
 /// A `UserWarning` for each corrupt packet that lenient decoding skipped: the signal has a gap

@@ -294,21 +294,17 @@ impl Generators {
             )));
         };
         detached(py, || {
-            let has_library = choreo_model::choreography::Library::exists_in(
-                choreo_model::choreography::library_dir(&dir),
-            );
-            let has_thesis = dir.join("MODEL").is_file();
-            if !has_library && !has_thesis {
-                // Neither: the loader's error names what is missing.
-                Choreographer::load(&dir, None)?;
-            }
-            let load = |yes: bool, method| {
-                yes.then(|| Choreographer::load(&dir, Some(method)))
+            // Neither: the error names the directory and what it lacks.
+            let methods = choreo_model::methods_in(&dir)?;
+            let load = |method| {
+                methods
+                    .contains(&method)
+                    .then(|| Choreographer::load(&dir, Some(method)))
                     .transpose()
             };
             Ok::<_, choreo_model::ModelError>(Generators::Dir {
-                choreography: load(has_library, Method::Choreography)?,
-                thesis: load(has_thesis, Method::Thesis)?,
+                choreography: load(Method::Choreography)?,
+                thesis: load(Method::Thesis)?,
             })
         })
     }

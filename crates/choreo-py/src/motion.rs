@@ -207,6 +207,8 @@ impl Motion {
     }
 
     /// Writes the motion to ``path`` as BVH text, atomically (a reader never sees half a file).
+    /// A FIFO or a character device (``/dev/stdout``, ``/dev/null``) is written into as a
+    /// stream, never replaced; a folder or a socket is refused.
     #[pyo3(signature = (path, precision = 6))]
     fn write_bvh(&self, py: Python<'_>, path: PathBuf, precision: usize) -> PyResult<()> {
         detached(py, || self.bvh.save(&path, &write_options(precision)))

@@ -107,7 +107,8 @@ class Motion:
         """A motion of this skeleton from quaternions of shape
         ``(frames, len(rotating_joints), 4)``."""
     def write_bvh(self, path: _Path, precision: int = 6) -> None:
-        """Writes the motion as BVH text, atomically."""
+        """Writes the motion as BVH text, atomically; a FIFO or a character device
+        (``/dev/stdout``) is written into, never replaced."""
     def to_bvh_string(self, precision: int = 6) -> str:
         """The motion as BVH text."""
     def to_html(
