@@ -13,8 +13,9 @@
 //!   (best effort) so that the rename survives a power cut;
 //! - on any error, a writer that fails or panics included, the temporary file is removed and
 //!   the target is untouched; a process killed outright leaves its temporary file, which the
-//!   next write of the same target removes (Unix: see `stale.rs` for how a live writer's file
-//!   is told from a dead one's).
+//!   next write of the same target removes (on Unix: a writer holds an `flock` on its file
+//!   until the rename, which the kernel drops when it dies, and a file is removed only when
+//!   unlocked and its process id is not running).
 //!
 //! Only a regular file (or nothing) at the target is replaced. An existing FIFO or character
 //! device (`/dev/null`, a terminal), and a name of an open descriptor (`/dev/stdout`,
