@@ -7,8 +7,8 @@
 //! (`fuzz/make_seeds.py`). Loading ([`Library::from_files`], what `dance`, `eval` and Python's
 //! `Model.load` reach) may refuse the files but never panic or abort, and:
 //! - an error names one of the three files, or is about the library's skeleton;
-//! - what is accepted dances to a short click track without panicking, one step per beat and
-//!   finite motion when it dances at all;
+//! - what is accepted dances to a short click track without panicking; when it dances, its
+//!   steps follow each other beat by beat and its motion is the song's frames, all finite;
 //! - and writes back ([`Library::to_files`]) as files that load again to the same units and
 //!   graph.
 
@@ -35,8 +35,24 @@ pub fn check(data: &[u8]) {
         }
     };
     let song = click_track();
-    if let Ok(made) = dance(&library, song, &DanceOptions::default()) {
-        assert_eq!(made.steps.len(), song.intervals(), "not one step per beat");
+    let options = DanceOptions::default();
+    if let Ok(made) = dance(&library, song, &options) {
+        // One step per beat of the song as the library counts it (at half or double the
+        // tracked tempo when its units are that much slower or faster), each where the last
+        // ended; every frame of the song, finite.
+        assert!(!made.steps.is_empty(), "a dance without steps");
+        for pair in made.steps.windows(2) {
+            assert_eq!(
+                pair[0].song_s[1], pair[1].song_s[0],
+                "steps that leave a gap"
+            );
+        }
+        let frames = (song.duration_s * options.fps).ceil() as usize;
+        assert_eq!(
+            made.motion.motion.frame_count(),
+            frames,
+            "not the song's frames"
+        );
         assert!(
             made.motion.motion.values.iter().all(|v| v.is_finite()),
             "a dance with non-finite values"

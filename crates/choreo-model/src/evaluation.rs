@@ -748,6 +748,62 @@ mod tests {
         segments.iter().map(|s| s.frames).sum()
     }
 
+    /// A song of the split named `name` (its dance and samples do not matter here).
+    fn song(name: &str) -> TrainingPair {
+        let text = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation \
+                    Yrotation\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\nMOTION\nFrames: 2\n\
+                    Frame Time: 0.04\n0 0 0\n0 10 0\n";
+        TrainingPair {
+            name: name.into(),
+            motion: Bvh::parse(text).unwrap(),
+            samples: Vec::new(),
+            sample_rate: 22_050,
+        }
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn each_generated_dance_is_scored_or_reported_with_its_reason() {
+        let folder = tempfile::tempdir().unwrap();
+        let dir = folder.path();
+        song("good")
+            .motion
+            .save(dir.join("good.bvh"), &Default::default())
+            .unwrap();
+        std::os::unix::fs::symlink("nowhere.bvh", dir.join("dangling.bvh")).unwrap();
+        std::os::unix::fs::symlink("looping.bvh", dir.join("looping.bvh")).unwrap();
+        std::fs::create_dir(dir.join("folder.bvh")).unwrap();
+        std::fs::write(dir.join("broken.bvh"), "HIERARCHY\nROOT").unwrap();
+        let names = ["good", "missing", "dangling", "looping", "folder", "broken"];
+        let songs: Vec<TrainingPair> = names.iter().map(|name| song(name)).collect();
+        let (row, not_scored) = generated_dances(dir, &songs).unwrap();
+        let scored: Vec<bool> = row.motions.iter().map(Option::is_some).collect();
+        assert_eq!(scored, [true, false, false, false, false, false]);
+        let reasons: Vec<(&str, &str)> = not_scored
+            .iter()
+            .map(|n| (n.song.as_str(), n.reason.as_str()))
+            .collect();
+        assert_eq!(
+            &reasons[..4],
+            [
+                ("missing", "no such file"),
+                ("dangling", "a dangling symbolic link"),
+                ("looping", "a symbolic link that loops"),
+                ("folder", "not a regular file"),
+            ]
+        );
+        assert_eq!(reasons[4].0, "broken");
+        assert!(not_scored[4].file.ends_with("broken.bvh"));
+        // Nothing to score at all: an error naming the folder and the first reasons.
+        let error = generated_dances(dir, &songs[1..]).unwrap_err().to_string();
+        assert!(
+            error.contains("no generated dance could be scored")
+                && error.contains("missing: no such file")
+                && error.contains("2 more"),
+            "{error}"
+        );
+    }
+
     #[test]
     fn random_motion_never_takes_the_songs_own_dance() {
         let lengths = [50, 3, 80, 0, 20];
