@@ -442,13 +442,16 @@ fn the_f_measure_is_mir_evals() {
     for case in 0..40 {
         let period = 0.3 + 0.5 * next();
         let reference: Vec<f64> = (0..60).map(|i| 0.2 + period * f64::from(i)).collect();
-        let estimated: Vec<f64> = reference
-            .iter()
-            .filter(|_| next() > 0.1 * f64::from(case % 4))
-            .map(|&t| t + (next() - 0.5) * 0.2 + if case % 5 == 0 { period / 2.0 } else { 0.0 })
-            .chain((0..case % 7).map(|_| next() * 20.0))
-            .collect();
-        let mut estimated = estimated;
+        let mut estimated = Vec::new();
+        for &t in &reference {
+            if next() > 0.1 * f64::from(case % 4) {
+                let shift = if case % 5 == 0 { period / 2.0 } else { 0.0 };
+                estimated.push(t + (next() - 0.5) * 0.2 + shift);
+            }
+        }
+        for _ in 0..case % 7 {
+            estimated.push(next() * 20.0);
+        }
         estimated.sort_by(f64::total_cmp);
         cases.push((reference, estimated));
     }
