@@ -9,6 +9,15 @@
 #     scripts/real-music.sh OUT_DIR
 set -euo pipefail
 out=${1:?usage: real-music.sh OUT_DIR}
+# Already built: every song SOURCES.txt lists is there.
+all_there() {
+  [ -s "$out/SOURCES.txt" ] || return 1
+  while read -r wav _; do [ -s "$out/$wav" ] || return 1; done <"$out/SOURCES.txt"
+}
+if all_there; then
+  echo "real-music.sh: $(wc -l <"$out/SOURCES.txt") songs in $out (already built)"
+  exit 0
+fi
 mkdir -p "$out/debs"
 packages=(fretsonfire-songs-muldjord fretsonfire-songs-sectoid extremetuxracer-data pingus-data fb-music-high)
 (

@@ -384,7 +384,7 @@ pub fn dance(args: DanceArgs) -> Result<()> {
                     None => clips.push((&step.clip, 1)),
                 }
             }
-            clips.sort_by(|a, b| b.1.cmp(&a.1));
+            clips.sort_by_key(|c| std::cmp::Reverse(c.1));
             let list: Vec<String> = clips.iter().map(|(c, n)| format!("{c} {n}")).collect();
             eprintln!(
                 "{}: {} beats danced in {} beats a bar, units from {}",

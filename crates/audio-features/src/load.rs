@@ -82,6 +82,30 @@ fn stream_mono(
     options: &DecodeOptions,
     mut on_progress: impl FnMut(&[f32]),
 ) -> Result<(Audio, DecodeReport), AudioError> {
+    let mut samples = Vec::new();
+    let (report, rate) = stream_resampled(path, sample_rate, options, |chunk| {
+        samples.extend_from_slice(chunk);
+        on_progress(&samples);
+    })?;
+    let audio = Audio {
+        samples,
+        sample_rate: rate,
+    };
+    Ok((audio, report))
+}
+
+/// Decodes `path` to mono at `sample_rate` Hz (the file's own rate when `None`) and hands the
+/// samples to `on_samples` as they are resampled, keeping none of them: the memory of a stream
+/// of any length stays at a few chunks. Returns the decoder's report and the output rate.
+///
+/// # Errors
+/// See [`load_mono`].
+pub(crate) fn stream_resampled(
+    path: &Path,
+    sample_rate: Option<u32>,
+    options: &DecodeOptions,
+    mut on_samples: impl FnMut(&[f32]),
+) -> Result<(DecodeReport, u32), AudioError> {
     if let Some(rate) = sample_rate {
         check_sample_rate("sample_rate", rate)?;
     }
@@ -92,66 +116,10 @@ fn stream_mono(
         let mut resample_error = None;
         for message in receiver.iter() {
             match message {
-                Message::Start(info) => {
-                    match StreamResampler::new(
-                        info.sample_rate,
-                        sample_rate.unwrap_or(info.sample_rate),
-                    ) {
-                        Ok(created) => resampler = Some(created),
-                        Err(error) => {
-                            resample_error = Some(error);
-                            break;
-                        }
-                    }
-                }
-                Message::Chunk(chunk) => {
-                    if let Some(resampler) = resampler.as_mut() {
-                        resampler.push(&chunk);
-                        on_progress(resampler.output());
-                    }
-                }
-            }
-        }
-        drop(receiver);
-        let report = match decoder.join() {
-            Ok(result) => result?,
-            Err(panic) => std::panic::resume_unwind(panic),
-        };
-        if let Some(error) = resample_error {
-            return Err(error);
-        }
-        let resampler = resampler.ok_or_else(|| AudioError::NoSamples {
-            path: path.to_owned(),
-        })?;
-        let audio = Audio {
-            samples: resampler.finish(),
-            sample_rate: sample_rate.unwrap_or(report.source_sample_rate),
-        };
-        Ok((audio, report))
-    })
-}
-
-/// Decodes `path` to mono at `sample_rate` Hz and hands the samples to `on_samples` as they
-/// are resampled, keeping none of them: the memory of a stream of any length stays at a few
-/// chunks. Returns the decoder's report.
-///
-/// # Errors
-/// See [`load_mono`].
-pub(crate) fn stream_resampled(
-    path: &Path,
-    sample_rate: u32,
-    options: &DecodeOptions,
-    mut on_samples: impl FnMut(&[f32]),
-) -> Result<DecodeReport, AudioError> {
-    check_sample_rate("sample_rate", sample_rate)?;
-    let (sender, receiver) = mpsc::sync_channel::<Message>(CHANNEL_CHUNKS);
-    std::thread::scope(|scope| {
-        let decoder = scope.spawn(move || decode_batches(path, options, &sender));
-        let mut resampler: Option<StreamResampler> = None;
-        let mut resample_error = None;
-        for message in receiver.iter() {
-            match message {
-                Message::Start(info) => match StreamResampler::new(info.sample_rate, sample_rate) {
+                Message::Start(info) => match StreamResampler::new(
+                    info.sample_rate,
+                    sample_rate.unwrap_or(info.sample_rate),
+                ) {
                     Ok(created) => resampler = Some(created),
                     Err(error) => {
                         resample_error = Some(error);
@@ -178,7 +146,8 @@ pub(crate) fn stream_resampled(
             path: path.to_owned(),
         })?;
         on_samples(&resampler.finish());
-        Ok(report)
+        let rate = sample_rate.unwrap_or(report.source_sample_rate);
+        Ok((report, rate))
     })
 }
 

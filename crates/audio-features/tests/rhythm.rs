@@ -254,10 +254,13 @@ fn real_music_beats_and_metre_agree_with_madmom() {
     });
     let mut scores = Vec::new();
     let mut same_metre = 0;
+    // A song madmom finds no bar in (its downbeat tracker answers no downbeat) has no
+    // reference metre: it counts for the beats, not for the metre.
+    let with_metre = rows.iter().filter(|r| r.1.beats_per_bar > 0).count();
     eprintln!("song                               beat F  bpm (madmom, essentia)  metre (madmom)");
     for (name, reference, rhythm, beat_f) in &rows {
-        let same = rhythm.beats_per_bar == reference.beats_per_bar;
-        same_metre += usize::from(same);
+        let same = rhythm.beats_per_bar == reference.beats_per_bar || reference.beats_per_bar == 0;
+        same_metre += usize::from(same && reference.beats_per_bar > 0);
         scores.push(*beat_f);
         eprintln!(
             "{name:34} {beat_f:6.2}  {:5.1} ({:5.1}, {:5.1})  {} ({}){}",
@@ -266,14 +269,19 @@ fn real_music_beats_and_metre_agree_with_madmom() {
             reference.essentia_bpm,
             rhythm.beats_per_bar,
             reference.beats_per_bar,
-            if same { "" } else { "  different" }
+            match (same, reference.beats_per_bar) {
+                (_, 0) => "  (no reference metre)",
+                (true, _) => "",
+                (false, _) => "  different",
+            }
         );
     }
     scores.sort_by(f64::total_cmp);
     let median = scores[scores.len() / 2];
-    let metre_share = same_metre as f64 / rows.len() as f64;
+    let metre_share = same_metre as f64 / with_metre.max(1) as f64;
     eprintln!(
-        "{} songs: median beat F {median:.3}, metre as madmom's on {same_metre} ({:.1} %)",
+        "{} songs: median beat F {median:.3}, metre as madmom's on {same_metre} of the \
+         {with_metre} with one ({:.1} %)",
         rows.len(),
         100.0 * metre_share
     );
@@ -485,4 +493,27 @@ fn the_f_measure_is_mir_evals() {
         assert!((ours - their).abs() < 1e-9, "ours {ours} mir_eval {their}");
     }
     eprintln!("{} cases equal to mir_eval's", theirs.len());
+}
+
+/// Eight hours of audio is a defined answer: the file is refused as longer than the two hours
+/// the decoders allow (naming it and its length), before anything of that size is allocated;
+/// here a WAV whose header declares eight hours at 8 kHz of which one second is there.
+#[test]
+fn eight_hours_of_audio_is_refused_naming_its_length() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("eight-hours.wav");
+    let second: Vec<i16> = (0..8_000).map(|n| ((n % 80) as i16 - 40) * 500).collect();
+    test_support::write_wav_i16(&path, 8_000, 1, &second);
+    // The data chunk's size field (bytes 40..44 of a plain 44-byte header): 8 h of samples.
+    let mut bytes = std::fs::read(&path).unwrap();
+    assert_eq!(&bytes[36..40], b"data");
+    let declared: u32 = 8 * 3600 * 8_000 * 2;
+    bytes[40..44].copy_from_slice(&declared.to_le_bytes());
+    std::fs::write(&path, &bytes).unwrap();
+    let error = audio_features::rhythm::analyse_file(&path, &DecodeOptions::default())
+        .expect_err("eight hours are refused");
+    let message = error.to_string();
+    eprintln!("{message}");
+    assert!(message.contains("eight-hours.wav"), "{message}");
+    assert!(message.contains("28800"), "{message}");
 }

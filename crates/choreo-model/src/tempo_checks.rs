@@ -1,7 +1,8 @@
 //! The tempo checks of `choreo eval --report`: does the default generator's dance follow the
 //! beat of a song outside the training styles, and a change of tempo?
 //!
-//! - **Drum loop**: [`choreography::drums::drum_pattern`] at 140 bpm for 30 s, a style none of
+//! - **Drum loop**: a backbeat of [`audio_features::synthetic`], drums alone, at 140 bpm for
+//!   30 s, a style none of
 //!   the training songs has.
 //! - **Tempo change**: the first validation song's first 20 s, then its next 30 s slowed down
 //!   or sped up by one of the [`CHANGE_RATES`] (time-stretched, pitch kept): the beat jumps from one
@@ -79,7 +80,7 @@ pub fn tempo_checks(
     options: &DanceOptions,
 ) -> Result<Vec<TempoCheck>> {
     let beat = 60.0 / DRUM_BPM;
-    let drums = choreography::drums::drum_pattern(DRUM_SECONDS, DRUM_SAMPLE_RATE, |_| beat);
+    let drums = drum_loop(60.0 / beat, DRUM_SECONDS, DRUM_SAMPLE_RATE);
     let mut checks = vec![check(
         generator,
         &drums,
@@ -117,6 +118,16 @@ pub fn tempo_checks(
         )?);
     }
     Ok(checks)
+}
+
+/// A backbeat played by the drums alone (kick on 1 and 3, snare on 2 and 4, hi-hat eighths).
+fn drum_loop(bpm: f64, seconds: f64, sample_rate: u32) -> Vec<f32> {
+    use audio_features::synthetic::{Groove, SongSpec, synthesize};
+    synthesize(
+        &SongSpec::steady(Groove::Backbeat, bpm, seconds).drums_only(),
+        sample_rate,
+    )
+    .samples
 }
 
 /// Dances one song and measures how its beat was followed. `change`: when the tempo changes
@@ -309,7 +320,7 @@ mod tests {
         // figures have a reference outside the code under test.
         let generator = Choreographer::builtin(Method::Choreography).unwrap();
         let rate = 22_050;
-        let song = choreography::drums::drum_pattern(55.0, rate, |_| 0.6);
+        let song = drum_loop(100.0, 55.0, rate);
         let checks = tempo_checks(
             &generator,
             Some(("drums", &song, rate)),

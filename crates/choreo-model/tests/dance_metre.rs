@@ -6,6 +6,7 @@
 //!
 //! The built-in library's clips are the Dance-with-Melody training dances, named for their
 //! style (`DANCE_W_*` are the waltzes): the style of every step is read off its clip's name.
+//! Every dance also draws on more than one of them.
 
 use choreo_model::audio_features::synthetic::{beat_test_set, synthesize};
 use choreo_model::{Choreographer, DanceOptions, Method};
@@ -28,6 +29,8 @@ fn every_synthetic_song_is_danced_in_its_own_metre() {
             .iter()
             .filter(|s| s.clip.starts_with("DANCE_W"))
             .count();
+        let dances: std::collections::BTreeSet<&str> =
+            dance.steps.iter().map(|s| s.clip.as_str()).collect();
         let triple = song.beats_per_bar == 3;
         let right = if triple {
             dance.beats_per_bar == 3 && waltz_steps == dance.steps.len()
@@ -35,12 +38,21 @@ fn every_synthetic_song_is_danced_in_its_own_metre() {
             dance.beats_per_bar == 4 && waltz_steps == 0
         };
         eprintln!(
-            "{:38} {} beats a bar: danced in {}, {waltz_steps} of {} steps waltz{}",
+            "{:38} {} beats a bar: danced in {}, {waltz_steps} of {} steps waltz, from {} \
+             training dances{}",
             spec.name(),
             song.beats_per_bar,
             dance.beats_per_bar,
             dance.steps.len(),
+            dances.len(),
             if right { "" } else { "  WRONG" }
+        );
+        // Not one training dance copied through (the tango of the library is an island of
+        // its graph: a dance that started there would never leave it).
+        assert!(
+            dances.len() >= 2,
+            "{}: danced from {dances:?} only",
+            spec.name()
         );
         assert!(!dance.steps.is_empty(), "{}: no steps", spec.name());
         if !right {

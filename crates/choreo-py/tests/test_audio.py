@@ -97,7 +97,8 @@ def test_beat_track_finds_the_clicks_and_librosas_tempo() -> None:
     clicks[:: sr // 2] = 1.0  # a click every 0.5 s: 120 BPM
     tempo, beats = choreo.beat_track(clicks, sr=sr)
     their_tempo, _ = librosa.beat.beat_track(y=clicks, sr=sr)
-    assert tempo == pytest.approx(float(np.atleast_1d(their_tempo)[0]), abs=1.0)
+    # librosa's tempo is a whole autocorrelation lag (117.5 bpm here); ours is the beats' own.
+    assert tempo == pytest.approx(float(np.atleast_1d(their_tempo)[0]), rel=0.05)
     assert tempo == pytest.approx(120.0, abs=0.5)
     assert beats.dtype == np.int64
 

@@ -32,7 +32,6 @@
 #![warn(missing_docs)]
 
 mod clip;
-pub mod drums;
 mod error;
 mod exact_array;
 mod feet;

@@ -230,7 +230,7 @@ pub fn dance(library: &Library, song: &SongAnalysis, options: &DanceOptions) -> 
     if options.lock_feet {
         lock_feet_of(library, &mut rotations, &roots, options.fps);
     }
-    let motion = to_bvh(library, &rotations, &roots, options.fps)?;
+    let motion = to_bvh(library, rotations, &roots, options.fps)?;
     let steps = path
         .iter()
         .enumerate()
@@ -437,7 +437,19 @@ fn search(
     // in a library where none can (every unit a dead end: a damaged or tampered graph), any
     // unit there, or any at all. Never none, so that every later beat has a path to extend.
     let entry = {
-        let continuing = starts(0);
+        // A dance started in a training dance that no edge leaves (DANCE_T_5, the tango, is
+        // one: its nearest join to another dance is over 20 cm) stays in it to the end; it
+        // starts there only when nothing else can.
+        let open = open_clips(library);
+        let continuing: Vec<usize> = {
+            let all = starts(0);
+            let connected: Vec<usize> = all
+                .iter()
+                .copied()
+                .filter(|&u| open[library.units[u].clip])
+                .collect();
+            if connected.is_empty() { all } else { connected }
+        };
         let on_beat = |u: &usize| {
             let unit = &library.units[*u];
             unit.beats_per_bar == metre && unit.bar_position == bar_position(song, metre, 0)
@@ -451,7 +463,6 @@ fn search(
             (0..library.units.len()).collect()
         }
     };
-    let mut steps: Vec<Vec<State>> = Vec::with_capacity(intervals);
     let first: Vec<State> = entry
         .into_iter()
         .map(|unit| {
@@ -481,14 +492,18 @@ fn search(
         let pick = (options.seed % first.len() as u64) as usize;
         first = vec![first.swap_remove(pick)];
     }
-    steps.push(first);
+    // Only the last beat's states are kept whole; of the earlier ones, what the path is read back
+    // from (a two-hour song has 14 000 beats of 32 states, each carrying its recent units).
+    let mut layers: Vec<Vec<(usize, usize)>> = Vec::with_capacity(intervals);
+    layers.push(first.iter().map(|s| (s.unit, s.parent)).collect());
+    let mut frontier = first;
 
     for k in 1..intervals {
         let scorer = library
             .matcher
             .scorer(options.matching, &song.descriptors[k]);
         let position = bar_position(song, metre, k);
-        let previous = &steps[k - 1];
+        let previous = &frontier;
         let mut candidates = Vec::new();
         for (parent, state) in previous.iter().enumerate() {
             for edge in &library.graph.edges[state.unit] {
@@ -572,17 +587,30 @@ fn search(
             let state = previous[0].clone();
             candidates.push(State { parent: 0, ..state });
         }
-        steps.push(best(candidates, options.beam_width));
+        frontier = best(candidates, options.beam_width);
+        layers.push(frontier.iter().map(|s| (s.unit, s.parent)).collect());
     }
 
     let mut path = vec![0; intervals];
     let mut index = 0;
     for k in (0..intervals).rev() {
-        let state = &steps[k][index];
-        path[k] = state.unit;
-        index = state.parent;
+        let (unit, parent) = layers[k][index];
+        path[k] = unit;
+        index = parent;
     }
     path
+}
+
+/// Per clip of the library, whether an edge leads from one of its units into another clip.
+fn open_clips(library: &Library) -> Vec<bool> {
+    let mut open = vec![false; library.clips.len()];
+    for (unit, edges) in library.graph.edges.iter().enumerate() {
+        let clip = library.units[unit].clip;
+        if edges.iter().any(|e| library.units[e.to].clip != clip) {
+            open[clip] = true;
+        }
+    }
+    open
 }
 
 /// The `width` best states, at most one per unit (the best), best first.
@@ -744,20 +772,30 @@ fn smooth(rotations: &mut [Vec<DQuat>], roots: &mut [DVec3], sigma: f64) {
         };
         reflected.clamp(0, n - 1) as usize
     };
-    let source_rotations = rotations.to_vec();
+    // Frames are smoothed in place, in order: the originals of the `reach` frames behind the
+    // current one are kept aside (a two-hour dance has 190 000 frames; a copy of all of them
+    // would double the memory of the whole render).
     let source_roots = roots.to_vec();
+    let mut behind: std::collections::VecDeque<Vec<DQuat>> = std::collections::VecDeque::new();
     for f in 0..n {
-        let centre = &source_rotations[f as usize];
+        let centre = rotations[f as usize].clone();
+        let original = |other: usize, behind: &std::collections::VecDeque<Vec<DQuat>>| {
+            if other < f as usize {
+                behind[behind.len() - (f as usize - other)].clone()
+            } else if other == f as usize {
+                centre.clone()
+            } else {
+                rotations[other].clone()
+            }
+        };
         let mut root = DVec3::ZERO;
         let mut sums = vec![DQuat::from_xyzw(0.0, 0.0, 0.0, 0.0); centre.len()];
         let mut total = 0.0;
         for (k, &w) in (-reach..=reach).zip(&weights) {
             let other = at(f + k);
             root += source_roots[other] * w;
-            for (sum, (q, c)) in sums
-                .iter_mut()
-                .zip(source_rotations[other].iter().zip(centre))
-            {
+            let frame = original(other, &behind);
+            for (sum, (q, c)) in sums.iter_mut().zip(frame.iter().zip(&centre)) {
                 let aligned = if q.dot(*c) < 0.0 { -*q } else { *q };
                 *sum += aligned * w;
             }
@@ -766,6 +804,10 @@ fn smooth(rotations: &mut [Vec<DQuat>], roots: &mut [DVec3], sigma: f64) {
         roots[f as usize] = root / total;
         for (q, sum) in rotations[f as usize].iter_mut().zip(sums) {
             *q = sum.normalize();
+        }
+        behind.push_back(centre);
+        if behind.len() > reach as usize {
+            behind.pop_front();
         }
     }
 }
@@ -801,9 +843,10 @@ fn fade_weight(elapsed: f64, duration: f64) -> f64 {
 
 /// The BVH of the frames: the library's skeleton, rotations in [`ROTATION_ORDER`], the root's
 /// position channels carrying its world position.
-fn to_bvh(library: &Library, rotations: &[Vec<DQuat>], roots: &[DVec3], fps: f64) -> Result<Bvh> {
+fn to_bvh(library: &Library, rotations: Vec<Vec<DQuat>>, roots: &[DVec3], fps: f64) -> Result<Bvh> {
+    // Each frame's rotations are freed as they are converted.
     let values: Vec<f32> = rotations
-        .iter()
+        .into_iter()
         .flatten()
         .flat_map(|q| [q.x as f32, q.y as f32, q.z as f32, q.w as f32])
         .collect();

@@ -274,7 +274,7 @@ fn a_song_that_changes_tempo_is_followed_within_two_bars() {
     );
 }
 
-/// A drum loop at 140 bpm (see `choreography::drums`): not a
+/// A drum loop at 140 bpm (a backbeat of `audio_features::synthetic`, drums alone): not a
 /// style of the training data, danced with the built-in library.
 #[test]
 fn a_drum_loop_outside_the_training_styles_is_danced_on_its_beat() {
@@ -285,7 +285,12 @@ fn a_drum_loop_outside_the_training_styles_is_danced_on_its_beat() {
     let library = Library::load(builtin).unwrap();
     let beat = 60.0 / 140.0;
     let seconds = 30.0;
-    let signal = choreography::drums::drum_pattern(seconds, SR, |_| beat);
+    let spec = audio_features::synthetic::SongSpec::steady(
+        audio_features::synthetic::Groove::Backbeat,
+        60.0 / beat,
+        seconds,
+    );
+    let signal = audio_features::synthetic::synthesize(&spec.drums_only(), SR).samples;
     let song = analyse_song(&signal, SR, true).unwrap();
     let made = dance(&library, &song, &DanceOptions::default()).unwrap();
     let points = PointMotion::from_bvh(&made.motion);

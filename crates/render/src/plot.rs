@@ -21,14 +21,12 @@
 //! # Ok::<(), choreo_render::RenderError>(())
 //! ```
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, StrokeDash, Transform};
 
-use crate::atomic::write_file;
 use crate::error::{RenderError, Result};
 
 /// The bundled font: DejaVu Sans 2.37 (Bitstream Vera licence, `assets/fonts/`).
@@ -397,17 +395,7 @@ impl LinePlot {
 
     /// Writes the plot as a PNG at `path` (atomically).
     pub fn write_png(&self, path: &Path) -> Result<()> {
-        let bytes = self
-            .render()?
-            .encode_png()
-            .map_err(|error| RenderError::Png {
-                path: path.to_path_buf(),
-                message: error.to_string(),
-            })?;
-        write_file(path, |file| {
-            file.write_all(&bytes)
-                .map_err(|source| RenderError::io(path, source))
-        })
+        crate::sheet::write_png(&self.render()?, path)
     }
 
     fn x_extent(&self) -> (f64, f64) {

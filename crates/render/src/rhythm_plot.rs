@@ -3,16 +3,14 @@
 //!
 //! 1. the onset function the beats were tracked on, with the tracked beats (solid) and
 //!    downbeats (thick), and the reference beats and downbeats (dashed) when there are some;
-//! 2. the local tempo the tracker followed and the reference's, beats per minute over time;
+//! 2. the local tempo of the tracked beats and of the reference's, beats per minute over time;
 //! 3. the song's mean tempogram (its onset autocorrelation) over tempo, with the chosen tempo.
 
-use std::io::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use audio_features::rhythm::RhythmAnalysis;
 use tiny_skia::{Pixmap, PixmapPaint, Transform};
 
-use crate::atomic::write_file;
 use crate::error::{RenderError, Result};
 use crate::plot::{LinePlot, MarkerStyle, Markers, Series};
 
@@ -98,25 +96,32 @@ pub fn rhythm_plot(
             ));
     }
 
-    let local: Vec<(f64, f64)> = analysis
-        .track
-        .local_period
+    // Both tempi the same way: 60 over the mean interval of 8 beats (the tracker's own local
+    // period lies on a grid of 1 % steps).
+    let tracked_tempo = local_tempo(&rhythm.beats, from, to);
+    let reference_tempo = reference.map(|r| local_tempo(&r.beats, from, to));
+    let all: Vec<f64> = tracked_tempo
         .iter()
-        .filter(|(t, _)| (from..=to).contains(t))
-        .map(|&(t, period)| (t, 60.0 / period))
+        .chain(reference_tempo.iter().flatten())
+        .map(|p| p.1)
         .collect();
-    let mut tempo = LinePlot::new("local tempo")
+    let (lo, hi) = all
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    let mut tempo = LinePlot::new("local tempo (8 beats)")
         .x_label("time (s)")
         .y_label("bpm")
         .size(WIDTH, PANEL_HEIGHT)
         .x_range(from, to)
-        .series(Series::new("tracked", local, TRACKED));
-    if let Some(reference) = reference {
-        tempo = tempo.series(Series::new(
-            format!("{} (8 beats)", reference.name),
-            local_tempo(&reference.beats, from, to),
-            REFERENCE,
-        ));
+        .series(Series::new("tracked", tracked_tempo, TRACKED));
+    if lo.is_finite() && hi.is_finite() {
+        // At least ±10 %, so that a steady tempo reads as steady.
+        tempo = tempo.y_range((lo * 0.9).min(hi * 0.8), (hi * 1.1).max(lo * 1.2));
+    }
+    if let (Some(reference), Some(points)) = (reference, reference_tempo) {
+        tempo = tempo.series(Series::new(reference.name.clone(), points, REFERENCE));
     }
 
     let autocorrelation: Vec<(f64, f64)> = analysis
@@ -184,16 +189,7 @@ pub fn write_rhythm_plot(
     title: &str,
     window: (f64, f64),
 ) -> Result<()> {
-    let bytes = rhythm_plot(analysis, reference, title, window)?
-        .encode_png()
-        .map_err(|error| RenderError::Png {
-            path: PathBuf::from(path),
-            message: error.to_string(),
-        })?;
-    write_file(path, |file| {
-        file.write_all(&bytes)
-            .map_err(|source| RenderError::io(path, source))
-    })
+    crate::sheet::write_png(&rhythm_plot(analysis, reference, title, window)?, path)
 }
 
 #[cfg(test)]

@@ -112,7 +112,8 @@ pub fn write_frame_png(
     write_png(&FrameRenderer::new(scene, options)?.render(seconds), path)
 }
 
-fn write_png(pixmap: &Pixmap, path: &Path) -> Result<()> {
+/// `pixmap` written as a PNG at `path` (atomically).
+pub(crate) fn write_png(pixmap: &Pixmap, path: &Path) -> Result<()> {
     let bytes = pixmap.encode_png().map_err(|error| RenderError::Png {
         path: path.to_path_buf(),
         message: error.to_string(),

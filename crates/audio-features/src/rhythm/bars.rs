@@ -13,21 +13,25 @@
 //! at bar lines. So beat `i` resembles beat `i + L` more than its neighbours `i + L ± 1` when a
 //! bar spans `L` beats. For every feature the mean correlation `s(k)` of beats `k` apart gives
 //! the **lag contrast** `c(L) = s(L) - (s(L - 1) + s(L + 1)) / 2` (a peak, not merely a high
-//! value). Triple metre is `c(3)`; duple is the larger of `c(2)` and `c(4)`: a pattern that
-//! repeats every two beats (a backbeat, a four-on-the-floor with a clap on 2 and 4) repeats
-//! every four too. Only lags up to 4 count: the beat tracker has already chosen the beat
-//! level, and a lag of 6 is a peak of every duple pattern (the old estimator counted it as
-//! triple, and danced pop songs as waltzes).
+//! value). Triple metre is `c(3)`; duple is the largest of `c(2)`, `c(4)` and `c(8)`: a
+//! pattern that repeats every two beats (a backbeat, a four-on-the-floor with a clap on 2 and
+//! 4) repeats every four too, and Latin rhythms in eighth notes (the 3 + 3 + 2 tresillo) make
+//! `c(3)` positive but repeat by the bar of eight more. A lag of 6 does not count for triple:
+//! it is a peak of every duple pattern too (the estimator this one replaces counted it, and
+//! heard pop songs as waltzes); the beat level is chosen already, so a waltz's bar is 3 beats.
 //!
-//! Duple metre is 4 beats a bar unless each beat divides in three (6/8 counted in dotted
-//! quarters: two beats a bar): 2/4 and 4/4 are not told apart, and 4 is the common one.
-//! The division is 3 when the onsets at a third and two thirds of the beats outweigh the onset
-//! half-way.
+//! Duple metre is 4 beats a bar, or 2 in compound time (6/8 counted in dotted quarters) when
+//! three things agree: each beat divides in three (the onset function repeats more strongly at
+//! a third of the beat than at its half), nothing repeats after four beats that does not after
+//! two, and the beat is slow enough for a dotted quarter (100 bpm at most; above, a song in
+//! triplets is a shuffle in 4). 2/4 and 4/4 are not told apart: 4 is the common one.
 //!
-//! The **downbeat** is where the accent falls: each beat's accent is the sum of its z-scored
-//! low onset, bass energy, harmonic change (one minus the cosine between the chroma before and
-//! after the beat) and loudness rise, less half its "backbeat" (mid and high onset without a
-//! low one: a snare). A Viterbi path through the bar positions, which costs [`PHASE_JUMP`] to
+//! The **downbeat** is where the accent falls. Each beat's accent sums its z-scored low onset
+//! (the kick), a quarter of its bass energy, its harmonic change (one minus the cosine between
+//! the chroma before and after the beat, counted as much as the chroma is tonal: a noise burst
+//! changes the chroma too) and, at 0.7, the rise of its high bands over the whole beat (a crash
+//! cymbal, a new section; not a syncopated kick), less 0.7 of its "snare" (mid and high onset
+//! without a low one). A Viterbi path through the bar positions, which costs [`PHASE_JUMP`] to
 //! restart the bar anywhere other than after its last beat, puts the downbeats where the
 //! accents are, and follows a bar that the beat tracker shifted (a skipped or inserted beat).
 //!

@@ -8,16 +8,26 @@
 //! beat test set ([`crate::synthetic`]) that fails three ways: a four-on-the-floor whose open
 //! hi-hats sit on the off-beats is tracked on the off-beats (every beat 180° wrong); fast songs
 //! (140-176 bpm) are tracked at half their tempo and slow ones (70 bpm) at double; a change of
-//! tempo is missed. So:
+//! tempo is missed. Its beats also come 46 ms (two frames) after the onsets (measured on the
+//! test set and against madmom). So:
 //! - the onset function weighs the three registers of the frame flux: the kick and bass (low)
 //!   and the snare and chords (mid) mark the beat more than the hi-hats (high) do;
-//! - every periodicity of the tempogram, and its 2:1 and 3:2 relatives, is a candidate beat
-//!   level; each is tracked, and the level whose beats carry clearly more onset than the
-//!   points half-way between them wins (off-beat and 3:2 tracks fail that: half their beats
-//!   fall between the music's), under a broad prior around 110 bpm;
+//! - the flux is of compressed, not logarithmic, power (see [`super::frames`]): in dB the faint
+//!   low end of a hi-hat rises as much as a kick, and the off-beats won;
+//! - the tempogram's strongest periodicities and their 2:1, 3:1 and 3:2 relatives are the
+//!   candidate beat levels; each is tracked strictly at its period and scored in
+//!   `level_score`: how much more onset its beats carry than the song does on average (an
+//!   off-beat, 3:2 or double-time track has half its beats where the music has less), less how
+//!   much of its beats' typical onset is found again half-way between them or at their thirds
+//!   (a track at half the tempo, or at the bar, skips beats as strong as its own), under a
+//!   broad prior around 120 bpm; the metre decides between octaves (see [`super::analyse_frames`]);
 //! - the tempo is followed over time by a Viterbi path through the local tempograms, within a
 //!   factor 1.45 of the chosen level, that costs little to drift and something to jump;
-//! - the tracker's transition cost is measured against that local period.
+//! - the tracker's transition cost is measured against that local period, and against onset
+//!   peaks scaled to 1, so that sparse drums and dense mixes bend the period alike.
+//!
+//! The weights were set on the even-numbered cases of the test set and checked on the odd
+//! ones, on real music and on the shared ballroom songs (`tests/rhythm.rs`).
 
 use realfft::RealFftPlanner;
 
@@ -55,7 +65,8 @@ const LEVEL_WEIGHTS: [f64; 3] = [1.0, 1.0, 0.25];
 pub struct BeatTrack {
     /// Beat times, seconds, increasing.
     pub times: Vec<f64>,
-    /// The global tempo: 60 over the median beat interval, bpm (0 without beats).
+    /// The global tempo: 60 over the typical beat interval ([`typical_interval`]), bpm (0
+    /// without beats).
     pub tempo_bpm: f64,
     /// The local beat period the tracker followed, per local window: `(centre s, period s)`.
     pub local_period: Vec<(f64, f64)>,
@@ -282,7 +293,7 @@ impl Levels {
         let local = local_periods(&self.tempogram, level);
         let per_frame = per_frame_period(&self.tempogram.centres, &local, self.onset.len());
         let beat_frames = dynamic_programme(&self.onset, &per_frame, TIGHTNESS);
-        let times: Vec<f64> = beat_frames.iter().map(|&f| f as f64 / rate).collect();
+        let times = off_the_frame_grid(&beat_frames, rate);
         let tempo_bpm = typical_interval(&times).map_or(0.0, |p| 60.0 / p);
         BeatTrack {
             times,
@@ -318,6 +329,26 @@ pub fn track(frames: &FrameFeatures) -> BeatTrack {
             pulse_clarity: 0.0,
         },
     }
+}
+
+/// Beat times from beat frames, off the frame grid: each moved towards the mean of the five
+/// beats around it, by at most half a frame. The tracker's beats lie on the analysis frames
+/// (23 ms apart), so at 140 bpm the intervals alternate between 18 and 19 frames, 2.7 % apart,
+/// and a dance warped onto them would change speed every beat; a steady or gliding tempo is
+/// linear in the beat index, so the mean of five is exactly where the beat should be, and the
+/// half-frame bound keeps a sudden change of tempo where the frames put it.
+fn off_the_frame_grid(frames: &[usize], rate: f64) -> Vec<f64> {
+    let times: Vec<f64> = frames.iter().map(|&f| f as f64 / rate).collect();
+    let half_frame = 0.5 / rate;
+    (0..times.len())
+        .map(|i| {
+            if i < 2 || i + 2 >= times.len() {
+                return times[i];
+            }
+            let mean = times[i - 2..=i + 2].iter().sum::<f64>() / 5.0;
+            times[i] + (mean - times[i]).clamp(-half_frame, half_frame)
+        })
+        .collect()
 }
 
 /// The mean of the intervals between `times` that lie within 15 % of their median: the beat

@@ -31,8 +31,9 @@ const OCTAVE_MARGIN: f64 = 0.5;
 /// Weight of the metre's confidence against the beat level's score.
 const METRE_WEIGHT: f64 = 1.0;
 
-/// Fewer beats than this are no beat: a click or two, a fragment.
-pub const MIN_BEATS: usize = 4;
+/// Fewer beats than this are no beat: a click or two, a fragment (three beats, two equal
+/// intervals, are a pulse).
+pub const MIN_BEATS: usize = 3;
 /// Onsets that repeat at the beat less clearly than this (the song's mean tempogram at the
 /// beat period) are no beat: noise, or sound without a pulse.
 pub const MIN_PULSE_CLARITY: f64 = 0.1;
@@ -213,10 +214,11 @@ pub fn analyse_file(
 ) -> Result<(RhythmAnalysis, crate::DecodeReport), crate::AudioError> {
     let mut analyser = FrameAnalyser::new(ANALYSIS_SAMPLE_RATE);
     let mut samples = 0usize;
-    let report = crate::load::stream_resampled(path, ANALYSIS_SAMPLE_RATE, options, |chunk| {
-        samples += chunk.len();
-        analyser.push(chunk);
-    })?;
+    let (report, _) =
+        crate::load::stream_resampled(path, Some(ANALYSIS_SAMPLE_RATE), options, |chunk| {
+            samples += chunk.len();
+            analyser.push(chunk);
+        })?;
     let duration_s = samples as f64 / f64::from(ANALYSIS_SAMPLE_RATE);
     Ok((analyse_frames(analyser.finish(), duration_s), report))
 }

@@ -159,7 +159,8 @@ def beat_track(
     y: npt.ArrayLike, sr: int = 22050, *, units: Literal["time"]
 ) -> tuple[float, npt.NDArray[np.float64]]: ...
 
-class Rhythm(TypedDict):
+# What choreo.rhythm returns (a plain dict at runtime).
+class _Rhythm(TypedDict):
     tempo_bpm: float
     beats: npt.NDArray[np.float64]
     downbeats: npt.NDArray[np.float64]
@@ -169,7 +170,7 @@ class Rhythm(TypedDict):
     metre_confidence: float
     warnings: list[str]
 
-def rhythm(path_or_y: _Path | npt.ArrayLike, sr: int = 22050) -> Rhythm:
+def rhythm(path_or_y: _Path | npt.ArrayLike, sr: int = 22050) -> _Rhythm:
     """Beats, tempo, metre and downbeats (seconds) of a song file or a mono signal."""
 
 @final
