@@ -487,8 +487,17 @@ fn search(
     // the same dance from nearly every seed.
     let mut first = best(first, options.beam_width);
     if !first.is_empty() {
-        // Seed 0 starts with the best-matching unit, seeds 1, 2, ... with the next ones, so
-        // that nearby seeds never share a start.
+        // Seed 0 starts with the best-scoring unit, seeds 1, 2, ... with the next ones, so
+        // that nearby seeds never share a start: ranked as seed 0 ranks them, since each
+        // seed's own variation reorders them (seeds 1 and 2 once took the same start).
+        let rank = |unit: usize| {
+            match_score(0, unit) + uniform(0, 0, unit as u64) * options.variation_weight
+        };
+        first.sort_by(|a, b| {
+            rank(b.unit)
+                .total_cmp(&rank(a.unit))
+                .then(a.unit.cmp(&b.unit))
+        });
         let pick = (options.seed % first.len() as u64) as usize;
         first = vec![first.swap_remove(pick)];
     }
