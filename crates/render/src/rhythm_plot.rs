@@ -212,12 +212,30 @@ mod tests {
             (picture.width(), picture.height()),
             (WIDTH, 3 * PANEL_HEIGHT)
         );
-        // Not blank: the panels drew lines in the tracked colour.
-        let red = picture
-            .pixels()
-            .iter()
-            .filter(|p| p.red() > 150 && p.green() < 80 && p.blue() < 80)
-            .count();
-        assert!(red > 500, "{red} red pixels");
+        // Not blank: each panel drew lines in the tracked colour (the beats over the onset
+        // function, the tracked tempo, the chosen tempo over the tempogram).
+        let width = picture.width() as usize;
+        let rows_per_panel = PANEL_HEIGHT as usize;
+        let red_in_panel: Vec<usize> = (0..3)
+            .map(|panel| {
+                picture.pixels()
+                    [panel * rows_per_panel * width..(panel + 1) * rows_per_panel * width]
+                    .iter()
+                    // Reddish: a thin line's edges are blended with the white behind it.
+                    .filter(|p| {
+                        let (r, g, b) = (
+                            i32::from(p.red()),
+                            i32::from(p.green()),
+                            i32::from(p.blue()),
+                        );
+                        r > 120 && r - g > 60 && r - b > 60
+                    })
+                    .count()
+            })
+            .collect();
+        assert!(
+            red_in_panel.iter().all(|&red| red > 150),
+            "red pixels per panel: {red_in_panel:?}"
+        );
     }
 }
