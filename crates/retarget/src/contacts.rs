@@ -1,11 +1,12 @@
-//! When the source's feet are planted: per frame, how strongly each target ankle is pulled to
-//! where the (scaled) source ankle is.
+//! When the source's feet are planted, and how strongly a held foot is pulled to its place
+//! at each frame of a contact.
 //!
 //! The thresholds are the choreography crate's foot lock (`choreography::feet`: 4 cm above
 //! the lowest height, slower than 40 cm/s, 4 frames at least, faded over 6 frames) expressed
 //! in leg lengths (a 90 cm leg), so that they hold for a skeleton in metres or inches as well.
 
 use rotations::DVec3;
+use std::ops::Range;
 
 /// Height above the foot's low height below which it may be planted, in leg lengths.
 pub const CONTACT_HEIGHT: f64 = 4.0 / 90.0;
@@ -16,14 +17,13 @@ pub const MIN_CONTACT_FRAMES: usize = 4;
 /// Frames over which the pull fades in and out.
 pub const FADE_FRAMES: usize = 6;
 
-/// The pull (0 to 1) of every frame of one ankle track (world positions), with `up` the
-/// world's up direction, `leg` the leg length and `fps` the frame rate. The low height is the
-/// track's 10th percentile.
-pub fn contact_weights(track: &[DVec3], up: DVec3, leg: f64, fps: f64) -> Vec<f64> {
+/// The contacts of one ankle track (world positions): `first frame..frame after the last`,
+/// with `up` the world's up direction, `leg` the leg length and `fps` the frame rate. The
+/// low height is the track's 10th percentile.
+pub fn contacts(track: &[DVec3], up: DVec3, leg: f64, fps: f64) -> Vec<Range<usize>> {
     let frames = track.len();
-    let mut weights = vec![0.0; frames];
     if frames < MIN_CONTACT_FRAMES {
-        return weights;
+        return Vec::new();
     }
     let mut heights: Vec<f64> = track.iter().map(|p| p.dot(up)).collect();
     heights.sort_by(f64::total_cmp);
@@ -37,6 +37,7 @@ pub fn contact_weights(track: &[DVec3], up: DVec3, leg: f64, fps: f64) -> Vec<f6
             track[f].dot(up) <= low + CONTACT_HEIGHT * leg && speed < CONTACT_SPEED * leg
         })
         .collect();
+    let mut found = Vec::new();
     let mut f = 0;
     while f < frames {
         if !planted[f] {
@@ -48,13 +49,18 @@ pub fn contact_weights(track: &[DVec3], up: DVec3, leg: f64, fps: f64) -> Vec<f6
             f += 1;
         }
         if f - start >= MIN_CONTACT_FRAMES {
-            for (g, weight) in weights.iter_mut().enumerate().take(f).skip(start) {
-                let fade = ((g - start + 1) as f64).min((f - g) as f64) / (FADE_FRAMES + 1) as f64;
-                *weight = fade.min(1.0);
-            }
+            found.push(start..f);
         }
     }
-    weights
+    found
+}
+
+/// How strongly the foot is held at frame `frame` of `contact` (0 to 1): faded in over the
+/// first [`FADE_FRAMES`] frames and out over the last.
+pub fn hold(contact: &Range<usize>, frame: usize) -> f64 {
+    let from_start = (frame - contact.start + 1) as f64;
+    let to_end = (contact.end - frame) as f64;
+    (from_start.min(to_end) / (FADE_FRAMES + 1) as f64).min(1.0)
 }
 
 #[cfg(test)]
@@ -74,9 +80,13 @@ mod tests {
                 }
             })
             .collect();
-        let weights = contact_weights(&track, DVec3::Y, 0.9, fps);
-        assert_eq!(weights[15], 1.0);
-        assert!(weights[0] > 0.0 && weights[0] < 1.0, "faded in");
-        assert!(weights[40..].iter().all(|&w| w == 0.0));
+        let found = contacts(&track, DVec3::Y, 0.9, fps);
+        assert_eq!(found, vec![std::ops::Range { start: 0, end: 30 }]);
+        assert_eq!(hold(&found[0], 15), 1.0);
+        assert!(
+            hold(&found[0], 0) > 0.0 && hold(&found[0], 0) < 1.0,
+            "faded in"
+        );
+        assert!(hold(&found[0], 29) < 1.0, "faded out");
     }
 }

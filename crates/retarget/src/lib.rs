@@ -149,16 +149,33 @@ pub fn retarget(
             .expect("required parts are present")
     };
 
+    let world = source.world_positions();
+    let frames = world.frame_count;
     let source_rest = rest_positions(&source.skeleton);
     let target_rest = rest_positions(target);
-    let source_axes = body_axes(&source_rest, &correspondence.source_parts, Role::Source)?;
-    let target_axes = body_axes(&target_rest, &correspondence.target_parts, Role::Target)?;
+    // The target's axes from its rest pose (all it has); the source's up from its motion,
+    // because some skeletons' rest poses lie on their side (Bandai-Namco's bones run along
+    // their local X), and its left from the rest pose (only the facing of the whole dance
+    // depends on it).
+    let [hips, top, left, right] = axis_joints(&correspondence.target_parts);
+    let target_axes = body_axes(
+        target_rest[top] - target_rest[hips],
+        target_rest[left] - target_rest[right],
+        Role::Target,
+    )?;
+    let [hips, top, left, right] = axis_joints(&correspondence.source_parts);
+    let source_up = (0..frames).fold(DVec3::ZERO, |sum, f| {
+        sum + (world.position(f, top) - world.position(f, hips)).normalize_or_zero()
+    });
+    let source_axes = body_axes(
+        source_up,
+        source_rest[left] - source_rest[right],
+        Role::Source,
+    )?;
     let axes = DQuat::from_mat3(&(target_axes * source_axes.transpose())).normalize();
     let up = target_axes.col(1);
     let source_up = source_axes.col(1);
 
-    let world = source.world_positions();
-    let frames = world.frame_count;
     let source_joints = source.skeleton.joints.len();
     let source_leg = mean_leg_length(
         |f, j| world.position(f, j),
@@ -213,19 +230,6 @@ pub fn retarget(
         })
         .filter(|leg| driven[leg.upper] && driven[leg.lower])
         .collect();
-    let weights: Vec<Vec<f64>> = legs
-        .iter()
-        .map(|leg| {
-            if !options.hold_feet {
-                return vec![0.0; frames];
-            }
-            let track: Vec<DVec3> = (0..frames)
-                .map(|f| world.position(f, leg.source_foot))
-                .collect();
-            contacts::contact_weights(&track, source_up, source_leg, source.motion.fps())
-        })
-        .collect();
-
     let source_hips = source_part(Part::Hips);
     let mut poses = Vec::with_capacity(frames);
     for f in 0..frames {
@@ -236,21 +240,18 @@ pub fn retarget(
             axes,
         };
         let hips_at = axes * frame.positions[source_hips] * scale;
-        let mut desired = rig.world_rotations(&source_of, &frame);
-        let mut pose = rig.pose(&desired, hips_at);
-        for (leg, weights) in legs.iter().zip(&weights) {
-            let weight = weights[f];
-            if weight > 0.0 {
-                let source_step = frame.positions[leg.source_foot] - frame.positions[source_hips];
-                let held = pose.position[rig.hips] + axes * source_step * scale;
-                let goal = pose.position[leg.foot].lerp(held, weight);
-                rig.reach(&mut desired, &pose, *leg, goal);
+        poses.push(rig.pose(&rig.world_rotations(&source_of, &frame), hips_at));
+    }
+    if options.hold_feet {
+        for leg in &legs {
+            let track: Vec<DVec3> = (0..frames)
+                .map(|f| world.position(f, leg.source_foot))
+                .collect();
+            let fps = source.motion.fps();
+            for contact in contacts::contacts(&track, source_up, source_leg, fps) {
+                hold_foot(&rig, &mut poses, *leg, &contact, up);
             }
         }
-        if legs.iter().zip(&weights).any(|(_, w)| w[f] > 0.0) {
-            pose = rig.pose(&desired, hips_at);
-        }
-        poses.push(pose);
     }
 
     let lowest = lowest_foot(target, &correspondence, &poses, up);
@@ -270,6 +271,7 @@ pub fn retarget(
         &driven,
         scale,
         rig.translation,
+        axes,
     );
     Ok(Retargeted {
         bvh: Bvh {
@@ -278,6 +280,37 @@ pub fn retarget(
         },
         report,
     })
+}
+
+/// Holds the target's foot of `leg` in place over the frames of `contact` (one of the
+/// source's contacts): its ankle is pinned to the mean of its own horizontal positions over
+/// the contact (the height stays its own), as the choreography crate's foot lock does, by
+/// turning hip and knee. The pull fades in and out at the contact's ends.
+///
+/// Not `choreography::lock_feet` itself: that finds legs by name (a foot whose parent is the
+/// knee and grandparent the hip, so a twist bone between breaks it), takes Y as up and has
+/// centimetre thresholds; a foreign skeleton may be Z up in metres with twist bones. Its
+/// two-bone IK is reused.
+fn hold_foot(
+    rig: &Rig,
+    poses: &mut [transfer::Pose],
+    leg: Leg,
+    contact: &std::ops::Range<usize>,
+    up: DVec3,
+) {
+    let flat = |p: DVec3| p - up * p.dot(up);
+    let pin = contact.clone().fold(DVec3::ZERO, |sum, f| {
+        sum + flat(poses[f].position[leg.foot])
+    }) / contact.len() as f64;
+    for f in contact.clone() {
+        let pose = &poses[f];
+        let ankle = pose.position[leg.foot];
+        let goal = ankle + (pin - flat(ankle)) * contacts::hold(contact, f);
+        let mut desired = pose.world.clone();
+        rig.reach(&mut desired, pose, leg, goal);
+        let hips_at = pose.position[rig.hips];
+        poses[f] = rig.pose(&desired, hips_at);
+    }
 }
 
 /// Refuses motion whose values do not fit its skeleton or are not finite.
@@ -317,25 +350,32 @@ fn rest_positions(skeleton: &Skeleton) -> Vec<DVec3> {
     positions
 }
 
-/// The body's axes in the rest pose, snapped to the nearest world axes (skeletons are authored
-/// along them): columns left (right hip to left hip), up (hips to the highest of head, neck,
-/// chest and spine) and forward (left × up).
-fn body_axes(rest: &[DVec3], parts: &[Option<Part>], role: Role) -> Result<DMat3, RetargetError> {
-    let at = |part: Part| parts.iter().position(|p| *p == Some(part)).map(|j| rest[j]);
-    let hips = at(Part::Hips).expect("the hips are a required part");
+/// The joints that tell a body's axes: the hips, the highest of head, neck, chest and spine,
+/// and the left and right upper legs.
+fn axis_joints(parts: &[Option<Part>]) -> [usize; 4] {
+    let at = |part: Part| parts.iter().position(|p| *p == Some(part));
     let top = [Part::Head, Part::Neck, Part::Chest, Part::Spine]
         .into_iter()
-        .find_map(at)
-        .expect("the spine is a required part");
-    let left_hip = at(Part::Sided(Side::Left, UpperLeg)).expect("legs are required parts");
-    let right_hip = at(Part::Sided(Side::Right, UpperLeg)).expect("legs are required parts");
+        .find_map(at);
+    [
+        at(Part::Hips),
+        top,
+        at(Part::Sided(Side::Left, UpperLeg)),
+        at(Part::Sided(Side::Right, UpperLeg)),
+    ]
+    .map(|joint| joint.expect("hips, spine and legs are required parts"))
+}
+
+/// A body's world axes, snapped to the nearest world axes (skeletons and capture volumes are
+/// set up along them): columns left (right hip to left hip), up (hips to head) and forward
+/// (left × up).
+fn body_axes(up: DVec3, left: DVec3, role: Role) -> Result<DMat3, RetargetError> {
     let unclear = |what: &str| RetargetError::Skeleton {
         role,
-        problem: format!("has no clear {what} direction in its rest pose"),
+        problem: format!("has no clear {what} direction"),
     };
-    let up = snap(top - hips, None).ok_or_else(|| unclear("up (hips to head)"))?;
-    let left = snap(left_hip - right_hip, Some(up))
-        .ok_or_else(|| unclear("left (right hip to left hip)"))?;
+    let up = snap(up, None).ok_or_else(|| unclear("up (hips to head)"))?;
+    let left = snap(left, Some(up)).ok_or_else(|| unclear("left (right hip to left hip)"))?;
     Ok(DMat3::from_cols(left, up, left.cross(up)))
 }
 

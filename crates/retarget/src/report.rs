@@ -2,6 +2,7 @@
 
 use crate::mapping::{Correspondence, Matched};
 use bvh::Skeleton;
+use rotations::DQuat;
 use std::fmt;
 
 /// One target joint and the source joint it follows.
@@ -28,6 +29,10 @@ pub struct Report {
     /// The target joint whose position channels carry the travel; `None` when the hips and
     /// the joints above them have no position channels (the motion then stays in place).
     pub translation_joint: Option<String>,
+    /// The rotation from the source's world axes to the target's (identity when both are Y
+    /// up and face the same way): the source's world directions, turned by it, are the ones
+    /// the target's bones follow.
+    pub axes: DQuat,
 }
 
 impl Report {
@@ -38,6 +43,7 @@ impl Report {
         driven: &[bool],
         leg_ratio: f64,
         translation: Option<usize>,
+        axes: DQuat,
     ) -> Report {
         let mut pairs = Vec::new();
         let mut at_rest = Vec::new();
@@ -56,6 +62,7 @@ impl Report {
             at_rest,
             leg_ratio,
             translation_joint: translation.map(|j| target.joints[j].name.clone()),
+            axes,
         }
     }
 
