@@ -82,7 +82,7 @@ mod transfer;
 
 pub use error::{RetargetError, Role};
 pub use mapping::{MAX_JOINTS, Matched, map_from_toml};
-pub use names::{Limb, Part, Side, normalise};
+pub use names::{Limb, Part, Side, body_parts, normalise};
 pub use report::{Pair, Report};
 
 use bvh::{Bvh, Channel, Motion, Skeleton};

@@ -117,8 +117,8 @@ pub(crate) fn correspond(
     target: &Skeleton,
     map: &BTreeMap<String, String>,
 ) -> Result<Correspondence, RetargetError> {
-    let mut source_parts = names::label(source);
-    let mut target_parts = names::label(target);
+    let mut source_parts = names::body_parts(source);
+    let mut target_parts = names::body_parts(target);
     let mut source_of: Vec<Option<(usize, Matched)>> = vec![None; target.joints.len()];
     let mut source_used = vec![false; source.joints.len()];
 

@@ -187,7 +187,7 @@ fn sided(normalised: &str) -> Option<(Side, &'static [Limb])> {
 /// The hips are the first hips word in file order, the neck the first neck word below them,
 /// the head the first `head`; the spine chain is every spine word below the hips: its first
 /// joint is [`Part::Spine`], its last (when there are two or more) [`Part::Chest`].
-pub fn label(skeleton: &Skeleton) -> Vec<Option<Part>> {
+pub fn body_parts(skeleton: &Skeleton) -> Vec<Option<Part>> {
     let joints = &skeleton.joints;
     let mut parts: Vec<Option<Part>> = vec![None; joints.len()];
     let names: Vec<String> = joints.iter().map(|joint| normalise(&joint.name)).collect();
