@@ -33,6 +33,8 @@ enum Command {
     Train(commands::model::TrainArgs),
     /// Dance to a song: write a BVH file (with the built-in model unless --model is given).
     Dance(commands::model::DanceArgs),
+    /// Put a BVH dance on another skeleton (a Mixamo, CMU, Rigify, SMPL or any rig).
+    Retarget(commands::retarget::RetargetArgs),
     /// Score both generators and the controls on a data set with the field's dance metrics
     /// (liveliness, beat alignment, FID, jerk, foot skating, tempo following, travel).
     Eval(commands::model::EvalArgs),
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
         Command::Dataset(command) => commands::dataset::run(command),
         Command::Train(args) => commands::model::train(args),
         Command::Dance(args) => commands::model::dance(args),
+        Command::Retarget(args) => commands::retarget::run(args),
         Command::Eval(args) => commands::model::eval(args),
     };
     match result {

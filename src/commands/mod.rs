@@ -5,6 +5,7 @@ pub mod bvh;
 pub mod dataset;
 pub mod model;
 pub mod render;
+pub mod retarget;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -67,6 +67,14 @@ pub struct DanceArgs {
     /// The same seed and song give the same dance; another seed, another dance.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Dance as this character: a BVH file whose skeleton (hierarchy, offsets, channel
+    /// orders) the dance is retargeted onto; its frames are not used.
+    #[arg(long, value_name = "RIG.bvh")]
+    skeleton: Option<PathBuf>,
+    /// With --skeleton: a TOML file of `"target joint" = "source joint"` pairs for joint names
+    /// the built-in table does not know.
+    #[arg(long, value_name = "MAP.toml", requires = "skeleton")]
+    map: Option<PathBuf>,
     /// Say how the song was heard (tempo, metre and how sure) and what was chosen where the
     /// music left it open.
     #[arg(long, short)]
@@ -357,6 +365,14 @@ fn train_choreography_cli(args: &TrainArgs) -> Result<()> {
 /// Runs `choreo dance`.
 pub fn dance(args: DanceArgs) -> Result<()> {
     super::refuse_overwriting_input(&args.audio, &args.output)?;
+    if let Some(skeleton) = &args.skeleton {
+        super::refuse_overwriting_input(skeleton, &args.output)?;
+    }
+    let character = args
+        .skeleton
+        .as_deref()
+        .map(|skeleton| super::retarget::read_character(skeleton, args.map.as_deref()))
+        .transpose()?;
     let generator = load_generator(args.model.as_deref(), args.method)?;
     let options = DanceOptions {
         seed: args.seed,
@@ -372,6 +388,18 @@ pub fn dance(args: DanceArgs) -> Result<()> {
         .dance(&args.audio, &options)
         .with_context(|| format!("dancing to {}", args.audio.display()))?;
     spinner.finish_and_clear();
+    let dance = match (&character, &args.skeleton) {
+        (Some(character), Some(skeleton)) => {
+            let dance = character
+                .perform(dance)
+                .with_context(|| format!("putting the dance on {}", skeleton.display()))?;
+            if let (true, Some(report)) = (args.verbose, &dance.retargeted) {
+                super::retarget::print_report(skeleton, report);
+            }
+            dance
+        }
+        _ => dance,
+    };
     if args.verbose {
         for note in &dance.notes {
             eprintln!("{}: {note}", args.audio.display());

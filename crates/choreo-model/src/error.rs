@@ -122,6 +122,10 @@ pub enum ModelError {
     /// Motion handed to the `bvh` crate's editing functions (re-exported here) was refused.
     #[error(transparent)]
     Edit(#[from] bvh::EditError),
+    /// A dance could not be put on a character's skeleton (the error names the skeleton, the
+    /// joint and the problem).
+    #[error(transparent)]
+    Retarget(#[from] retarget::RetargetError),
     /// A picture, GIF, video or player page could not be made (the `render` crate, re-exported
     /// here).
     #[error(transparent)]
@@ -166,7 +170,9 @@ impl ModelError {
             | ModelError::Render(R::Decode(error)) => audio_kind(error),
             ModelError::Dataset(_) => ErrorKind::Dataset,
             ModelError::Shape { .. } | ModelError::Mismatch { .. } => ErrorKind::ModelInput,
-            ModelError::InvalidConfig(_) | ModelError::Edit(_) => ErrorKind::InvalidArgument,
+            ModelError::InvalidConfig(_) | ModelError::Edit(_) | ModelError::Retarget(_) => {
+                ErrorKind::InvalidArgument
+            }
             ModelError::Render(
                 R::ImageSize { .. }
                 | R::FrameRate(_)

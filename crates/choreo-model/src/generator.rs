@@ -66,6 +66,9 @@ pub struct GeneratedDance {
     /// How the song was heard and what was chosen where it was unclear (`choreo dance
     /// --verbose`; empty for the thesis network).
     pub notes: Vec<String>,
+    /// For a dance put on a character ([`Choreographer::dance_as`]): which of its joints
+    /// follow which of the dance's.
+    pub retargeted: Option<retarget::Report>,
 }
 
 /// A model that dances: the choreography library or the thesis network.
@@ -165,6 +168,7 @@ impl Choreographer {
                     steps: dance.steps,
                     beats_per_bar: dance.beats_per_bar,
                     notes: dance.notes,
+                    retargeted: None,
                 })
             }
             Choreographer::Thesis(model) => Ok(GeneratedDance {
@@ -172,6 +176,7 @@ impl Choreographer {
                 steps: Vec::new(),
                 beats_per_bar: 0,
                 notes: Vec::new(),
+                retargeted: None,
             }),
         }
     }
@@ -195,6 +200,7 @@ impl Choreographer {
                     steps: dance.steps,
                     beats_per_bar: dance.beats_per_bar,
                     notes: dance.notes,
+                    retargeted: None,
                 })
             }
             Choreographer::Thesis(model) => {
@@ -206,6 +212,7 @@ impl Choreographer {
                     steps: Vec::new(),
                     beats_per_bar: 0,
                     notes: Vec::new(),
+                    retargeted: None,
                 })
             }
         }

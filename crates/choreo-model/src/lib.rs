@@ -15,11 +15,14 @@
 //!
 //! Training: [`train_choreography`] builds the default generator's model from a data set;
 //! [`thesis::train_on_dataset`] trains the network. Evaluation: [`evaluation`] makes the dance
-//! metrics table of `choreo eval`. The building blocks are re-exported: [`bvh`], [`rotations`],
-//! [`audio_features`], [`dataset`], [`render`], [`dance_metrics`].
+//! metrics table of `choreo eval`. Retargeting: [`Choreographer::dance_as`] dances as a
+//! [`Character`] (any skeleton, crate [`retarget`]). The building blocks are re-exported:
+//! [`bvh`], [`rotations`], [`audio_features`], [`dataset`], [`render`], [`dance_metrics`],
+//! [`retarget`].
 #![warn(missing_docs)]
 
 mod builtin;
+mod character;
 pub mod error;
 pub mod evaluation;
 mod generator;
@@ -32,9 +35,11 @@ pub use bvh;
 pub use choreography;
 pub use dataset;
 pub use render;
+pub use retarget;
 pub use rotations;
 pub use thesis_lstm as thesis;
 
+pub use character::Character;
 pub use choreography::DanceOptions;
 pub use error::{ErrorKind, ModelError, Result};
 pub use generator::{
