@@ -1,10 +1,13 @@
 //! `choreo.Motion`: a BVH skeleton and its frames, with numpy views of its rotations and world
 //! positions. Every edit returns a new `Motion`; a `Motion` never changes.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use choreo_model::bvh::rotations::EulerOrder;
 use choreo_model::bvh::{Bvh, WriteOptions};
+use choreo_model::retarget::{self, RetargetOptions};
+use pyo3::exceptions::PyTypeError;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -204,6 +207,37 @@ impl Motion {
         let fps = fps.unwrap_or_else(|| self.bvh.motion.fps());
         let skeleton = &self.bvh.skeleton;
         detached(py, || Bvh::from_quaternions(skeleton, values, fps, order)).map(Motion::new)
+    }
+
+    /// This motion on another skeleton: ``skeleton`` is a :class:`Motion` (its frames are not
+    /// used) or the path of a BVH file. Joints are matched by the built-in name table (Mixamo,
+    /// CMU, Rigify, SMPL, Bandai-Namco, choreo); ``map`` (target joint name -> source joint
+    /// name) names any others and takes precedence. World bone directions are kept, the
+    /// root's travel is scaled by the leg ratio and the feet stand on the target's floor; a
+    /// skeleton without hips, spine or legs is a ``ValueError`` naming what is missing.
+    #[pyo3(signature = (skeleton, map = None))]
+    fn retarget(
+        &self,
+        py: Python<'_>,
+        skeleton: &Bound<'_, PyAny>,
+        map: Option<BTreeMap<String, String>>,
+    ) -> PyResult<Motion> {
+        let target = if let Ok(motion) = skeleton.cast::<Motion>() {
+            motion.get().bvh.skeleton.clone()
+        } else if let Ok(path) = skeleton.extract::<PathBuf>() {
+            detached(py, || Bvh::from_path(&path))?.skeleton
+        } else {
+            return Err(PyTypeError::new_err(
+                "skeleton must be a choreo.Motion or the path of a BVH file",
+            ));
+        };
+        let options = RetargetOptions {
+            map: map.unwrap_or_default(),
+            ..RetargetOptions::default()
+        };
+        let source = &self.bvh;
+        detached(py, || retarget::retarget(source, &target, &options))
+            .map(|retargeted| Motion::new(retargeted.bvh))
     }
 
     /// Writes the motion to ``path`` as BVH text, atomically (a reader never sees half a file).

@@ -107,6 +107,14 @@ class Motion:
     ) -> Motion:
         """A motion of this skeleton from quaternions of shape
         ``(frames, len(rotating_joints), 4)``."""
+    def retarget(
+        self,
+        skeleton: Motion | _Path,
+        map: Mapping[str, str] | None = None,
+    ) -> Motion:
+        """This motion on another skeleton (a Motion or a BVH file), joints matched by name
+        (``map``: target joint -> source joint for others); ``ValueError`` when it lacks hips,
+        spine or legs."""
     def write_bvh(self, path: _Path, precision: int = 6) -> None:
         """Writes the motion as BVH text, atomically; a FIFO or a character device
         (``/dev/stdout``) is written into, never replaced."""
