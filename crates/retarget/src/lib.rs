@@ -151,53 +151,15 @@ pub fn retarget(
 
     let world = source.world_positions();
     let frames = world.frame_count;
-    let source_rest = rest_positions(&source.skeleton);
     let target_rest = rest_positions(target);
-    // The target's axes from its rest pose (all it has); the source's up from its motion,
-    // because some skeletons' rest poses lie on their side (Bandai-Namco's bones run along
-    // their local X), and its left from the rest pose (only the facing of the whole dance
-    // depends on it).
-    let [hips, top, left, right] = axis_joints(&correspondence.target_parts);
-    let target_axes = body_axes(
-        target_rest[top] - target_rest[hips],
-        target_rest[left] - target_rest[right],
-        Role::Target,
-    )?;
-    let [hips, top, left, right] = axis_joints(&correspondence.source_parts);
-    let source_up = (0..frames).fold(DVec3::ZERO, |sum, f| {
-        sum + (world.position(f, top) - world.position(f, hips)).normalize_or_zero()
-    });
-    let source_axes = body_axes(
+    let Axes {
+        rotation: axes,
+        up,
         source_up,
-        source_rest[left] - source_rest[right],
-        Role::Source,
-    )?;
-    let axes = DQuat::from_mat3(&(target_axes * source_axes.transpose())).normalize();
-    let up = target_axes.col(1);
-    let source_up = source_axes.col(1);
-
-    let source_joints = source.skeleton.joints.len();
-    let source_leg = mean_leg_length(
-        |f, j| world.position(f, j),
-        frames,
-        &[Side::Left, Side::Right].map(|side| legs_of(side, &source_part)),
-    );
-    let target_leg = mean_leg_length(
-        |_, j| target_rest[j],
-        1,
-        &[Side::Left, Side::Right].map(|side| legs_of(side, &part)),
-    );
-    if !(source_leg > 0.0 && target_leg > 0.0) {
-        return Err(RetargetError::Skeleton {
-            role: if source_leg > 0.0 {
-                Role::Target
-            } else {
-                Role::Source
-            },
-            problem: "has legs of length zero".into(),
-        });
-    }
+    } = world_axes(&source.skeleton, &world, &target_rest, &correspondence)?;
+    let (source_leg, target_leg) = leg_lengths(&world, &target_rest, &correspondence)?;
     let scale = target_leg / source_leg;
+    let source_joints = source.skeleton.joints.len();
 
     let driven: Vec<bool> = (0..target.joints.len())
         .map(|t| {
@@ -348,6 +310,79 @@ fn rest_positions(skeleton: &Skeleton) -> Vec<DVec3> {
         positions.push(base + joint.offset);
     }
     positions
+}
+
+/// The world axes of both sides: the rotation from the source's to the target's, and each
+/// side's up direction.
+struct Axes {
+    rotation: DQuat,
+    up: DVec3,
+    source_up: DVec3,
+}
+
+/// The target's axes from its rest pose (all it has); the source's up from its motion,
+/// because some skeletons' rest poses lie on their side (Bandai-Namco's bones run along their
+/// local X), and its left from its rest pose (only the facing of the whole dance depends on
+/// it).
+fn world_axes(
+    source: &Skeleton,
+    world: &bvh::WorldPositions,
+    target_rest: &[DVec3],
+    correspondence: &Correspondence,
+) -> Result<Axes, RetargetError> {
+    let [hips, top, left, right] = axis_joints(&correspondence.target_parts);
+    let target_axes = body_axes(
+        target_rest[top] - target_rest[hips],
+        target_rest[left] - target_rest[right],
+        Role::Target,
+    )?;
+    let source_rest = rest_positions(source);
+    let [hips, top, left, right] = axis_joints(&correspondence.source_parts);
+    let source_up = (0..world.frame_count).fold(DVec3::ZERO, |sum, f| {
+        sum + (world.position(f, top) - world.position(f, hips)).normalize_or_zero()
+    });
+    let source_axes = body_axes(
+        source_up,
+        source_rest[left] - source_rest[right],
+        Role::Source,
+    )?;
+    Ok(Axes {
+        rotation: DQuat::from_mat3(&(target_axes * source_axes.transpose())).normalize(),
+        up: target_axes.col(1),
+        source_up: source_axes.col(1),
+    })
+}
+
+/// The source's leg length (over its motion) and the target's (in its rest pose); refuses
+/// legs of length zero.
+fn leg_lengths(
+    world: &bvh::WorldPositions,
+    target_rest: &[DVec3],
+    correspondence: &Correspondence,
+) -> Result<(f64, f64), RetargetError> {
+    let legs = |parts: &dyn Fn(Part) -> Option<usize>| {
+        [Side::Left, Side::Right]
+            .map(|side| legs_of(side, &|part| parts(part).expect("legs are required parts")))
+    };
+    let source_leg = mean_leg_length(
+        |f, j| world.position(f, j),
+        world.frame_count,
+        &legs(&|part| correspondence.source(part)),
+    );
+    let target_leg = mean_leg_length(
+        |_, j| target_rest[j],
+        1,
+        &legs(&|part| correspondence.target(part)),
+    );
+    for (leg, role) in [(source_leg, Role::Source), (target_leg, Role::Target)] {
+        if !(leg > 0.0 && leg.is_finite()) {
+            return Err(RetargetError::Skeleton {
+                role,
+                problem: "has legs of length zero".into(),
+            });
+        }
+    }
+    Ok((source_leg, target_leg))
 }
 
 /// The joints that tell a body's axes: the hips, the highest of head, neck, chest and spine,
