@@ -332,9 +332,12 @@ fn dance_skeleton_dances_as_the_mixamo_rig() {
         "mixamorig:LeftLeg",
         "mixamorig:LeftFoot",
     ) / leg(&plain, "LeftUpLeg", "LeftLeg", "LeftFoot");
-    if travel(&ws) > 5.0 {
-        assert!((travel(&wt) / (travel(&ws) * ratio) - 1.0).abs() < 0.05);
-    }
+    assert!(travel(&ws) > 5.0, "the dance travels {}", travel(&ws));
+    let scaled = travel(&wt) / (travel(&ws) * ratio);
+    assert!(
+        (scaled - 1.0).abs() < 0.05,
+        "travel x{scaled} of the leg-scaled dance's"
+    );
     // --map without --skeleton is refused by the argument parser.
     let output = choreo([
         OsStr::new("dance"),
