@@ -195,7 +195,8 @@ pub fn time_stretch<'py>(
 /// tempo : float
 ///     Global tempo in beats per minute (0.0 for a signal without a steady beat).
 /// beats : np.ndarray [shape=(m,)]
-///     Beat positions: int64 frame indices, or float64 seconds with ``units='time'``.
+///     Beat positions: int64 frame indices, or float64 seconds with ``units='time'`` (placed
+///     between the frames, on the onsets: within half a frame of the frame index).
 ///
 /// Raises
 /// ------

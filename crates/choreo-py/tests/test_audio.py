@@ -104,7 +104,10 @@ def test_beat_track_finds_the_clicks_and_librosas_tempo() -> None:
 
     tempo_again, times = choreo.beat_track(clicks, sr=sr, units="time")
     assert tempo_again == tempo
-    np.testing.assert_allclose(times, beats * 512 / sr, atol=1e-9)
+    # The times lie between the analysis frames (placed on the onsets), each within half a
+    # frame of its frame index.
+    assert times.shape == beats.shape
+    assert np.abs(times - beats * 512 / sr).max() <= 0.5 * 512 / sr + 1e-9
     # Every beat is a click (within 30 ms: the analysis frames are 23 ms apart).
     click_times = np.arange(0, 20, 0.5)
     assert len(times) >= 36
