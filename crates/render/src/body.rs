@@ -246,6 +246,86 @@ impl Body {
     }
 }
 
+/// One limb of a [`BodyShape`]: a tapered capsule around the bone from point `from` (the
+/// parent) to point `to`, with the radius at each end, in the figure's units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LimbShape {
+    /// The bone's parent point.
+    pub from: usize,
+    /// The bone's child point.
+    pub to: usize,
+    /// The radius at `from`.
+    pub from_radius: f32,
+    /// The radius at `to`.
+    pub to_radius: f32,
+}
+
+/// The head of a [`BodyShape`]: a ball of `radius` centred on point `base`, or halfway from
+/// `base` to `top` (the head's end) when there is one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadShape {
+    /// The head's point (the first point whose name contains `head`).
+    pub base: usize,
+    /// The farthest head-named point below the base, e.g. `Head End`.
+    pub top: Option<usize>,
+    /// The ball's radius.
+    pub radius: f32,
+}
+
+/// The volume the renderer draws around a figure's bones, for whoever builds real geometry
+/// from it (the glTF exporter's body mesh): the same limbs, radii and head as the pictures, so
+/// that a glTF viewer and choreo's player show one body.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyShape {
+    /// The figure's typical height (the median over frames of its height), which every
+    /// radius is a share of.
+    pub size: f32,
+    /// One capsule per drawn bone; bones inside the head have none.
+    pub limbs: Vec<LimbShape>,
+    /// The head, when a point is named like one.
+    pub head: Option<HeadShape>,
+}
+
+impl Figure {
+    /// The body drawn around this figure's bones: see [`BodyShape`].
+    ///
+    /// ```
+    /// use choreo_render::Figure;
+    ///
+    /// let figure = Figure::new(
+    ///     10.0,
+    ///     vec!["hip".into(), "knee".into(), "head".into()],
+    ///     vec![None, Some(0), Some(0)],
+    ///     vec![[0.0, 1.0, 0.0], [0.0, 0.5, 0.0], [0.0, 1.7, 0.0]],
+    /// )?;
+    /// let body = figure.body_shape();
+    /// assert_eq!(body.limbs.len(), 2);
+    /// assert_eq!(body.head.map(|head| head.base), Some(2));
+    /// # Ok::<(), choreo_render::RenderError>(())
+    /// ```
+    pub fn body_shape(&self) -> BodyShape {
+        let body = Body::of(self);
+        BodyShape {
+            size: body.size,
+            limbs: body
+                .limbs
+                .iter()
+                .map(|limb| LimbShape {
+                    from: limb.from,
+                    to: limb.to,
+                    from_radius: limb.from_radius,
+                    to_radius: limb.to_radius,
+                })
+                .collect(),
+            head: body.head.map(|head| HeadShape {
+                base: head.base,
+                top: head.top,
+                radius: head.radius,
+            }),
+        }
+    }
+}
+
 /// The bodies of a scene's figures.
 pub(crate) fn bodies(scene: &Scene<'_>) -> Vec<Body> {
     scene.figures().iter().map(Body::of).collect()

@@ -48,6 +48,7 @@ mod sheet;
 mod video;
 
 pub use audio::AudioClip;
+pub use body::{BodyShape, HeadShape, LimbShape};
 pub use camera::{
     Camera, CameraMode, CameraPath, FOLLOW_SMOOTHING_SECONDS, FOLLOW_WHEN_LARGER, Framing,
     ORBIT_SECONDS_PER_TURN, View, ground_grid,
