@@ -24,7 +24,7 @@ pub enum BvhCommand {
         /// The BVH file to read.
         input: PathBuf,
         /// The BVH file to write (written atomically; the input may be the same file); `-`
-        /// for standard output.
+        /// for standard output; a .glb or .gltf name writes glTF (a skinned figure).
         #[arg(value_parser = super::output_path)]
         output: PathBuf,
         /// Resample to this many frames per second (slerp for rotations), 0.1 to 10000.
@@ -45,6 +45,8 @@ pub enum BvhCommand {
         /// Decimals written per value, 0 to 15.
         #[arg(long, default_value_t = WriteOptions::default().precision, value_parser = parse_precision)]
         precision: usize,
+        #[command(flatten)]
+        gltf: super::GltfArgs,
     },
 }
 
@@ -83,6 +85,7 @@ pub fn run(command: BvhCommand) -> Result<()> {
             keep,
             drop,
             precision,
+            gltf,
         } => {
             let edits = Edits {
                 fps,
@@ -91,7 +94,7 @@ pub fn run(command: BvhCommand) -> Result<()> {
                 keep,
                 drop,
             };
-            convert(&input, &output, &edits, precision)
+            convert(&input, &output, &edits, precision, gltf)
         }
     }
 }
@@ -225,10 +228,16 @@ fn as_strs(list: &[String]) -> Vec<&str> {
     list.iter().map(String::as_str).collect()
 }
 
-fn convert(input: &Path, output: &Path, edits: &Edits, precision: usize) -> Result<()> {
+fn convert(
+    input: &Path,
+    output: &Path,
+    edits: &Edits,
+    precision: usize,
+    gltf: super::GltfArgs,
+) -> Result<()> {
     let bvh = Bvh::from_path(input)?;
     let bvh = apply(bvh, edits).with_context(|| format!("{}", input.display()))?;
-    bvh.save(output, &WriteOptions { precision })?;
+    super::write_motion(output, &bvh, &WriteOptions { precision }, gltf)?;
     eprintln!(
         "wrote {} ({} joints, {} frames at {:.3} fps)",
         output.display(),

@@ -6,6 +6,8 @@ pub mod dataset;
 pub mod model;
 pub mod render;
 
+use choreo_model::bvh::{Bvh, WriteOptions};
+use choreo_model::gltf::{Format, GltfOptions};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -46,6 +48,46 @@ pub fn refuse_overwriting_input(input: &Path, output: &Path) -> anyhow::Result<(
             "{}: the output is the input file; choose another output path",
             output.display()
         );
+    }
+    Ok(())
+}
+
+/// The glTF options of a command that writes motion (`-o dance.glb` / `-o dance.gltf`).
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct GltfArgs {
+    /// With a .glb or .gltf output: the skeleton and its animation alone, without the skinned
+    /// body mesh.
+    #[arg(long)]
+    no_mesh: bool,
+    /// With a .glb or .gltf output: glTF units (metres) per BVH unit, e.g. 0.01 for a BVH in
+    /// centimetres; 1 keeps the BVH's units.
+    #[arg(long, default_value_t = 1.0, value_name = "SCALE")]
+    gltf_scale: f64,
+}
+
+impl GltfArgs {
+    fn options(self) -> GltfOptions {
+        GltfOptions {
+            mesh: !self.no_mesh,
+            scale: self.gltf_scale,
+        }
+    }
+}
+
+/// Writes motion to `output` in the format its extension names: glTF for `.glb` and `.gltf`
+/// (the skinned figure, see `choreo_model::gltf`), BVH for anything else (standard output
+/// included). The one place where a command's motion output picks its format.
+pub fn write_motion(
+    output: &Path,
+    bvh: &Bvh,
+    bvh_options: &WriteOptions,
+    gltf: GltfArgs,
+) -> anyhow::Result<()> {
+    if Format::from_path(output).is_some() {
+        choreo_model::gltf::write_gltf(output, bvh, &gltf.options())?;
+    } else {
+        // The BVH writer's errors name the file.
+        bvh.save(output, bvh_options)?;
     }
     Ok(())
 }

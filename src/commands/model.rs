@@ -54,9 +54,12 @@ pub struct TrainArgs {
 pub struct DanceArgs {
     /// The song (wav, mp3, flac or ogg).
     audio: PathBuf,
-    /// The BVH file to write; `-` for standard output (a FIFO or a device is written into).
+    /// The BVH file to write; `-` for standard output (a FIFO or a device is written into);
+    /// a .glb or .gltf name writes glTF (a skinned figure).
     #[arg(short, long, value_parser = super::output_path)]
     output: PathBuf,
+    #[command(flatten)]
+    gltf: super::GltfArgs,
     /// A model directory from `choreo train`; the built-in model when absent.
     #[arg(long)]
     model: Option<PathBuf>,
@@ -395,10 +398,12 @@ pub fn dance(args: DanceArgs) -> Result<()> {
             );
         }
     }
-    dance
-        .motion
-        .save(&args.output, &choreo_model::bvh::WriteOptions::default())
-        .with_context(|| format!("writing {}", args.output.display()))?;
+    super::write_motion(
+        &args.output,
+        &dance.motion,
+        &choreo_model::bvh::WriteOptions::default(),
+        args.gltf,
+    )?;
     let line = format!(
         "wrote {} ({} frames at {} fps, {})",
         args.output.display(),

@@ -16,7 +16,7 @@
 //! Training: [`train_choreography`] builds the default generator's model from a data set;
 //! [`thesis::train_on_dataset`] trains the network. Evaluation: [`evaluation`] makes the dance
 //! metrics table of `choreo eval`. The building blocks are re-exported: [`bvh`], [`rotations`],
-//! [`audio_features`], [`dataset`], [`render`], [`dance_metrics`].
+//! [`audio_features`], [`dataset`], [`render`], [`gltf`] (glTF export), [`dance_metrics`].
 #![warn(missing_docs)]
 
 mod builtin;
@@ -31,6 +31,7 @@ pub use audio_features;
 pub use bvh;
 pub use choreography;
 pub use dataset;
+pub use gltf_export as gltf;
 pub use render;
 pub use rotations;
 pub use thesis_lstm as thesis;

@@ -72,23 +72,23 @@ pub enum GltfError {
     /// The GLB container could not be written.
     #[error("writing the GLB container: {0}")]
     Glb(String),
+    // The two variants below hold their cause in their message (a chain printer such as
+    // anyhow's `{:#}` would say it twice otherwise), as the BVH crate's errors do.
     /// Writing the file failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// The cause.
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// Another error, about the file at `path`.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     File {
         /// The file.
         path: PathBuf,
         /// The cause.
-        #[source]
-        source: Box<GltfError>,
+        error: Box<GltfError>,
     },
 }
 

@@ -208,13 +208,13 @@ pub fn write_gltf(path: impl AsRef<Path>, bvh: &bvh::Bvh, options: &GltfOptions)
     })?;
     let in_file = |error: GltfError| GltfError::File {
         path: path.to_path_buf(),
-        source: Box::new(error),
+        error: Box::new(error),
     };
     let bytes = to_gltf(bvh, options)
         .and_then(|document| document.to_bytes(format))
         .map_err(in_file)?;
-    atomic_file::write_atomic(path, bytes).map_err(|source| GltfError::Io {
+    atomic_file::write_atomic(path, bytes).map_err(|error| GltfError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }

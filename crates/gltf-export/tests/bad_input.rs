@@ -64,7 +64,7 @@ fn a_motion_without_frames_is_refused() {
         "no frames",
     );
     assert!(
-        matches!(error, GltfError::File { source, .. } if matches!(*source, GltfError::NoFrames))
+        matches!(error, GltfError::File { error, .. } if matches!(*error, GltfError::NoFrames))
     );
 }
 
