@@ -126,6 +126,9 @@ pub enum ModelError {
     /// here).
     #[error(transparent)]
     Render(#[from] render::RenderError),
+    /// Motion could not be written as glTF (the `gltf` module; the error names the file).
+    #[error(transparent)]
+    Gltf(#[from] gltf_export::GltfError),
 }
 
 /// What an error is about, for a binding that gives each its own exception class (choreo-py's
@@ -153,6 +156,17 @@ pub enum ErrorKind {
     Render,
 }
 
+/// A glTF export's error: a scale out of range or a file name that is not glTF is the
+/// caller's argument; anything else is about the motion or its file, like a BVH write's.
+fn gltf_kind(error: &gltf_export::GltfError) -> ErrorKind {
+    use gltf_export::GltfError as G;
+    match error {
+        G::File { error, .. } => gltf_kind(error),
+        G::Scale(_) | G::Extension { .. } => ErrorKind::InvalidArgument,
+        _ => ErrorKind::Bvh,
+    }
+}
+
 impl ModelError {
     /// What the error is about; with [`missing_path`](Self::missing_path), all a binding needs
     /// to choose its exception.
@@ -176,6 +190,7 @@ impl ModelError {
             // The song a video or player page is made with.
             ModelError::Render(R::Audio(_) | R::Io { .. }) => ErrorKind::Audio,
             ModelError::Render(_) => ErrorKind::Render,
+            ModelError::Gltf(error) => gltf_kind(error),
             _ => ErrorKind::Model,
         }
     }
@@ -196,6 +211,9 @@ impl ModelError {
                 Some(path)
             }
             ModelError::NoModel { path, .. } => Some(path),
+            ModelError::Gltf(gltf_export::GltfError::Io { path, error }) if not_found(error) => {
+                Some(path)
+            }
             ModelError::Audio(A::NotFound { path })
             | ModelError::Dataset(D::Audio {
                 source: A::NotFound { path },

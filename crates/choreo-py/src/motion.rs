@@ -214,6 +214,18 @@ impl Motion {
         detached(py, || self.bvh.save(&path, &write_options(precision)))
     }
 
+    /// Writes the motion to ``path`` as glTF 2.0, atomically: a ``.glb`` (binary) or a
+    /// ``.gltf`` (JSON with the buffer embedded), by the extension. The file holds the skeleton
+    /// as a skin, the motion as one animation and, with ``mesh``, a skinned body; positions
+    /// are the BVH's units times ``scale`` (glTF's unit is the metre: 0.01 for centimetres).
+    #[pyo3(signature = (path, mesh = true, scale = 1.0))]
+    fn write_gltf(&self, py: Python<'_>, path: PathBuf, mesh: bool, scale: f64) -> PyResult<()> {
+        let options = choreo_model::gltf::GltfOptions { mesh, scale };
+        detached(py, || {
+            choreo_model::gltf::write_gltf(&path, &self.bvh, &options)
+        })
+    }
+
     /// The motion as BVH text.
     #[pyo3(signature = (precision = 6))]
     fn to_bvh_string(&self, py: Python<'_>, precision: usize) -> PyResult<String> {

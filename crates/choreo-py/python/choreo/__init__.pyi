@@ -110,6 +110,10 @@ class Motion:
     def write_bvh(self, path: _Path, precision: int = 6) -> None:
         """Writes the motion as BVH text, atomically; a FIFO or a character device
         (``/dev/stdout``) is written into, never replaced."""
+    def write_gltf(self, path: _Path, mesh: bool = True, scale: float = 1.0) -> None:
+        """Writes the motion as glTF 2.0, atomically: ``.glb`` (binary) or ``.gltf`` (JSON,
+        buffer embedded) by the extension; a skin, one animation and, with ``mesh``, a skinned
+        body. Positions are the BVH's units times ``scale`` (0.01: centimetres to metres)."""
     def to_bvh_string(self, precision: int = 6) -> str:
         """The motion as BVH text."""
     def to_html(
