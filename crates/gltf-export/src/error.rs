@@ -11,6 +11,14 @@ pub enum GltfError {
     /// The motion has no frames: a glTF animation needs at least one keyframe.
     #[error("the motion has no frames (a glTF animation needs at least one)")]
     NoFrames,
+    /// The motion's frames do not have one value per channel of the skeleton.
+    #[error("the motion has {found} values per frame, the skeleton {expected} channels")]
+    ChannelCount {
+        /// The skeleton's channels.
+        expected: usize,
+        /// The motion's values per frame.
+        found: usize,
+    },
     /// A channel value of the motion is NaN or infinite.
     #[error("frame {frame}, joint {joint:?}: channel {channel} is {value} (not a finite number)")]
     NotFiniteValue {

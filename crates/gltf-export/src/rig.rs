@@ -165,7 +165,13 @@ fn check(bvh: &Bvh, scale: f64) -> Result<()> {
     if !(frame_time.is_finite() && frame_time > 0.0) {
         return Err(GltfError::FrameTime(frame_time));
     }
-    if bvh.motion.frame_count() == 0 || bvh.motion.channels != skeleton.channel_count() {
+    if bvh.motion.channels != skeleton.channel_count() {
+        return Err(GltfError::ChannelCount {
+            expected: skeleton.channel_count(),
+            found: bvh.motion.channels,
+        });
+    }
+    if bvh.motion.frame_count() == 0 {
         return Err(GltfError::NoFrames);
     }
     for joint in &skeleton.joints {

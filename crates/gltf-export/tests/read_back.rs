@@ -12,18 +12,8 @@ mod reader;
 use bvh::Bvh;
 use bvh::rotations::DVec3;
 use choreo_gltf::{Format, GltfOptions, to_gltf};
-use compare::{SHARE_OF_HEIGHT, height, max_error, point_names};
+use compare::{SHARE_OF_HEIGHT, SHARED_FILES as FILES, height, max_error, point_names};
 use reader::Loaded;
-
-/// The shared files: (path under the data folder, the scale to write them at).
-const FILES: [(&str, f64); 3] = [
-    ("bvh/misc/freebvh.bvh", 0.01),
-    ("bvh/misc/cmu_01_01.bvh", 1.0),
-    (
-        "bvh/bandai-namco/dataset-1_dance-short_normal_001.bvh",
-        0.01,
-    ),
-];
 
 fn shared_bvh(test: &str, relative: &str) -> Option<Bvh> {
     let path = test_support::shared_path(test, relative)?;

@@ -10,16 +10,7 @@ mod threejs;
 
 use bvh::Bvh;
 use choreo_gltf::{GltfOptions, write_gltf};
-use compare::{SHARE_OF_HEIGHT, height, max_error, point_names};
-
-const FILES: [(&str, f64); 3] = [
-    ("bvh/misc/freebvh.bvh", 0.01),
-    ("bvh/misc/cmu_01_01.bvh", 1.0),
-    (
-        "bvh/bandai-namco/dataset-1_dance-short_normal_001.bvh",
-        0.01,
-    ),
-];
+use compare::{SHARE_OF_HEIGHT, SHARED_FILES as FILES, height, max_error, point_names};
 
 /// About 40 frames spread over the motion, the first and the last among them.
 fn some_frames(count: usize) -> Vec<usize> {

@@ -9,6 +9,18 @@
 use bvh::Bvh;
 use bvh::rotations::DVec3;
 
+/// The shared files of three flavours, under the data folder, with the scale they are
+/// written at: Mixamo names (centimetres), CMU's ZYX order at 120 fps, Bandai-Namco's six
+/// channels per joint (centimetres).
+pub const SHARED_FILES: [(&str, f64); 3] = [
+    ("bvh/misc/freebvh.bvh", 0.01),
+    ("bvh/misc/cmu_01_01.bvh", 1.0),
+    (
+        "bvh/bandai-namco/dataset-1_dance-short_normal_001.bvh",
+        0.01,
+    ),
+];
+
 /// 1e-3 of the figure's height: the bar for an independent reader.
 pub const SHARE_OF_HEIGHT: f64 = 1e-3;
 
