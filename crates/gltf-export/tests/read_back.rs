@@ -215,6 +215,97 @@ fn the_body_mesh_is_weighted_to_its_bones_and_encloses_the_skeleton() {
     }
 }
 
+/// glTF skinning, done here: each vertex is the weighted sum of its joints' world transforms
+/// applied to the inverse bind matrix times the vertex. At every 50th frame, a vertex moved by
+/// one joint alone keeps its distance to that joint (the body is rigid along a bone), and the
+/// skinned body's box holds every joint that moves it.
+#[test]
+fn the_skinned_body_follows_its_bones() {
+    for (relative, scale) in FILES {
+        let Some(bvh) = shared_bvh("the_skinned_body_follows", relative) else {
+            return;
+        };
+        let options = GltfOptions {
+            scale,
+            ..GltfOptions::default()
+        };
+        let loaded = written(&bvh, &options, Format::Binary);
+        let mesh = loaded.mesh().unwrap();
+        let (skin_joints, inverse_bind) = loaded.skin();
+        let rest = loaded.rest_positions();
+        let tolerance = SHARE_OF_HEIGHT * height(&bvh) * scale;
+        let times: Vec<f32> = loaded.times().into_iter().step_by(50).collect();
+        let bind = |joint: usize, v: DVec3| {
+            let m = inverse_bind[joint].map(|column| column.map(f64::from));
+            DVec3::new(m[0][0], m[0][1], m[0][2]) * v.x
+                + DVec3::new(m[1][0], m[1][1], m[1][2]) * v.y
+                + DVec3::new(m[2][0], m[2][1], m[2][2]) * v.z
+                + DVec3::new(m[3][0], m[3][1], m[3][2])
+        };
+        let mut rigid = 0;
+        let mut worst: f64 = 0.0;
+        for world in loaded.world_transforms(&times) {
+            let (mut low, mut high) =
+                (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+            for (vertex, (&v, (set, weights))) in mesh
+                .positions
+                .iter()
+                .zip(mesh.joints.iter().zip(&mesh.weights))
+                .enumerate()
+            {
+                let mut skinned = DVec3::ZERO;
+                for (&joint, &weight) in set.iter().zip(weights) {
+                    let node = skin_joints[joint as usize];
+                    let (position, rotation) = world[node];
+                    skinned += (position + rotation * bind(joint as usize, v)) * f64::from(weight);
+                }
+                low = low.min(skinned);
+                high = high.max(skinned);
+                if weights[0] == 1.0 {
+                    let node = skin_joints[set[0] as usize];
+                    let moved = (skinned - world[node].0).length();
+                    let at_rest = (v - rest[node]).length();
+                    worst = worst.max((moved - at_rest).abs());
+                    assert!(
+                        (moved - at_rest).abs() < tolerance,
+                        "{relative}: vertex {vertex}"
+                    );
+                    rigid += 1;
+                }
+            }
+            for &joint in set_joints(&mesh).iter() {
+                let p = world[skin_joints[joint]].0;
+                assert!(
+                    p.cmpge(low - tolerance).all() && p.cmple(high + tolerance).all(),
+                    "{relative}: joint {joint} at {p} outside the skinned body {low}..{high}"
+                );
+            }
+        }
+        println!(
+            "{relative}: {rigid} rigid vertex positions, largest change of length {worst:.2e}"
+        );
+        assert!(rigid > 0);
+    }
+}
+
+/// The joints some vertex has weight on.
+fn set_joints(mesh: &reader::Mesh) -> Vec<usize> {
+    let mut joints: Vec<usize> = mesh
+        .joints
+        .iter()
+        .zip(&mesh.weights)
+        .flat_map(|(set, weights)| {
+            set.iter()
+                .zip(weights)
+                .filter(|(_, w)| **w > 0.0)
+                .map(|(j, _)| *j as usize)
+        })
+        .collect();
+    joints.sort_unstable();
+    joints.dedup();
+    joints
+}
+
 fn bounds(points: &[DVec3]) -> (DVec3, DVec3) {
     points.iter().fold(
         (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),

@@ -126,17 +126,29 @@ impl Loaded {
 
     /// The world position of every node at each of `times` (seconds).
     pub fn world_positions(&self, times: &[f32]) -> Vec<Vec<DVec3>> {
-        self.world_positions_with(&self.tracks(), times)
+        self.world_transforms_with(&self.tracks(), times)
+            .into_iter()
+            .map(|frame| frame.into_iter().map(|(position, _)| position).collect())
+            .collect()
+    }
+
+    /// The world transform (position, rotation) of every node at each of `times`.
+    pub fn world_transforms(&self, times: &[f32]) -> Vec<Vec<(DVec3, DQuat)>> {
+        self.world_transforms_with(&self.tracks(), times)
     }
 
     /// The world position of every node with its own transform alone (no animation): the
     /// bind pose.
     pub fn rest_positions(&self) -> Vec<DVec3> {
         let none = vec![Tracks::default(); self.document.nodes().count()];
-        self.world_positions_with(&none, &[0.0]).remove(0)
+        self.world_transforms_with(&none, &[0.0])
+            .remove(0)
+            .into_iter()
+            .map(|(position, _)| position)
+            .collect()
     }
 
-    fn world_positions_with(&self, tracks: &[Tracks], times: &[f32]) -> Vec<Vec<DVec3>> {
+    fn world_transforms_with(&self, tracks: &[Tracks], times: &[f32]) -> Vec<Vec<(DVec3, DQuat)>> {
         let parents = self.parents();
         let rest: Vec<(DVec3, DQuat)> = self
             .document
@@ -192,7 +204,7 @@ impl Loaded {
                         None => (translation, rotation),
                     };
                 }
-                world.into_iter().map(|(position, _)| position).collect()
+                world
             })
             .collect()
     }
