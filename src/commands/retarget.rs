@@ -16,9 +16,12 @@ pub struct RetargetArgs {
     /// result takes (its frames are not used).
     #[arg(long, value_name = "RIG.bvh")]
     onto: PathBuf,
-    /// The BVH file to write; `-` for standard output.
+    /// The file to write: BVH, or glTF for `.glb`/`.gltf` (the skinned figure); `-` for BVH on
+    /// standard output.
     #[arg(short, long, value_parser = super::output_path)]
     output: PathBuf,
+    #[command(flatten)]
+    gltf: super::GltfArgs,
     /// A TOML file of `"target joint" = "source joint"` pairs for names the built-in table
     /// (Mixamo, CMU, Rigify, SMPL, Bandai-Namco, choreo) does not know; they take precedence.
     #[arg(long, value_name = "MAP.toml")]
@@ -67,10 +70,12 @@ pub fn run(args: RetargetArgs) -> Result<()> {
     if args.verbose {
         print_report(&args.onto, &retargeted.report);
     }
-    retargeted
-        .bvh
-        .save(&args.output, &WriteOptions::default())
-        .with_context(|| format!("writing {}", args.output.display()))?;
+    super::write_motion(
+        &args.output,
+        &retargeted.bvh,
+        &WriteOptions::default(),
+        args.gltf,
+    )?;
     let report = &retargeted.report;
     super::say(
         &args.output,

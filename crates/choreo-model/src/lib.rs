@@ -17,8 +17,8 @@
 //! [`thesis::train_on_dataset`] trains the network. Evaluation: [`evaluation`] makes the dance
 //! metrics table of `choreo eval`. Retargeting: [`Choreographer::dance_as`] dances as a
 //! [`Character`] (any skeleton, crate [`retarget`]). The building blocks are re-exported:
-//! [`bvh`], [`rotations`], [`audio_features`], [`dataset`], [`render`], [`dance_metrics`],
-//! [`retarget`].
+//! [`bvh`], [`rotations`], [`audio_features`], [`dataset`], [`render`], [`gltf`] (glTF
+//! export), [`retarget`], [`dance_metrics`].
 #![warn(missing_docs)]
 
 mod builtin;
@@ -34,6 +34,7 @@ pub use audio_features;
 pub use bvh;
 pub use choreography;
 pub use dataset;
+pub use gltf_export as gltf;
 pub use render;
 pub use retarget;
 pub use rotations;
