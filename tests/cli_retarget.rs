@@ -113,6 +113,28 @@ fn retarget_puts_a_real_dance_on_a_mixamo_rig_and_reports_the_pairs() {
             .frames()
             .any(|f| (f[start] - first[0]).abs() > 10.0)
     );
+
+    // -o .glb writes the retargeted figure as glTF (a binary GLB).
+    let glb = dir.path().join("on_mixamo.glb");
+    ok([
+        OsStr::new("retarget"),
+        dance.as_os_str(),
+        "--onto".as_ref(),
+        rig.as_os_str(),
+        "-o".as_ref(),
+        glb.as_os_str(),
+    ]);
+    let bytes = std::fs::read(&glb).unwrap();
+    assert_eq!(&bytes[..4], b"glTF", "a GLB file");
+    let document = gltf::Gltf::from_slice(&bytes).expect("a valid glTF");
+    let names: Vec<String> = document
+        .nodes()
+        .filter_map(|node| node.name().map(str::to_string))
+        .collect();
+    assert!(
+        names.iter().any(|n| n == "mixamorig:LeftUpLeg"),
+        "{names:?}"
+    );
 }
 
 /// The shared Mixamo rig with its left foot renamed to something no table knows.
