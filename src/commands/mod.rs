@@ -5,6 +5,7 @@ pub mod bvh;
 pub mod dataset;
 pub mod model;
 pub mod render;
+pub mod retarget;
 
 use choreo_model::bvh::{Bvh, WriteOptions};
 use choreo_model::gltf::{Format, GltfOptions};
