@@ -3,6 +3,7 @@
 use anyhow::{Context, Result};
 use choreo_model::bvh::rotations::DVec3;
 use choreo_model::dataset::Split;
+use choreo_model::dataset::bvh_pairs::{BvhImportOptions, DEFAULT_FPS as BVH_FPS, list_pairs};
 use choreo_model::dataset::dance_with_melody::{
     DRAWING_PARENTS, DRAWING_POINT_COUNT, FPS, ImportOptions, ImportedSequence, POINT_COUNT,
     SequenceQuality, drawing_points, import, list_sequences,
@@ -51,6 +52,10 @@ fn split_parser() -> impl TypedValueParser<Value = Split> {
 pub enum Source {
     /// Tang et al. 2018, "Dance with Melody": 23 point positions per frame at 25 fps.
     DanceWithMelody,
+    /// A folder of NAME.bvh + NAME.{wav,flac,ogg,mp3} pairs of any skeleton and frame rate
+    /// (optional NAME.toml: style, audio_offset_s, split), retargeted onto the library's
+    /// skeleton at 25 fps.
+    Bvh,
 }
 
 /// Arguments of `choreo dataset import`.
@@ -74,6 +79,7 @@ pub fn run(command: DatasetCommand) -> Result<()> {
     match command {
         DatasetCommand::Import(args) => match args.source {
             Source::DanceWithMelody => import_dance_with_melody(&args),
+            Source::Bvh => import_bvh(&args),
         },
         DatasetCommand::Subset(args) => subset(&args),
     }
@@ -90,6 +96,55 @@ fn subset(args: &SubsetArgs) -> Result<()> {
             .display(),
         manifest.pairs.len(),
         args.data.display()
+    );
+    Ok(())
+}
+
+fn import_bvh(args: &ImportArgs) -> Result<()> {
+    if args.contact_sheets {
+        anyhow::bail!("--contact-sheets is for dance-with-melody only");
+    }
+    let started = Instant::now();
+    let pairs = list_pairs(&args.src)
+        .with_context(|| format!("importing {}", args.src.display()))?
+        .len();
+    let progress = ProgressBar::new(pairs as u64).with_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} pairs {msg}").expect("a valid template"),
+    );
+    let imported = choreo_model::import_bvh_pairs(
+        &args.src,
+        &args.dst,
+        &BvhImportOptions::default(),
+        |done| {
+            progress.suspend(|| {
+                println!(
+                    "{:<20} {:>6} frames at {:.1} fps -> {:>6} at {} fps  {} joints mapped, \
+                     {} at rest  leg ratio {:.3}",
+                    done.name,
+                    done.source_frames,
+                    done.source_fps,
+                    done.frames,
+                    BVH_FPS,
+                    done.mapped_joints,
+                    done.joints_at_rest,
+                    done.leg_ratio,
+                )
+            });
+            progress.inc(1);
+        },
+    )
+    .with_context(|| format!("importing {}", args.src.display()))?;
+    progress.finish_and_clear();
+    let frames: usize = imported.iter().map(|p| p.frames).sum();
+    let held_out = imported.iter().filter(|p| p.split != Split::Train).count();
+    println!(
+        "imported {} pairs ({} frames, {:.1} min; {} held out of training) into {} in {:.1} s",
+        imported.len(),
+        frames,
+        frames as f64 / BVH_FPS / 60.0,
+        held_out,
+        args.dst.display(),
+        started.elapsed().as_secs_f64()
     );
     Ok(())
 }

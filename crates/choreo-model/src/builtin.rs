@@ -196,3 +196,49 @@ pub(crate) fn library() -> Result<choreography::Library> {
         library_file!("root.npy"),
     )?)
 }
+
+/// The skeleton of the built-in model (`skeleton.bvh` of its snapshot, the one the
+/// choreography library's clips are on): the 17-joint figure that `choreo dataset import
+/// dance-with-melody` solves on the whole Dance-with-Melody data, with its frames dropped.
+pub fn library_skeleton() -> bvh::Skeleton {
+    let (_, bytes) = FILES
+        .iter()
+        .find(|(name, _)| *name == "skeleton.bvh")
+        .expect("the snapshot has a skeleton");
+    let text = std::str::from_utf8(bytes).expect("the embedded skeleton is UTF-8");
+    // A snapshot's skeleton.bvh is the hierarchy alone.
+    bvh::Bvh::parse(&format!("{text}MOTION\nFrames: 0\nFrame Time: 0.04\n"))
+        .expect("the embedded skeleton parses")
+        .skeleton
+}
+
+/// Imports a folder of `NAME.bvh` + song pairs of any skeleton as a data set on
+/// [`library_skeleton`] (see [`dataset::bvh_pairs`]), so that [`crate::train_choreography`]
+/// builds a library from it whose dances the built-in model's skeleton and characters share.
+///
+/// # Errors
+/// Those of [`dataset::bvh_pairs::import`].
+pub fn import_bvh_pairs(
+    source: impl AsRef<Path>,
+    destination: impl AsRef<Path>,
+    options: &dataset::bvh_pairs::BvhImportOptions,
+    on_pair: impl Fn(&dataset::bvh_pairs::ImportedPair) + Sync,
+) -> Result<Vec<dataset::bvh_pairs::ImportedPair>> {
+    Ok(dataset::bvh_pairs::import(
+        source.as_ref(),
+        destination.as_ref(),
+        &library_skeleton(),
+        options,
+        on_pair,
+    )?)
+}
+
+#[cfg(test)]
+mod library_skeleton_tests {
+    #[test]
+    fn the_library_skeleton_is_the_built_in_librarys() {
+        let library = super::library().unwrap();
+        assert_eq!(library.skeleton.skeleton, super::library_skeleton());
+        assert_eq!(super::library_skeleton().joints.len(), 17);
+    }
+}

@@ -16,7 +16,8 @@
 //! Training: [`train_choreography`] builds the default generator's model from a data set;
 //! [`thesis::train_on_dataset`] trains the network. Evaluation: [`evaluation`] makes the dance
 //! metrics table of `choreo eval`. Retargeting: [`Choreographer::dance_as`] dances as a
-//! [`Character`] (any skeleton, crate [`retarget`]). The building blocks are re-exported:
+//! [`Character`] (any skeleton, crate [`retarget`]); [`import_bvh_pairs`] turns dances of any
+//! skeleton into a data set on [`library_skeleton`]. The building blocks are re-exported:
 //! [`bvh`], [`rotations`], [`audio_features`], [`dataset`], [`render`], [`gltf`] (glTF
 //! export), [`retarget`], [`dance_metrics`].
 #![warn(missing_docs)]
@@ -40,6 +41,7 @@ pub use retarget;
 pub use rotations;
 pub use thesis_lstm as thesis;
 
+pub use builtin::{import_bvh_pairs, library_skeleton};
 pub use character::Character;
 pub use choreography::DanceOptions;
 pub use error::{ErrorKind, ModelError, Result};

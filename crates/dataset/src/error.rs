@@ -44,6 +44,15 @@ pub enum DatasetError {
         /// Why.
         source: bvh::EditError,
     },
+    /// Retargeting a motion onto the data set's skeleton failed (the message is the
+    /// retargeter's).
+    #[error("{}: {source}", path.display())]
+    Retarget {
+        /// The motion file.
+        path: PathBuf,
+        /// Why.
+        source: retarget::RetargetError,
+    },
     /// Decoding audio or computing its features failed.
     #[error("{}", audio_message(path, source))]
     Audio {

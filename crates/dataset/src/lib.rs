@@ -1,6 +1,7 @@
 //! Music + dance data sets for choreo: the `dataset.toml` manifest, a loader that pairs every
-//! motion frame with the audio features of exactly the same moment, and the importer of the
-//! Dance-with-Melody data (point positions turned into BVH rotations).
+//! motion frame with the audio features of exactly the same moment, and importers: of the
+//! Dance-with-Melody data (point positions turned into BVH rotations), and of folders of BVH +
+//! song pairs of any skeleton ([`bvh_pairs`], retargeted on import).
 //!
 //! A data set is a folder in one of two layouts (design §5): **stem pairs** (`name.bvh` beside
 //! `name.{wav,mp3,flac,ogg}`, motion frame 0 heard at 0 s) or a **manifest** (`dataset.toml`
@@ -27,6 +28,7 @@
 #![warn(missing_docs)]
 
 mod atomic;
+pub mod bvh_pairs;
 mod cache;
 pub mod dance_with_melody;
 mod error;
