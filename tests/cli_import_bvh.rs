@@ -145,6 +145,18 @@ fn a_folder_of_another_skeleton_imports_onto_the_library_skeleton_at_25_fps() {
     .unwrap();
     write_body(&src.join("stroll.bvh"), 60);
     write_clicks(&src.join("stroll.wav"), 3.0);
+    // Not into the source folder, whose BVH files it would replace.
+    let before = std::fs::read(src.join("walk.bvh")).unwrap();
+    let output = import(&src, &src.join("."));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("a destination other than the source folder"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(src.join("walk.bvh")).unwrap(), before);
+    assert!(!src.join("dataset.toml").exists());
+
     let dst = dir.path().join("data");
     let output = import(&src, &dst);
     let stdout = String::from_utf8_lossy(&output.stdout);
