@@ -250,16 +250,25 @@ pub fn import(
                 .into(),
         });
     }
-    let prepared: Vec<Prepared> = parallel_map(&pairs, options.threads, |pair| {
-        let done = prepare(pair, destination, target, options)?;
-        on_pair(&done.imported);
-        Ok::<_, DatasetError>(done)
-    })
-    .into_iter()
-    .collect::<Result<_, _>>()?;
-
-    let mut prepared = prepared;
-    assign_splits(&mut prepared);
+    let settings = pairs
+        .iter()
+        .map(read_settings)
+        .collect::<Result<Vec<_>, _>>()?;
+    let splits = assign_splits(&pairs, &settings);
+    let work: Vec<(&BvhPair, PairSettings, Split)> = pairs
+        .iter()
+        .zip(settings)
+        .zip(splits)
+        .map(|((pair, settings), split)| (pair, settings, split))
+        .collect();
+    let prepared: Vec<Prepared> =
+        parallel_map(&work, options.threads, |(pair, settings, split)| {
+            let done = prepare(pair, settings.clone(), *split, destination, target, options)?;
+            on_pair(&done.imported);
+            Ok::<_, DatasetError>(done)
+        })
+        .into_iter()
+        .collect::<Result<_, _>>()?;
     std::fs::create_dir_all(destination).map_err(|error| DatasetError::io(destination, error))?;
     let write_options = WriteOptions {
         precision: options.precision,
@@ -287,39 +296,37 @@ pub fn import(
 
 /// The splits: the ones `NAME.toml` names; for the rest, training when any pair names one, else
 /// one in [`VALIDATION_SHARE`] held out by style.
-fn assign_splits(prepared: &mut [Prepared]) {
-    let named = prepared.iter().any(|p| p.settings.split.is_some());
-    if named {
-        for done in prepared.iter_mut() {
-            done.imported.split = done.settings.split.unwrap_or(Split::Train);
-        }
-        return;
+fn assign_splits(pairs: &[BvhPair], settings: &[PairSettings]) -> Vec<Split> {
+    if settings.iter().any(|s| s.split.is_some()) {
+        return settings
+            .iter()
+            .map(|s| s.split.unwrap_or(Split::Train))
+            .collect();
     }
-    let styles: Vec<(String, String)> = prepared
+    let styles: Vec<(&str, &str)> = pairs
         .iter()
-        .map(|p| {
-            (
-                p.imported.name.clone(),
-                p.settings.style.clone().unwrap_or_default(),
-            )
-        })
+        .zip(settings)
+        .map(|(pair, s)| (pair.name.as_str(), s.style.as_deref().unwrap_or("")))
         .collect();
-    let splits = split_by_style(&styles, prepared.len() / VALIDATION_SHARE);
-    for (done, split) in prepared.iter_mut().zip(splits) {
-        done.imported.split = split;
+    split_by_style(&styles, pairs.len() / VALIDATION_SHARE)
+}
+
+/// The pair's `NAME.toml`, or the defaults without one.
+fn read_settings(pair: &BvhPair) -> Result<PairSettings, DatasetError> {
+    match &pair.settings_file {
+        Some(path) => PairSettings::from_toml(&read_text(path, FileKind::Manifest)?, path),
+        None => Ok(PairSettings::default()),
     }
 }
 
 fn prepare(
     pair: &BvhPair,
+    settings: PairSettings,
+    split: Split,
     destination: &Path,
     target: &Skeleton,
     options: &BvhImportOptions,
 ) -> Result<Prepared, DatasetError> {
-    let settings = match &pair.settings_file {
-        Some(path) => PairSettings::from_toml(&read_text(path, FileKind::Manifest)?, path)?,
-        None => PairSettings::default(),
-    };
     let source = read_motion(&pair.motion)?;
     if source.motion.frame_count() == 0 {
         return Err(DatasetError::Format {
@@ -354,7 +361,7 @@ fn prepare(
         mapped_joints: retargeted.report.pairs.len(),
         joints_at_rest: retargeted.report.at_rest.len(),
         leg_ratio: retargeted.report.leg_ratio,
-        split: settings.split.unwrap_or(Split::Train),
+        split,
         style: settings.style.clone(),
     };
     Ok(Prepared {
@@ -428,6 +435,31 @@ mod tests {
             assert!(error.starts_with("set/a.toml: "), "{error}");
             assert!(error.contains(want), "{text}: {error}");
         }
+    }
+
+    #[test]
+    fn one_pair_in_eight_is_held_out_unless_a_pair_names_its_split() {
+        let pairs: Vec<BvhPair> = (0..16)
+            .map(|n| BvhPair {
+                name: format!("p{n:02}"),
+                motion: format!("p{n:02}.bvh").into(),
+                audio: format!("p{n:02}.wav").into(),
+                settings_file: None,
+            })
+            .collect();
+        let mut settings = vec![PairSettings::default(); 16];
+        let splits = assign_splits(&pairs, &settings);
+        assert_eq!(splits.iter().filter(|s| **s == Split::Val).count(), 2);
+        assert_eq!(&splits[14..], [Split::Val, Split::Val]);
+        assert!(
+            assign_splits(&pairs[..7], &settings[..7])
+                .iter()
+                .all(|s| *s == Split::Train)
+        );
+        settings[3].split = Some(Split::Test);
+        let splits = assign_splits(&pairs, &settings);
+        assert_eq!(splits[3], Split::Test);
+        assert_eq!(splits.iter().filter(|s| **s != Split::Train).count(), 1);
     }
 
     #[test]
