@@ -249,3 +249,71 @@ impl Bvh {
         }
     }
 }
+
+/// Solves two-bone IK: the hip and knee world rotation changes that bring the ankle from
+/// `ankle` to `target` (as near as the leg reaches), keeping the knee in the plane of hip,
+/// knee and target. Returns the world-space deltas `(at the hip, at the knee)`.
+pub fn two_bone(hip: DVec3, knee: DVec3, ankle: DVec3, target: DVec3) -> (DQuat, DQuat) {
+    let (upper, lower) = ((knee - hip).length(), (ankle - knee).length());
+    let to_target = target - hip;
+    let reach = to_target
+        .length()
+        .clamp((upper - lower).abs() + 1e-6, upper + lower - 1e-6);
+    let Some(direction) = to_target.try_normalize() else {
+        return (DQuat::IDENTITY, DQuat::IDENTITY);
+    };
+    // The knee's new place: at `upper` from the hip, `lower` from the target, in the plane of
+    // the target direction and the current knee.
+    let along = (upper * upper - lower * lower + reach * reach) / (2.0 * reach);
+    let out = (upper * upper - along * along).max(0.0).sqrt();
+    let side = (knee - hip) - direction * (knee - hip).dot(direction);
+    let side = side
+        .try_normalize()
+        .unwrap_or_else(|| direction.any_orthonormal_vector());
+    let new_knee = hip + direction * along + side * out;
+    let at_hip = DQuat::from_rotation_arc((knee - hip).normalize(), (new_knee - hip).normalize());
+    let moved_ankle = hip + at_hip * (ankle - hip);
+    let reached = hip + direction * reach;
+    let at_knee = match (
+        (moved_ankle - new_knee).try_normalize(),
+        (reached - new_knee).try_normalize(),
+    ) {
+        (Some(from), Some(to)) => DQuat::from_rotation_arc(from, to),
+        _ => DQuat::IDENTITY,
+    };
+    (at_hip, at_knee)
+}
+
+#[cfg(test)]
+mod two_bone_tests {
+    use super::*;
+
+    #[test]
+    fn two_bone_ik_reaches_targets_within_reach_and_keeps_bone_lengths() {
+        let hip = DVec3::new(0.0, 90.0, 0.0);
+        let knee = DVec3::new(0.0, 48.0, 5.0);
+        let ankle = DVec3::new(0.0, 8.0, 0.0);
+        for target in [
+            DVec3::new(10.0, 12.0, 5.0),
+            DVec3::new(-15.0, 12.0, -10.0),
+            DVec3::new(3.0, 30.0, 20.0),
+        ] {
+            let (at_hip, at_knee) = two_bone(hip, knee, ankle, target);
+            let new_knee = hip + at_hip * (knee - hip);
+            let new_ankle = new_knee + at_knee * (at_hip * (ankle - knee));
+            assert!(
+                (new_ankle - target).length() < 1e-6,
+                "{target} -> {new_ankle}"
+            );
+            assert!(((new_knee - hip).length() - (knee - hip).length()).abs() < 1e-9);
+            assert!(((new_ankle - new_knee).length() - (ankle - knee).length()).abs() < 1e-9);
+        }
+        // Out of reach: the leg points straight at the target.
+        let far = DVec3::new(0.0, -200.0, 0.0);
+        let (at_hip, at_knee) = two_bone(hip, knee, ankle, far);
+        let new_knee = hip + at_hip * (knee - hip);
+        let new_ankle = new_knee + at_knee * (at_hip * (ankle - knee));
+        let direction = (far - hip).normalize();
+        assert!(((new_ankle - hip).normalize() - direction).length() < 1e-4);
+    }
+}

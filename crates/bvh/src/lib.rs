@@ -81,7 +81,7 @@ mod write;
 pub use edit::EditError;
 pub use error::{BvhError, BvhErrorKind};
 pub use features::Quaternions;
-pub use kinematics::WorldPositions;
+pub use kinematics::{WorldPositions, two_bone};
 pub use motion::Motion;
 pub use rotations;
 pub use skeleton::{Channel, Joint, Skeleton};

@@ -17,7 +17,7 @@
 //!   source's rotation carries; the result is written in the target's own channel orders.
 //! - **Proportions**: the root's travel and height are scaled by the ratio of leg lengths
 //!   (target over source, hip to ankle); while a source foot is planted the target's ankle is
-//!   held where the scaled source ankle is (two-bone IK, [`choreography::two_bone`]), so a
+//!   held where the scaled source ankle is (two-bone IK, [`bvh::two_bone`], which the choreography crate's foot lock uses too), so a
 //!   shorter or taller character neither skates nor floats; the lowest foot of the whole
 //!   motion stands on the target's floor (height 0 along its up axis).
 //!

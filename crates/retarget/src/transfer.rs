@@ -12,7 +12,7 @@
 //! difference of the rest poses, and the smallest rotation that turns it onto the source
 //! bone's direction (the swing) is applied on top.
 
-use choreography::two_bone;
+use bvh::two_bone;
 use rotations::{DQuat, DVec3};
 
 use bvh::Skeleton;
