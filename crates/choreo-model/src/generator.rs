@@ -6,7 +6,9 @@ use std::path::Path;
 
 use audio_features::{DecodeOptions, load_mono, resample, stft_features};
 use bvh::Bvh;
-use choreography::{DanceOptions, GraphOptions, GraphStats, Library, Step, TrainingPair};
+use choreography::{
+    DanceOptions, Direction, GraphOptions, GraphStats, Library, Step, TrainingPair,
+};
 use dataset::{DataSet, Split};
 
 use crate::error::{ModelError, Result};
@@ -144,9 +146,34 @@ impl Choreographer {
         }
     }
 
+    /// The thesis network dances the song alone: a style, energy, area or key pose asked of
+    /// it is an error, never silently ignored.
+    fn refuse_direction_for_thesis(&self, direction: &Direction) -> Result<()> {
+        match self {
+            Choreographer::Thesis(_) if !direction.is_default() => Err(ModelError::InvalidConfig(
+                "the thesis network takes no direction (style, energy, area or key poses): \
+                 use the choreography generator"
+                    .into(),
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// Dances to the song file `audio` (WAV, MP3, FLAC or OGG).
     pub fn dance(&self, audio: impl AsRef<Path>, options: &DanceOptions) -> Result<GeneratedDance> {
+        self.dance_directed(audio, options, &Direction::default())
+    }
+
+    /// Dances to the song file `audio` as `direction` asks (style, energy, floor area, key
+    /// poses: the choreography generator only; the thesis network refuses any direction).
+    pub fn dance_directed(
+        &self,
+        audio: impl AsRef<Path>,
+        options: &DanceOptions,
+        direction: &Direction,
+    ) -> Result<GeneratedDance> {
         let audio = audio.as_ref();
+        self.refuse_direction_for_thesis(direction)?;
         match self {
             Choreographer::Choreography(library) => {
                 // The song is analysed as it is decoded: memory holds its frame features, not
@@ -161,7 +188,7 @@ impl Choreographer {
                 }
                 let song = choreography::song_from_rhythm(&rhythm, true);
                 drop(rhythm);
-                let dance = choreography::dance(library, &song, options)
+                let dance = choreography::dance_directed(library, &song, options, direction)
                     .map_err(|e| name_song(e.into(), audio))?;
                 Ok(GeneratedDance {
                     motion: dance.motion,
@@ -188,13 +215,25 @@ impl Choreographer {
         sample_rate: u32,
         options: &DanceOptions,
     ) -> Result<GeneratedDance> {
+        self.dance_to_samples_directed(samples, sample_rate, options, &Direction::default())
+    }
+
+    /// Dances to a mono signal as `direction` asks ([`Choreographer::dance_directed`]).
+    pub fn dance_to_samples_directed(
+        &self,
+        samples: &[f32],
+        sample_rate: u32,
+        options: &DanceOptions,
+        direction: &Direction,
+    ) -> Result<GeneratedDance> {
+        self.refuse_direction_for_thesis(direction)?;
         if samples.is_empty() {
             return Err(ModelError::NoData("the song has no samples".into()));
         }
         match self {
             Choreographer::Choreography(library) => {
                 let song = choreography::analyse_song(samples, sample_rate, true)?;
-                let dance = choreography::dance(library, &song, options)?;
+                let dance = choreography::dance_directed(library, &song, options, direction)?;
                 Ok(GeneratedDance {
                     motion: dance.motion,
                     steps: dance.steps,

@@ -43,7 +43,7 @@ pub use thesis_lstm as thesis;
 
 pub use builtin::{import_bvh_pairs, library_skeleton};
 pub use character::Character;
-pub use choreography::DanceOptions;
+pub use choreography::{Area, DanceOptions, Direction, KeyPose};
 pub use error::{ErrorKind, ModelError, Result};
 pub use generator::{
     ANALYSIS_SAMPLE_RATE, Choreographer, GeneratedDance, Method, load_choreography_pairs,

@@ -32,6 +32,7 @@
 #![warn(missing_docs)]
 
 mod clip;
+mod direction;
 mod error;
 mod exact_array;
 mod feet;
@@ -44,13 +45,14 @@ mod synth;
 mod units;
 
 pub use clip::{Clip, Pose, heading, unwrap_angles, wrap_pi};
+pub use direction::{Area, Direction, KeyPose};
 pub use error::{ChoreographyError, Result};
 pub use feet::{Leg, find_legs, lock_feet, two_bone};
 pub use graph::{Edge, Graph, GraphOptions, GraphStats, build_graph};
 pub use library::{Floor, Library, TrainingPair, library_dir};
 pub use matching::{MatchKind, Matcher, Standardiser};
 pub use music::{BANDS, MUSIC_DIM, SongAnalysis, analyse_song, song_from_rhythm};
-pub use synth::{Dance, DanceOptions, ROTATION_ORDER, Step, dance};
+pub use synth::{Dance, DanceOptions, ROTATION_ORDER, Step, dance, dance_directed};
 pub use units::{
     Boundary, ClipUnits, MOTION_DIM, SNAP_FRACTION, Unit, boundary_distance, cut_units,
     motion_beats, snap_to_motion_beats,

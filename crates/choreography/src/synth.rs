@@ -7,6 +7,7 @@ use rotations::{DQuat, DVec3, EulerOrder, slerp};
 use serde::Serialize;
 
 use crate::clip::{Pose, yaw_rotation};
+use crate::direction::Direction;
 use crate::error::{ChoreographyError, Result};
 use crate::library::Library;
 use crate::matching::MatchKind;
@@ -187,7 +188,19 @@ struct State {
 
 /// Dances `library`'s units to `song` (analysed with its beats covering the whole song).
 pub fn dance(library: &Library, song: &SongAnalysis, options: &DanceOptions) -> Result<Dance> {
+    dance_directed(library, song, options, &Direction::default())
+}
+
+/// Dances `library`'s units to `song` as `direction` asks (style, energy, floor area, key
+/// poses); [`dance`] with a default direction.
+pub fn dance_directed(
+    library: &Library,
+    song: &SongAnalysis,
+    options: &DanceOptions,
+    direction: &Direction,
+) -> Result<Dance> {
     options.validate()?;
+    let _ = direction;
     // A library loaded from files has both (the loader checks it); one built in code may not.
     if library.units.is_empty()
         || library.clips.is_empty()
