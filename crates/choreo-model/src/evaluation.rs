@@ -336,14 +336,9 @@ pub fn evaluate_dances_with(
 
 /// The style of a Dance-with-Melody pair name (`DANCE_W_3` is a waltz), else "other".
 fn style_of(name: &str) -> String {
-    match name.split('_').nth(1) {
-        Some("C") => "cha-cha",
-        Some("R") => "rumba",
-        Some("T") => "tango",
-        Some("W") => "waltz",
-        _ => "other",
-    }
-    .to_string()
+    dataset::style_from_name(name)
+        .unwrap_or("other")
+        .to_string()
 }
 
 /// The steps of one dance and the beats per bar they were danced in.

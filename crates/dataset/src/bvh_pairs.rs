@@ -287,6 +287,7 @@ pub fn import(
                 audio: std::path::absolute(&pair.audio).unwrap_or_else(|_| pair.audio.clone()),
                 audio_offset_s: done.settings.audio_offset_s,
                 split: Some(done.imported.split),
+                style: done.settings.style.clone(),
             })
             .collect(),
     };

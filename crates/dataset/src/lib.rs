@@ -21,6 +21,7 @@
 //!         audio: "a2.mp3".into(),
 //!         audio_offset_s: 1.32,
 //!         split: Some(splits[1]),
+//!         style: Some("waltz".into()),
 //!     }],
 //! };
 //! assert!(manifest.to_toml().contains("audio_offset_s = 1.32"));
@@ -39,6 +40,7 @@ mod source;
 mod split;
 mod subset;
 
+pub use dance_with_melody::style_from_name;
 pub use error::DatasetError;
 pub use loader::{DataSet, LENGTH_MISMATCH_S, LoadOptions, LoadedPair, PairSource, load_pair};
 pub use manifest::{MANIFEST_FILE, Manifest, ManifestPair};

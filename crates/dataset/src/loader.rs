@@ -28,6 +28,9 @@ pub struct PairSource {
     pub audio_offset_s: f64,
     /// Its split, if the data set assigns one.
     pub split: Option<Split>,
+    /// Its style: the manifest's, else the one its Dance-with-Melody name says
+    /// ([`crate::style_from_name`]), else `None`.
+    pub style: Option<String>,
 }
 
 /// A data set folder: its pairs, from `dataset.toml` or from stem pairs.
@@ -54,12 +57,18 @@ impl DataSet {
             manifest
                 .pairs
                 .into_iter()
-                .map(|pair| PairSource {
-                    name: stem(&pair.motion),
-                    motion: root.join(&pair.motion),
-                    audio: root.join(&pair.audio),
-                    audio_offset_s: pair.audio_offset_s,
-                    split: pair.split,
+                .map(|pair| {
+                    let name = stem(&pair.motion);
+                    PairSource {
+                        style: pair
+                            .style
+                            .or_else(|| crate::style_from_name(&name).map(str::to_string)),
+                        name,
+                        motion: root.join(&pair.motion),
+                        audio: root.join(&pair.audio),
+                        audio_offset_s: pair.audio_offset_s,
+                        split: pair.split,
+                    }
                 })
                 .collect()
         } else {
@@ -111,8 +120,10 @@ fn stem_pairs(root: &Path) -> Result<Vec<PairSource>, DatasetError> {
             .map(|ext| motion.with_extension(ext))
             .find(|candidate| candidate.is_file());
         if let Some(audio) = audio {
+            let name = stem(&motion);
             pairs.push(PairSource {
-                name: stem(&motion),
+                style: crate::style_from_name(&name).map(str::to_string),
+                name,
                 motion,
                 audio,
                 audio_offset_s: 0.0,

@@ -48,6 +48,11 @@ pub struct ManifestPair {
     /// The part of the data set, if assigned.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub split: Option<Split>,
+    /// The dance's style (`waltz`, `cha-cha`, ...), if known: the generator's `--style` and the
+    /// style classifier's label. A manifest without it (written before styles were recorded)
+    /// falls back on the Dance-with-Melody name ([`crate::style_from_name`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub style: Option<String>,
 }
 
 impl Manifest {

@@ -55,6 +55,7 @@ pub fn write_subset<S: AsRef<str>>(
             audio: absolute(&pair.audio)?,
             audio_offset_s: pair.audio_offset_s,
             split: split.or(pair.split),
+            style: pair.style.clone(),
         });
     }
     if pairs.is_empty() {

@@ -64,6 +64,7 @@ fn manifest_set(motion: &Path, audio: &Path) -> tempfile::TempDir {
             audio: audio.to_path_buf(),
             audio_offset_s: 0.0,
             split: None,
+            style: None,
         }],
     };
     manifest.write(&dir.path().join("dataset.toml")).unwrap();
@@ -176,6 +177,7 @@ fn a_password_file_as_motion_is_not_quoted() {
             audio: "song.wav".into(),
             audio_offset_s: 0.0,
             split: None,
+            style: None,
         }],
     }
     .write(&set.path().join("dataset.toml"))

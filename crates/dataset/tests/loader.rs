@@ -66,6 +66,7 @@ fn audio_rows_start_at_the_offset_and_a_second_load_hits_the_cache() {
             audio: "song.wav".into(),
             audio_offset_s: OFFSET_S,
             split: Some(Split::Train),
+            style: Some("rumba".into()),
         }],
     };
     manifest.write(&dir.path().join("dataset.toml")).unwrap();
@@ -76,6 +77,11 @@ fn audio_rows_start_at_the_offset_and_a_second_load_hits_the_cache() {
         ..LoadOptions::default()
     };
     let set = DataSet::open(dir.path()).unwrap();
+    assert_eq!(
+        set.pairs[0].style.as_deref(),
+        Some("rumba"),
+        "the manifest's style"
+    );
     let first = set.load(&options).unwrap().remove(0);
     assert!(!first.cache_hit);
     assert_eq!(first.frames, 104, "4 s at 26 fps");

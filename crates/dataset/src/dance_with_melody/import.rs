@@ -160,6 +160,7 @@ pub fn import(
                     .unwrap_or_else(|_| sequence.audio.clone()),
                 audio_offset_s: sequence.audio_offset_s(),
                 split: Some(*split),
+                style: crate::style_from_name(&sequence.name).map(str::to_string),
             })
             .collect(),
     };
