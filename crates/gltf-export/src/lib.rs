@@ -27,7 +27,8 @@
 //! joint of the glTF sits where choreo's player and three.js's `BVHLoader` draw it. glTF is Y up,
 //! like BVH. Its unit is the metre while BVH files come in centimetres, inches or anything
 //! else: positions are the file's units times [`GltfOptions::scale`] (1 by default, so that
-//! nothing is guessed; 0.01 turns centimetres into metres).
+//! nothing is guessed; 0.01 turns centimetres into metres). [`guess_unit`] tells the unit
+//! from the figure's height, as `choreo` does when `--gltf-scale` is not given.
 //!
 //! ```
 //! use choreo_gltf::{GltfOptions, to_gltf, write_gltf};
@@ -77,9 +78,11 @@ mod document;
 mod error;
 mod mesh;
 mod rig;
+mod units;
 
 pub use error::{GltfError, Result};
 pub use gltf_json;
+pub use units::{HUMAN_HEIGHT_M, Unit, UnitGuess, guess_unit};
 
 use base64::Engine;
 use std::borrow::Cow;
