@@ -115,12 +115,19 @@ fn a_dance_written_as_glb_moves_as_the_same_dance_written_as_bvh() {
         "-o".as_ref(),
         bvh_path.as_os_str(),
     ]);
-    ok([
+    let output = choreo([
         OsStr::new("dance"),
         song.as_os_str(),
         "-o".as_ref(),
         glb.as_os_str(),
     ]);
+    assert!(output.status.success());
+    // Without --gltf-scale, the unit of choreo's skeleton (centimetres) is guessed and said.
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("glTF scale 0.01: the figure is") && stderr.contains("centimetres"),
+        "{stderr}"
+    );
     ok([
         OsStr::new("dance"),
         song.as_os_str(),
@@ -130,7 +137,7 @@ fn a_dance_written_as_glb_moves_as_the_same_dance_written_as_bvh() {
     ]);
     let bvh = Bvh::from_path(&bvh_path).unwrap();
     assert!(bvh.motion.frame_count() > 100);
-    compare("choreo dance -o dance.glb", &bvh, &glb, 1.0);
+    compare("choreo dance -o dance.glb", &bvh, &glb, 0.01);
     let loaded = reader::load(&std::fs::read(&glb).unwrap());
     assert!(loaded.mesh().is_some_and(|mesh| !mesh.positions.is_empty()));
 

@@ -112,6 +112,35 @@ fn write_body(path: &Path, frames: usize) {
     std::fs::write(path, text).unwrap();
 }
 
+/// The joints of [`write_body`] under names no scheme of the retargeter's table uses (French
+/// words), so that only a `--map` pairs them: (the body's name, the other name).
+const FRENCH: [(&str, &str); 9] = [
+    ("Hips", "bassin"),
+    ("Spine", "dos"),
+    ("Head", "tete"),
+    ("LeftUpLeg", "cuisse_g"),
+    ("LeftLeg", "jambe_g"),
+    ("LeftFoot", "pied_g"),
+    ("RightUpLeg", "cuisse_d"),
+    ("RightLeg", "jambe_d"),
+    ("RightFoot", "pied_d"),
+];
+
+/// [`write_body`] with its joints renamed by [`FRENCH`].
+fn write_french_body(path: &Path, frames: usize) {
+    write_body(path, frames);
+    let mut text = std::fs::read_to_string(path).unwrap();
+    for (name, french) in FRENCH {
+        for keyword in ["ROOT", "JOINT"] {
+            text = text.replace(
+                &format!("{keyword} {name}\n"),
+                &format!("{keyword} {french}\n"),
+            );
+        }
+    }
+    std::fs::write(path, text).unwrap();
+}
+
 /// A BVH of hips and a spine only: no legs for the retargeter.
 fn write_legless(path: &Path) {
     std::fs::write(
@@ -184,6 +213,107 @@ fn a_folder_of_another_skeleton_imports_onto_the_library_skeleton_at_25_fps() {
     let world = walk.world_positions();
     let travel = world.position(74, 0) - world.position(0, 0);
     assert!(travel.z > 30.0 && travel.x.abs() < 5.0, "{travel}");
+}
+
+#[test]
+fn fps_map_and_skeleton_options_choose_the_rate_the_names_and_the_target() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("pairs");
+    std::fs::create_dir(&src).unwrap();
+    write_french_body(&src.join("marche.bvh"), 90);
+    write_clicks(&src.join("marche.wav"), 4.0);
+    let rig = dir.path().join("rig.bvh");
+    write_body(&rig, 1);
+    let map = dir.path().join("map.toml");
+    let pairs: String = FRENCH
+        .iter()
+        .map(|(name, french)| format!("{name} = \"{french}\"\n"))
+        .collect();
+    std::fs::write(&map, &pairs).unwrap();
+    let run = |dst: &Path, extra: &[&OsStr]| {
+        let mut args: Vec<&OsStr> = ["dataset", "import", "bvh"].map(OsStr::new).to_vec();
+        args.extend([src.as_os_str(), dst.as_os_str()]);
+        args.extend(extra);
+        choreo(args)
+    };
+    let fps = ["--fps", "50"].map(OsStr::new);
+    let onto = [OsStr::new("--skeleton"), rig.as_os_str()];
+    let with_map = [OsStr::new("--map"), map.as_os_str()];
+
+    // Without the map nothing names the legs.
+    let dst = dir.path().join("unmapped");
+    let output = run(&dst, &[&fps[..], &onto[..]].concat());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(stderr.contains("marche.bvh"), "{stderr}");
+    assert!(stderr.contains("has no joint for"), "{stderr}");
+    assert!(files_in(&dst).is_empty());
+
+    let dst = dir.path().join("data");
+    let output = run(&dst, &[&fps[..], &onto[..], &with_map[..]].concat());
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(stdout.contains("at 50 fps"), "{stdout}");
+    let source = Bvh::from_path(src.join("marche.bvh")).unwrap();
+    let result = Bvh::from_path(dst.join("marche.bvh")).unwrap();
+    assert_eq!(result.skeleton, Bvh::from_path(&rig).unwrap().skeleton);
+    // 90 frames at 30 fps are 3 s: 150 frames at 50 fps.
+    assert_eq!(result.motion.frame_count(), 150);
+    assert!((result.motion.frame_time - 0.02).abs() < 1e-9);
+    // Every mapped leg bone points where its source bone points, at the frame times the two
+    // rates share (source frame 3k is result frame 5k).
+    let (from, to) = (source.world_positions(), result.world_positions());
+    for (a, b) in [("LeftUpLeg", "LeftLeg"), ("RightLeg", "RightFoot")] {
+        let french = |name: &str| FRENCH.iter().find(|(n, _)| *n == name).unwrap().1;
+        let [sa, sb] = [a, b].map(|j| source.skeleton.find(french(j)).unwrap());
+        let [ta, tb] = [a, b].map(|j| result.skeleton.find(j).unwrap());
+        for k in 0..30 {
+            let angle = direction(&from, 3 * k, sa, sb)
+                .angle_between(direction(&to, 5 * k, ta, tb))
+                .to_degrees();
+            assert!(
+                angle < 2.0,
+                "{a}-{b} at source frame {}: {angle:.2} deg",
+                3 * k
+            );
+        }
+    }
+
+    // A map naming a joint the source lacks, a missing skeleton file and the bvh-only options
+    // with the other source fail naming the option's file, and write nothing.
+    std::fs::write(&map, format!("{pairs}Neck = \"cou\"\n")).unwrap();
+    let dst = dir.path().join("bad-map");
+    let output = run(&dst, &[&onto[..], &with_map[..]].concat());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(stderr.contains("cou"), "{stderr}");
+    assert!(files_in(&dst).is_empty());
+    let missing = dir.path().join("no-such-rig.bvh");
+    let output = run(&dst, &[OsStr::new("--skeleton"), missing.as_os_str()]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(stderr.contains("no-such-rig.bvh"), "{stderr}");
+    assert!(files_in(&dst).is_empty());
+    let output = choreo([
+        "dataset".as_ref(),
+        "import".as_ref(),
+        "dance-with-melody".as_ref(),
+        src.as_os_str(),
+        dst.as_os_str(),
+        "--fps".as_ref(),
+        "30".as_ref(),
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("--fps is for `choreo dataset import bvh` only"),
+        "{stderr}"
+    );
+    assert!(files_in(&dst).is_empty());
 }
 
 #[test]

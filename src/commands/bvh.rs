@@ -52,7 +52,7 @@ pub enum BvhCommand {
 
 /// `--fps`: a number of frames per second that `Bvh::resample` takes, checked before any file
 /// is read. Clap prints the error after naming the option and the value.
-fn parse_fps(text: &str) -> Result<f64, String> {
+pub(crate) fn parse_fps(text: &str) -> Result<f64, String> {
     let range = || format!("expected a number from {MIN_FPS} to {MAX_FPS} frames per second");
     let fps: f64 = text.trim().parse().map_err(|_| range())?;
     // NaN is in no range.

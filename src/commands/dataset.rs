@@ -1,9 +1,11 @@
 //! `choreo dataset`: import third-party data into choreo's data-set layout, and take subsets.
 
 use anyhow::{Context, Result};
+use choreo_model::Character;
+use choreo_model::bvh::Skeleton;
 use choreo_model::bvh::rotations::DVec3;
 use choreo_model::dataset::Split;
-use choreo_model::dataset::bvh_pairs::{BvhImportOptions, DEFAULT_FPS as BVH_FPS, list_pairs};
+use choreo_model::dataset::bvh_pairs::{BvhImportOptions, import as import_pairs, list_pairs};
 use choreo_model::dataset::dance_with_melody::{
     DRAWING_PARENTS, DRAWING_POINT_COUNT, FPS, ImportOptions, ImportedSequence, POINT_COUNT,
     SequenceQuality, drawing_points, import, list_sequences,
@@ -54,7 +56,7 @@ pub enum Source {
     DanceWithMelody,
     /// A folder of NAME.bvh + NAME.{wav,flac,ogg,mp3} pairs of any skeleton and frame rate
     /// (optional NAME.toml: style, audio_offset_s, split), retargeted onto the library's
-    /// skeleton at 25 fps.
+    /// skeleton (or --skeleton's) at 25 fps (or --fps).
     Bvh,
 }
 
@@ -72,13 +74,67 @@ pub struct ImportArgs {
     /// skeleton overlaid.
     #[arg(long)]
     contact_sheets: bool,
+    /// bvh only: the frame rate to resample the motion to (default 25, the
+    /// Dance-with-Melody import's and the built-in model's).
+    #[arg(long, value_parser = super::bvh::parse_fps)]
+    fps: Option<f64>,
+    /// bvh only: a TOML file of `"target joint" = "source joint"` pairs for joint names the
+    /// built-in table (Mixamo, CMU, Rigify, SMPL, Bandai-Namco, choreo) does not know, as
+    /// `choreo retarget --map` takes; target joints are those of --skeleton (default the
+    /// library's: Hips, Chest, Neck, Head, LeftHip, LeftKnee, LeftAnkle, ...).
+    #[arg(long, value_name = "MAP.toml")]
+    map: Option<PathBuf>,
+    /// bvh only: the skeleton to retarget the pairs onto, a BVH file whose hierarchy the
+    /// data set takes (its frames are not used); default the built-in model's, whose
+    /// characters and skeleton a library trained on it shares.
+    #[arg(long, value_name = "RIG.bvh")]
+    skeleton: Option<PathBuf>,
+}
+
+impl ImportArgs {
+    /// Refuses the bvh-only options with another source, naming the first one given.
+    fn refuse_bvh_options(&self) -> Result<()> {
+        let given = [
+            ("--fps", self.fps.is_some()),
+            ("--map", self.map.is_some()),
+            ("--skeleton", self.skeleton.is_some()),
+        ];
+        if let Some((option, _)) = given.iter().find(|(_, given)| *given) {
+            anyhow::bail!("{option} is for `choreo dataset import bvh` only");
+        }
+        Ok(())
+    }
+
+    /// The options and target skeleton of a bvh import: --fps, --map and --skeleton read and
+    /// checked before any pair is.
+    fn bvh_import(&self) -> Result<(BvhImportOptions, Skeleton)> {
+        let mut options = BvhImportOptions::default();
+        if let Some(fps) = self.fps {
+            options.fps = fps;
+        }
+        if let Some(map) = &self.map {
+            options.retarget.map = super::retarget::read_map(map)?;
+        }
+        let skeleton = match &self.skeleton {
+            Some(path) => {
+                Character::from_bvh(path)
+                    .with_context(|| format!("reading the skeleton {}", path.display()))?
+                    .skeleton
+            }
+            None => choreo_model::library_skeleton(),
+        };
+        Ok((options, skeleton))
+    }
 }
 
 /// Runs a `choreo dataset` command.
 pub fn run(command: DatasetCommand) -> Result<()> {
     match command {
         DatasetCommand::Import(args) => match args.source {
-            Source::DanceWithMelody => import_dance_with_melody(&args),
+            Source::DanceWithMelody => {
+                args.refuse_bvh_options()?;
+                import_dance_with_melody(&args)
+            }
             Source::Bvh => import_bvh(&args),
         },
         DatasetCommand::Subset(args) => subset(&args),
@@ -104,6 +160,7 @@ fn import_bvh(args: &ImportArgs) -> Result<()> {
     if args.contact_sheets {
         anyhow::bail!("--contact-sheets is for dance-with-melody only");
     }
+    let (options, skeleton) = args.bvh_import()?;
     let started = Instant::now();
     let pairs = list_pairs(&args.src)
         .with_context(|| format!("importing {}", args.src.display()))?
@@ -111,28 +168,23 @@ fn import_bvh(args: &ImportArgs) -> Result<()> {
     let progress = ProgressBar::new(pairs as u64).with_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} pairs {msg}").expect("a valid template"),
     );
-    let imported = choreo_model::import_bvh_pairs(
-        &args.src,
-        &args.dst,
-        &BvhImportOptions::default(),
-        |done| {
-            progress.suspend(|| {
-                println!(
-                    "{:<20} {:>6} frames at {:.1} fps -> {:>6} at {} fps  {} joints mapped, \
+    let imported = import_pairs(&args.src, &args.dst, &skeleton, &options, |done| {
+        progress.suspend(|| {
+            println!(
+                "{:<20} {:>6} frames at {:.1} fps -> {:>6} at {} fps  {} joints mapped, \
                      {} at rest  leg ratio {:.3}",
-                    done.name,
-                    done.source_frames,
-                    done.source_fps,
-                    done.frames,
-                    BVH_FPS,
-                    done.mapped_joints,
-                    done.joints_at_rest,
-                    done.leg_ratio,
-                )
-            });
-            progress.inc(1);
-        },
-    )
+                done.name,
+                done.source_frames,
+                done.source_fps,
+                done.frames,
+                options.fps,
+                done.mapped_joints,
+                done.joints_at_rest,
+                done.leg_ratio,
+            )
+        });
+        progress.inc(1);
+    })
     .with_context(|| format!("importing {}", args.src.display()))?;
     progress.finish_and_clear();
     let frames: usize = imported.iter().map(|p| p.frames).sum();
@@ -141,7 +193,7 @@ fn import_bvh(args: &ImportArgs) -> Result<()> {
         "imported {} pairs ({} frames, {:.1} min; {} held out of training) into {} in {:.1} s",
         imported.len(),
         frames,
-        frames as f64 / BVH_FPS / 60.0,
+        frames as f64 / options.fps / 60.0,
         held_out,
         args.dst.display(),
         started.elapsed().as_secs_f64()

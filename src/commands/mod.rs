@@ -61,16 +61,34 @@ pub struct GltfArgs {
     #[arg(long)]
     no_mesh: bool,
     /// With a .glb or .gltf output: glTF units (metres) per BVH unit, e.g. 0.01 for a BVH in
-    /// centimetres; 1 keeps the BVH's units.
-    #[arg(long, default_value_t = 1.0, value_name = "SCALE")]
-    gltf_scale: f64,
+    /// centimetres; 1 keeps the BVH's units. Default: guessed from the figure's height (0.01
+    /// for choreo's skeleton, in centimetres), and the guess printed.
+    #[arg(long, value_name = "SCALE")]
+    gltf_scale: Option<f64>,
 }
 
 impl GltfArgs {
-    fn options(self) -> GltfOptions {
+    /// The options for `bvh`: --gltf-scale, or the scale of the unit its figure's height
+    /// suggests (said on standard error; 1 when the figure has no height to go by).
+    fn options(self, bvh: &Bvh) -> GltfOptions {
+        let scale = self.gltf_scale.unwrap_or_else(|| {
+            match choreo_model::gltf::guess_unit(&bvh.skeleton) {
+                Some(guess) => {
+                    eprintln!("{guess}; --gltf-scale overrides");
+                    guess.scale()
+                }
+                None => {
+                    eprintln!(
+                        "glTF scale 1: the figure has no height to tell its unit by; \
+                         --gltf-scale sets it"
+                    );
+                    1.0
+                }
+            }
+        });
         GltfOptions {
             mesh: !self.no_mesh,
-            scale: self.gltf_scale,
+            scale,
         }
     }
 }
@@ -85,7 +103,7 @@ pub fn write_motion(
     gltf: GltfArgs,
 ) -> anyhow::Result<()> {
     if Format::from_path(output).is_some() {
-        choreo_model::gltf::write_gltf(output, bvh, &gltf.options())?;
+        choreo_model::gltf::write_gltf(output, bvh, &gltf.options(bvh))?;
     } else {
         // The BVH writer's errors name the file.
         bvh.save(output, bvh_options)?;

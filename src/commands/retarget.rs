@@ -5,6 +5,7 @@ use choreo_model::Character;
 use choreo_model::bvh::{Bvh, WriteOptions};
 use choreo_model::retarget::{self, Report};
 use clap::Args;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `choreo retarget`.
@@ -36,12 +37,17 @@ pub fn read_character(skeleton: &Path, map: Option<&Path>) -> Result<Character> 
     let mut character = Character::from_bvh(skeleton)
         .with_context(|| format!("reading the skeleton {}", skeleton.display()))?;
     if let Some(map) = map {
-        let text = std::fs::read_to_string(map)
-            .with_context(|| format!("{}: cannot read the joint map", map.display()))?;
-        character.options.map =
-            retarget::map_from_toml(&text).with_context(|| map.display().to_string())?;
+        character.options.map = read_map(map)?;
     }
     Ok(character)
+}
+
+/// The joint map of `--map MAP.toml`: `"target joint" = "source joint"` pairs; errors name
+/// the file.
+pub fn read_map(map: &Path) -> Result<BTreeMap<String, String>> {
+    let text = std::fs::read_to_string(map)
+        .with_context(|| format!("{}: cannot read the joint map", map.display()))?;
+    retarget::map_from_toml(&text).with_context(|| map.display().to_string())
 }
 
 /// Prints the report's pairs and joints at rest on standard error, one per line, each

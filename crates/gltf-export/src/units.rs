@@ -5,12 +5,12 @@
 //! BVH has no unit field, so the height of the rest pose is all there is to go by: the unit
 //! taken is the one of [`Unit::ALL`] that makes the figure closest to [`HUMAN_HEIGHT_M`]
 //! (closest as a ratio, so that 0.85 m and 3.4 m are equally far from 1.7 m). A person from
-//! 1.1 m to 2.6 m tall is taken in the right unit whichever of the five it is written in. The
+//! 1.3 m to 2.2 m tall is taken in the right unit whichever of the six it is written in. The
 //! bands meet where two units are equally plausible: a figure of 107 to 538 units is taken as
-//! centimetres, 34 to 107 as inches (so a child of 1 m written in centimetres is read as
-//! 2.5 m of inches), 5.4 to 34 as decimetres, under 5.4 as metres, over 538 as millimetres.
-//! Bodies far from a person's size (a 20 m giant, a 30 cm doll) are misread, which is why the
-//! guess is printed and `--gltf-scale` overrides it.
+//! centimetres, 45 to 107 as inches (so a child of 1 m written in centimetres is read as
+//! 2.5 m of inches), 22.6 to 45 as CMU's units, 5.4 to 22.6 as decimetres, under 5.4 as
+//! metres, over 538 as millimetres. Bodies far from a person's size (a 20 m giant, a 30 cm
+//! doll) are misread, which is why the guess is printed and `--gltf-scale` overrides it.
 
 use bvh::Skeleton;
 use bvh::rotations::DVec3;
@@ -31,16 +31,20 @@ pub enum Unit {
     Millimetre,
     /// Inches.
     Inch,
+    /// The unit of the CMU motion capture database's BVH conversions: its ASF files' `length
+    /// 0.45`, 1/0.45 inch (5.644 cm), so that its figures are about 30 units tall.
+    Cmu,
 }
 
 impl Unit {
     /// Every unit the guess chooses from.
-    pub const ALL: [Unit; 5] = [
+    pub const ALL: [Unit; 6] = [
         Unit::Metre,
         Unit::Decimetre,
         Unit::Centimetre,
         Unit::Millimetre,
         Unit::Inch,
+        Unit::Cmu,
     ];
 
     /// Metres per unit: the glTF scale of a file in this unit.
@@ -51,6 +55,7 @@ impl Unit {
             Unit::Centimetre => 0.01,
             Unit::Millimetre => 0.001,
             Unit::Inch => 0.0254,
+            Unit::Cmu => 0.0254 / 0.45,
         }
     }
 
@@ -62,6 +67,7 @@ impl Unit {
             Unit::Centimetre => "centimetres",
             Unit::Millimetre => "millimetres",
             Unit::Inch => "inches",
+            Unit::Cmu => "CMU mocap units (1/0.45 inch)",
         }
     }
 }
@@ -167,7 +173,7 @@ mod tests {
     #[test]
     fn a_person_in_any_unit_is_taken_in_that_unit() {
         for unit in Unit::ALL {
-            for metres in [1.1, 1.4, 1.7, 2.2, 2.6] {
+            for metres in [1.3, 1.5, 1.7, 1.9, 2.2] {
                 let height = metres / unit.metres();
                 // The stick's extent is 1.3 times its argument.
                 let guess = guess_unit(&stick(height / 1.3, DVec3::Y)).unwrap();
@@ -181,8 +187,12 @@ mod tests {
     fn a_figure_without_extent_has_no_guess_and_the_message_names_the_unit() {
         // All joints at one point: no height to go by.
         assert_eq!(guess_unit(&stick(0.0, DVec3::Y)), None);
-        // The bands' edges: 107 and 538 units are centimetres, 106 inches, 537 millimetres.
+        // The bands' edges: 107 and 537 units are centimetres, 106 inches, 538 millimetres.
         for (height, unit) in [
+            (22.5, Unit::Decimetre),
+            (22.7, Unit::Cmu),
+            (44.8, Unit::Cmu),
+            (45.0, Unit::Inch),
             (106.0, Unit::Inch),
             (107.0, Unit::Centimetre),
             (537.0, Unit::Centimetre),

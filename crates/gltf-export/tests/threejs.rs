@@ -1,7 +1,9 @@
 //! An independent reader agrees with our writer: three.js's `GLTFLoader` (run by Node,
 //! `tests/js/world_positions.mjs`) loads the `.glb` (and an embedded `.gltf`) we write from each
 //! shared file, plays its animation with an `AnimationMixer`, and the world position of every
-//! joint and end site equals the BVH's forward kinematics within 1e-3 of the figure's height.
+//! joint and end site equals the BVH's forward kinematics within 1e-3 of the figure's height,
+//! at the default scale (the unit guessed from the figure's height: metres per file unit),
+//! the positions divided by it before the comparison.
 
 #[path = "common/compare.rs"]
 mod compare;
@@ -9,7 +11,7 @@ mod compare;
 mod threejs;
 
 use bvh::Bvh;
-use choreo_gltf::{GltfOptions, write_gltf};
+use choreo_gltf::{GltfOptions, guess_unit, write_gltf};
 use compare::{SHARE_OF_HEIGHT, SHARED_FILES as FILES, height, max_error, point_names};
 
 /// About 40 frames spread over the motion, the first and the last among them.
@@ -66,8 +68,13 @@ fn three_js_plays_every_joint_where_the_bvh_has_it() {
             return;
         };
         let bvh = Bvh::from_path(&path).unwrap();
+        // The scale `choreo` writes by default: the unit guessed from the figure's height,
+        // which must be the unit the file is known to be in.
+        let guess = guess_unit(&bvh.skeleton).unwrap();
+        println!("{relative}: {guess}");
+        assert_eq!(guess.scale(), scale, "{relative}: {guess}");
         let options = GltfOptions {
-            scale,
+            scale: guess.scale(),
             ..GltfOptions::default()
         };
         let glb = folder.path().join("dance.glb");

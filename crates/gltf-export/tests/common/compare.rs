@@ -10,11 +10,12 @@ use bvh::Bvh;
 use bvh::rotations::DVec3;
 
 /// The shared files of three flavours, under the data folder, with the scale they are
-/// written at: Mixamo names (centimetres), CMU's ZYX order at 120 fps, Bandai-Namco's six
-/// channels per joint (centimetres).
+/// written at, metres per file unit (the unit each is known to be in, which the default
+/// scale's guess must find): Mixamo names (centimetres), CMU's ZYX order at 120 fps (CMU's
+/// 1/0.45 inch), Bandai-Namco's six channels per joint (centimetres).
 pub const SHARED_FILES: [(&str, f64); 3] = [
     ("bvh/misc/freebvh.bvh", 0.01),
-    ("bvh/misc/cmu_01_01.bvh", 1.0),
+    ("bvh/misc/cmu_01_01.bvh", 0.0254 / 0.45),
     (
         "bvh/bandai-namco/dataset-1_dance-short_normal_001.bvh",
         0.01,
