@@ -283,14 +283,17 @@ fn fps_map_and_skeleton_options_choose_the_rate_the_names_and_the_target() {
         }
     }
 
-    // A map naming a joint the source lacks, a missing skeleton file and the bvh-only options
-    // with the other source fail naming the option's file, and write nothing.
+    // A map naming a joint the target (the rig) lacks, a missing skeleton file and the
+    // bvh-only options with the other source fail naming what is wrong, and write nothing.
     std::fs::write(&map, format!("{pairs}Neck = \"cou\"\n")).unwrap();
     let dst = dir.path().join("bad-map");
     let output = run(&dst, &[&onto[..], &with_map[..]].concat());
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(!output.status.success());
-    assert!(stderr.contains("cou"), "{stderr}");
+    assert!(
+        stderr.contains("names target joint \"Neck\", which the target skeleton does not have"),
+        "{stderr}"
+    );
     assert!(files_in(&dst).is_empty());
     let missing = dir.path().join("no-such-rig.bvh");
     let output = run(&dst, &[OsStr::new("--skeleton"), missing.as_os_str()]);

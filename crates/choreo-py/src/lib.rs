@@ -47,6 +47,7 @@ fn _choreo(module: &Bound<'_, PyModule>) -> PyResult<()> {
         datasets::import_dance_with_melody,
         module
     )?)?;
+    module.add_function(wrap_pyfunction!(datasets::import_bvh_pairs, module)?)?;
     module.add_function(wrap_pyfunction!(_panic_for_tests, module)?)?;
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use choreo_model::bvh::rotations::EulerOrder;
-use choreo_model::bvh::{Bvh, WriteOptions};
+use choreo_model::bvh::{Bvh, Skeleton, WriteOptions};
 use choreo_model::retarget::{self, RetargetOptions};
 use pyo3::exceptions::PyTypeError;
 use pyo3::exceptions::PyValueError;
@@ -222,15 +222,7 @@ impl Motion {
         skeleton: &Bound<'_, PyAny>,
         map: Option<BTreeMap<String, String>>,
     ) -> PyResult<Motion> {
-        let target = if let Ok(motion) = skeleton.cast::<Motion>() {
-            motion.get().bvh.skeleton.clone()
-        } else if let Ok(path) = skeleton.extract::<PathBuf>() {
-            detached(py, || Bvh::from_path(&path))?.skeleton
-        } else {
-            return Err(PyTypeError::new_err(
-                "skeleton must be a choreo.Motion or the path of a BVH file",
-            ));
-        };
+        let target = skeleton_of(py, skeleton)?;
         let options = RetargetOptions {
             map: map.unwrap_or_default(),
             ..RetargetOptions::default()
@@ -252,12 +244,28 @@ impl Motion {
     /// ``.gltf`` (JSON with the buffer embedded), by the extension. The file holds the skeleton
     /// as a skin, the motion as one animation and, with ``mesh``, a skinned body; positions
     /// are the BVH's units times ``scale`` (glTF's unit is the metre: 0.01 for centimetres).
-    #[pyo3(signature = (path, mesh = true, scale = 1.0))]
-    fn write_gltf(&self, py: Python<'_>, path: PathBuf, mesh: bool, scale: f64) -> PyResult<()> {
+    /// Without ``scale``, the unit is guessed from the figure's height (0.01 for choreo's
+    /// skeleton, in centimetres; see :meth:`gltf_scale`).
+    #[pyo3(signature = (path, mesh = true, scale = None))]
+    fn write_gltf(
+        &self,
+        py: Python<'_>,
+        path: PathBuf,
+        mesh: bool,
+        scale: Option<f64>,
+    ) -> PyResult<()> {
+        let scale = scale.unwrap_or_else(|| self.gltf_scale());
         let options = choreo_model::gltf::GltfOptions { mesh, scale };
         detached(py, || {
             choreo_model::gltf::write_gltf(&path, &self.bvh, &options)
         })
+    }
+
+    /// The glTF scale :meth:`write_gltf` uses without one: metres per BVH unit, of the unit
+    /// (metres, decimetres, centimetres, millimetres, inches or CMU's 1/0.45 inch) that makes
+    /// the figure's rest height closest to a person's 1.7 m; 1 when it has no height.
+    fn gltf_scale(&self) -> f64 {
+        choreo_model::gltf::guess_unit(&self.bvh.skeleton).map_or(1.0, |guess| guess.scale())
     }
 
     /// The motion as BVH text.
@@ -323,4 +331,18 @@ impl Motion {
 #[pyfunction]
 pub fn read_bvh(py: Python<'_>, path: PathBuf) -> PyResult<Motion> {
     detached(py, || Bvh::from_path(&path)).map(Motion::new)
+}
+
+/// The skeleton a `skeleton` argument names: a :class:`Motion`'s (its frames are not used) or
+/// that of the BVH file at a path.
+pub(crate) fn skeleton_of(py: Python<'_>, skeleton: &Bound<'_, PyAny>) -> PyResult<Skeleton> {
+    if let Ok(motion) = skeleton.cast::<Motion>() {
+        Ok(motion.get().bvh.skeleton.clone())
+    } else if let Ok(path) = skeleton.extract::<PathBuf>() {
+        Ok(detached(py, || Bvh::from_path(&path))?.skeleton)
+    } else {
+        Err(PyTypeError::new_err(
+            "skeleton must be a choreo.Motion or the path of a BVH file",
+        ))
+    }
 }

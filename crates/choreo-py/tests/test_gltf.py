@@ -85,6 +85,19 @@ def test_a_glb_holds_the_skeleton_its_motion_and_a_skinned_body(cmu: choreo.Moti
     assert joints.max() < len(cmu.joint_names)
 
 
+def test_without_a_scale_the_unit_is_guessed_from_the_figures_height(cmu: choreo.Motion, tmp_path: Path) -> None:
+    # CMU's BVH files are in its ASF unit, 1/0.45 inch; the Mixamo rig in centimetres.
+    assert cmu.gltf_scale() == pytest.approx(0.0254 / 0.45)
+    assert choreo.read_bvh(data_dir() / "bvh" / "misc" / "freebvh.bvh").gltf_scale() == 0.01
+    path = tmp_path / "dance.glb"
+    cmu.write_gltf(path)
+    document, buffer = read_glb(path)
+    (animation,) = document["animations"]
+    (root_track,) = [c for c in animation["channels"] if c["target"] == {"node": 0, "path": "translation"}]
+    track = accessor(document, buffer, animation["samplers"][root_track["sampler"]]["output"])
+    np.testing.assert_allclose(track, cmu.positions()[:, 0] * 0.0254 / 0.45, rtol=0, atol=1e-5)
+
+
 def test_a_gltf_embeds_its_buffer_and_mesh_false_leaves_the_body_out(cmu: choreo.Motion, tmp_path: Path) -> None:
     path = tmp_path / "dance.gltf"
     cmu.write_gltf(path, mesh=False)

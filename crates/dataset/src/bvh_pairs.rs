@@ -230,7 +230,8 @@ struct Prepared {
 /// (from worker threads) as each pair is prepared. Returns the pairs, sorted by name.
 ///
 /// # Errors
-/// Those of [`list_pairs`], [`read_motion`], the song's decoding, [`DatasetError::Retarget`],
+/// A frame rate `options.fps` that BVH cannot hold ([`DatasetError::Edit`] naming `source`);
+/// those of [`list_pairs`], [`read_motion`], the song's decoding, [`DatasetError::Retarget`],
 /// [`DatasetError::Edit`] (resampling), a destination that is the source folder, and writing.
 pub fn import(
     source: &Path,
@@ -239,6 +240,7 @@ pub fn import(
     options: &BvhImportOptions,
     on_pair: impl Fn(&ImportedPair) + Sync,
 ) -> Result<Vec<ImportedPair>, DatasetError> {
+    check_fps(source, options.fps)?;
     let pairs = list_pairs(source)?;
     if let (Ok(from), Ok(to)) = (source.canonicalize(), destination.canonicalize())
         && from == to
@@ -293,6 +295,30 @@ pub fn import(
     };
     manifest.write(&destination.join(MANIFEST_FILE))?;
     Ok(prepared.into_iter().map(|done| done.imported).collect())
+}
+
+/// The frame rate to write, checked before any pair is read (the resampler's own check would
+/// name the first pair, not the option): positive, finite and within the range a BVH frame
+/// time can hold.
+fn check_fps(source: &Path, fps: f64) -> Result<(), DatasetError> {
+    use bvh::limits::{MAX_FPS, MIN_FPS};
+    let problem = if !(fps.is_finite() && fps > 0.0) {
+        Some(bvh::EditError::InvalidFrameRate { fps })
+    } else if !(MIN_FPS..=MAX_FPS).contains(&fps) {
+        Some(bvh::EditError::FrameRateOutOfRange {
+            fps,
+            min: MIN_FPS,
+            max: MAX_FPS,
+        })
+    } else {
+        None
+    };
+    problem.map_or(Ok(()), |source_error| {
+        Err(DatasetError::Edit {
+            path: source.to_path_buf(),
+            source: source_error,
+        })
+    })
 }
 
 /// The splits: the ones `NAME.toml` names; for the rest, training when any pair names one, else
@@ -461,6 +487,38 @@ mod tests {
         let splits = assign_splits(&pairs, &settings);
         assert_eq!(splits[3], Split::Test);
         assert_eq!(splits.iter().filter(|s| **s != Split::Train).count(), 1);
+    }
+
+    #[test]
+    fn a_frame_rate_bvh_cannot_hold_is_refused_naming_the_folder_before_any_pair_is_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let destination = dir.path().join("out");
+        for (fps, want) in [
+            (0.0, "invalid frame rate 0"),
+            (f64::NAN, "invalid frame rate NaN"),
+            (1e9, "is out of range"),
+        ] {
+            let options = BvhImportOptions {
+                fps,
+                ..BvhImportOptions::default()
+            };
+            // The folder is empty: a check after listing the pairs would say so instead.
+            let error = import(
+                dir.path(),
+                &destination,
+                &Skeleton::default(),
+                &options,
+                |_| {},
+            )
+            .unwrap_err()
+            .to_string();
+            assert!(
+                error.starts_with(&dir.path().display().to_string()),
+                "{error}"
+            );
+            assert!(error.contains(want), "{fps}: {error}");
+        }
+        assert!(!destination.exists());
     }
 
     #[test]

@@ -40,6 +40,7 @@ __all__ = [
     "beat_track",
     "dance",
     "evaluate",
+    "import_bvh_pairs",
     "import_dance_with_melody",
     "load_audio",
     "read_bvh",
@@ -118,10 +119,14 @@ class Motion:
     def write_bvh(self, path: _Path, precision: int = 6) -> None:
         """Writes the motion as BVH text, atomically; a FIFO or a character device
         (``/dev/stdout``) is written into, never replaced."""
-    def write_gltf(self, path: _Path, mesh: bool = True, scale: float = 1.0) -> None:
+    def write_gltf(self, path: _Path, mesh: bool = True, scale: float | None = None) -> None:
         """Writes the motion as glTF 2.0, atomically: ``.glb`` (binary) or ``.gltf`` (JSON,
         buffer embedded) by the extension; a skin, one animation and, with ``mesh``, a skinned
-        body. Positions are the BVH's units times ``scale`` (0.01: centimetres to metres)."""
+        body. Positions are the BVH's units times ``scale`` (0.01: centimetres to metres);
+        without it, :meth:`gltf_scale`."""
+    def gltf_scale(self) -> float:
+        """Metres per BVH unit of the unit guessed from the figure's rest height (closest to a
+        person's 1.7 m among m, dm, cm, mm, inches and CMU's 1/0.45 inch); 1 without height."""
     def to_bvh_string(self, precision: int = 6) -> str:
         """The motion as BVH text."""
     def to_html(
@@ -260,6 +265,17 @@ def evaluate(
 
 def import_dance_with_melody(source: _Path, destination: _Path) -> list[dict[str, Any]]:
     """The Dance-with-Melody points as a BVH data set with a ``dataset.toml``."""
+
+def import_bvh_pairs(
+    source: _Path,
+    destination: _Path,
+    fps: float | None = None,
+    map: Mapping[str, str] | None = None,
+    skeleton: Motion | _Path | None = None,
+) -> list[dict[str, Any]]:
+    """A folder of ``NAME.bvh`` + song pairs of any skeleton as a BVH data set: resampled to
+    ``fps`` (default 25), retargeted onto ``skeleton`` (default the built-in model's) with
+    ``map`` (target joint -> source joint) for names the table does not know."""
 
 
 def dance(
