@@ -81,7 +81,8 @@ pub struct ImportArgs {
     /// bvh only: a TOML file of `"target joint" = "source joint"` pairs for joint names the
     /// built-in table (Mixamo, CMU, Rigify, SMPL, Bandai-Namco, choreo) does not know, as
     /// `choreo retarget --map` takes; target joints are those of --skeleton (default the
-    /// library's: Hips, Chest, Neck, Head, LeftHip, LeftKnee, LeftAnkle, ...).
+    /// library's 17: Hips, Spine, Neck, LeftShoulder, LeftArm, LeftForeArm, LeftHand,
+    /// LeftUpLeg, LeftLeg, LeftFoot and their Right twins).
     #[arg(long, value_name = "MAP.toml")]
     map: Option<PathBuf>,
     /// bvh only: the skeleton to retarget the pairs onto, a BVH file whose hierarchy the
