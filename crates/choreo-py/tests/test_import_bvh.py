@@ -58,20 +58,23 @@ def test_a_map_another_skeleton_and_bad_options(tmp_path: Path) -> None:
         choreo.import_bvh_pairs(pairs, tmp_path / "unmapped")
     assert not (tmp_path / "unmapped").exists()
     rows = choreo.import_bvh_pairs(pairs, tmp_path / "mapped", map={"LeftFoot": "Pied_Gauche"})
-    assert rows[0]["frames"] == 58  # 2.3 s at 25 fps
+    # 69 frames at 1 / 0.0333333 fps are 2.29999 s: 57 frames at 25 fps.
+    source = choreo.read_bvh(pairs / "dance.bvh")
+    assert rows[0]["frames"] == round(source.frame_count / source.fps * 25.0) == 57
 
-    # Onto the Mixamo rig itself (a Motion or a path): its own joints, the legs' ratio 1.
+    # Onto the Mixamo rig itself (a Motion or a path), at the source's own rate (no
+    # resampling): its own joints and frames, the legs' ratio 1.
     rig = choreo.read_bvh(data_dir() / MIXAMO)
     for skeleton in (rig, data_dir() / MIXAMO):
         out = tmp_path / f"onto-{type(skeleton).__name__}"
         rows = choreo.import_bvh_pairs(
-            pairs, out, skeleton=skeleton, map={"mixamorig:LeftFoot": "Pied_Gauche"}
+            pairs, out, fps=source.fps, skeleton=skeleton, map={"mixamorig:LeftFoot": "Pied_Gauche"}
         )
         assert rows[0]["leg_ratio"] == pytest.approx(1.0)
         imported = choreo.read_bvh(out / "dance.bvh")
         assert imported.joint_names == rig.joint_names
+        assert imported.frame_count == source.frame_count
     # The left shin points where the source's does, at every frame.
-    source = choreo.read_bvh(pairs / "dance.bvh")
     s = [source.joint_names.index(n) for n in ("mixamorig:LeftLeg", "Pied_Gauche")]
     t = [imported.joint_names.index(n) for n in ("mixamorig:LeftLeg", "mixamorig:LeftFoot")]
     a = source.positions()[:, s[1]] - source.positions()[:, s[0]]
