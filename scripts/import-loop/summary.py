@@ -1,5 +1,9 @@
-"""The default generator's row (``choreography``) of each ``eval-{orig,imported}-seedN.txt``
-in FOLDER: speed, spread, BAS and FID per seed, the means over seeds and imported / orig."""
+"""The default generator's row (``choreography``) of each ``eval-NAME-seedN.txt`` in FOLDER
+for seeds 0..SEEDS-1 and NAMEs (default orig imported): speed, spread, BAS and FID per seed,
+the means over seeds and each NAME's over the first's.
+
+    python3 summary.py FOLDER SEEDS [NAME ...]
+"""
 import sys
 from pathlib import Path
 
@@ -10,17 +14,21 @@ COLUMNS = {"speed": 1, "spread": 2, "BAS": 3, "FID_k": 11, "FID_g": 12}
 def row(path: Path) -> dict[str, float]:
     for line in path.read_text().splitlines():
         fields = line.split()
-        if fields and fields[0] == "choreography":
+        # The default's row: "choreography" and a number (its controls say "(random)" ...).
+        if len(fields) > 1 and fields[0] == "choreography" and fields[1][0].isdigit():
             return {name: float(fields[i]) for name, i in COLUMNS.items()}
     raise SystemExit(f"{path}: no choreography row")
 
 
 means = {}
-for data in ("orig", "imported"):
+datasets = sys.argv[3:] or ["orig", "imported"]
+for data in datasets:
     rows = [row(folder / f"eval-{data}-seed{s}.txt") for s in range(seeds)]
     for s, r in enumerate(rows):
         print(f"{data:<9} seed {s}  " + "  ".join(f"{k} {v:7.3f}" for k, v in r.items()))
     means[data] = {k: sum(r[k] for r in rows) / len(rows) for k in COLUMNS}
 for data, m in means.items():
     print(f"{data:<9} mean    " + "  ".join(f"{k} {v:7.3f}" for k, v in m.items()))
-print("imported / orig  " + "  ".join(f"{k} {means['imported'][k] / means['orig'][k]:.3f}" for k in COLUMNS))
+for data in datasets[1:]:
+    ratios = "  ".join(f"{k} {means[data][k] / means[datasets[0]][k]:.3f}" for k in COLUMNS)
+    print(f"{data} / {datasets[0]}  {ratios}")
