@@ -93,7 +93,8 @@ impl std::fmt::Display for UnitGuess {
         write!(
             f,
             "glTF scale {}: the figure is {:.4} units tall, taken as {} ({:.2} m)",
-            self.scale(),
+            // Six decimals: CMU's 0.0564444... in full says nothing more.
+            (self.scale() * 1e6).round() / 1e6,
             self.height,
             self.unit.name(),
             self.height * self.scale()
@@ -213,6 +214,14 @@ mod tests {
         assert_eq!(
             guess.to_string(),
             "glTF scale 0.01: the figure is 167.0000 units tall, taken as centimetres (1.67 m)"
+        );
+        let cmu = UnitGuess {
+            height: 30.0,
+            unit: Unit::Cmu,
+        };
+        assert!(
+            cmu.to_string().starts_with("glTF scale 0.056444: "),
+            "{cmu}"
         );
     }
 }
