@@ -78,8 +78,10 @@ pub struct DanceArgs {
     /// the built-in table does not know.
     #[arg(long, value_name = "MAP.toml", requires = "skeleton")]
     map: Option<PathBuf>,
-    /// Say how the song was heard (tempo, metre and how sure) and what was chosen where the
-    /// music left it open.
+    #[command(flatten)]
+    direction: super::direct::DirectionArgs,
+    /// Say how the song was heard (tempo, metre and how sure), what was chosen where the
+    /// music left it open, and which style was danced and why.
     #[arg(long, short)]
     verbose: bool,
 }
@@ -388,7 +390,7 @@ pub fn dance(args: DanceArgs) -> Result<()> {
     ));
     spinner.enable_steady_tick(std::time::Duration::from_millis(120));
     let dance = generator
-        .dance(&args.audio, &options)
+        .dance_directed(&args.audio, &options, &args.direction.direction())
         .with_context(|| format!("dancing to {}", args.audio.display()))?;
     spinner.finish_and_clear();
     let dance = match (&character, &args.skeleton) {

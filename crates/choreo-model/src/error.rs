@@ -187,6 +187,17 @@ impl ModelError {
             ModelError::InvalidConfig(_) | ModelError::Edit(_) | ModelError::Retarget(_) => {
                 ErrorKind::InvalidArgument
             }
+            // A direction the generator cannot dance (an unknown style, an energy out of
+            // range) is the caller's argument.
+            ModelError::Choreography(source) | ModelError::Song { source, .. }
+                if matches!(
+                    source,
+                    choreography::ChoreographyError::Style(_)
+                        | choreography::ChoreographyError::Option { .. }
+                ) =>
+            {
+                ErrorKind::InvalidArgument
+            }
             ModelError::Render(
                 R::ImageSize { .. }
                 | R::FrameRate(_)

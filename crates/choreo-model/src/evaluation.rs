@@ -753,6 +753,7 @@ mod tests {
             motion: Bvh::parse(text).unwrap(),
             samples: Vec::new(),
             sample_rate: 22_050,
+            style: None,
         }
     }
 

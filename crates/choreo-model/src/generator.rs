@@ -349,6 +349,7 @@ pub fn load_choreography_pairs(
             motion,
             samples: song.samples[start..end].to_vec(),
             sample_rate: ANALYSIS_SAMPLE_RATE,
+            style: source.style.clone(),
         })
     };
     // Decoding dominates: two threads, results in data-set order.

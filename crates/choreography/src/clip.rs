@@ -23,6 +23,9 @@ pub struct Clip {
     pub root: Vec<DVec3>,
     /// The root's heading about +Y per frame, radians, unwrapped (no 2π jumps).
     pub yaw: Vec<f64>,
+    /// The dance's style (e.g. `waltz`), if its training pair had one: what `--style`
+    /// chooses units by.
+    pub style: Option<String>,
 }
 
 /// A pose sampled from a clip at any time.
@@ -98,6 +101,7 @@ impl Clip {
             rotations,
             root,
             yaw,
+            style: None,
         })
     }
 

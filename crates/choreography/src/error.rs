@@ -30,6 +30,10 @@ pub enum ChoreographyError {
         /// What it must be.
         expected: &'static str,
     },
+    /// An asked style that the library or the song cannot dance (unknown, of another metre,
+    /// a library without styles).
+    #[error("{0}")]
+    Style(String),
     /// A file of a library directory could not be read or written (or was not read: not a
     /// regular file, such as a FIFO or a device, or too large).
     #[error("{}: {source}", path.display())]

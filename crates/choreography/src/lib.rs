@@ -33,6 +33,7 @@
 
 mod clip;
 mod direction;
+mod energy;
 mod error;
 mod exact_array;
 mod feet;
@@ -41,17 +42,20 @@ mod library;
 mod matching;
 mod music;
 mod npy;
+mod style;
 mod synth;
 mod units;
 
 pub use clip::{Clip, Pose, heading, unwrap_angles, wrap_pi};
 pub use direction::{Area, Direction, KeyPose};
+pub use energy::{ENERGY_GAIN, TRAVEL_RANGE};
 pub use error::{ChoreographyError, Result};
 pub use feet::{Leg, find_legs, lock_feet, two_bone};
 pub use graph::{Edge, Graph, GraphOptions, GraphStats, build_graph};
 pub use library::{Floor, Library, TrainingPair, library_dir};
 pub use matching::{MatchKind, Matcher, Standardiser};
 pub use music::{BANDS, MUSIC_DIM, SongAnalysis, analyse_song, song_from_rhythm};
+pub use style::{library_styles, metre_fits};
 pub use synth::{Dance, DanceOptions, ROTATION_ORDER, Step, dance, dance_directed};
 pub use units::{
     Boundary, ClipUnits, MOTION_DIM, SNAP_FRACTION, Unit, boundary_distance, cut_units,

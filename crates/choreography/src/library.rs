@@ -41,6 +41,8 @@ pub struct TrainingPair {
     pub samples: Vec<f32>,
     /// Its sample rate.
     pub sample_rate: u32,
+    /// The dance's style (e.g. `waltz`, `cha-cha`), if known: kept with its clip.
+    pub style: Option<String>,
 }
 
 /// The floor area the training dancers used: the bounding box of their roots' horizontal
@@ -96,6 +98,9 @@ pub struct Library {
     pub(crate) unit_music: Vec<[f32; MUSIC_DIM]>,
     /// Standardised motion descriptor per unit (derived, not stored).
     pub(crate) unit_motion: Vec<[f32; MOTION_DIM]>,
+    /// A score added to each unit by the search (derived, not stored; empty: none): how a
+    /// direction such as an energy favours some units ([`crate::energy`]).
+    pub(crate) unit_bias: Vec<f64>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -117,6 +122,9 @@ struct LibraryFile {
 struct ClipEntry {
     name: String,
     frames: usize,
+    /// Absent in libraries built before clips had styles (they load, styleless).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    style: Option<String>,
 }
 
 impl Library {
@@ -151,7 +159,8 @@ impl Library {
         let mut clips = Vec::new();
         let mut units = Vec::new();
         let mut boundaries = Vec::new();
-        for (index, (pair, (clip, song))) in pairs.iter().zip(analysed).enumerate() {
+        for (index, (pair, (mut clip, song))) in pairs.iter().zip(analysed).enumerate() {
+            clip.style = pair.style.clone();
             let cut = cut_units(index, &clip, &pair.motion, &song, units.len());
             units.extend(cut.units);
             boundaries.extend(cut.boundaries);
@@ -203,6 +212,7 @@ impl Library {
             graph_options,
             unit_music,
             unit_motion,
+            unit_bias: Vec::new(),
         }
     }
 
@@ -255,6 +265,7 @@ impl Library {
                 .map(|c| ClipEntry {
                     name: c.name.clone(),
                     frames: c.frames,
+                    style: c.style.clone(),
                 })
                 .collect(),
             units: self.units.clone(),
@@ -391,6 +402,7 @@ impl Library {
                 rotations,
                 root,
                 yaw,
+                style: entry.style.clone(),
             });
             offset += entry.frames;
         }

@@ -200,7 +200,7 @@ pub fn dance_directed(
     direction: &Direction,
 ) -> Result<Dance> {
     options.validate()?;
-    let _ = direction;
+    crate::energy::check(direction.energy)?;
     // A library loaded from files has both (the loader checks it); one built in code may not.
     if library.units.is_empty()
         || library.clips.is_empty()
@@ -218,22 +218,37 @@ pub fn dance_directed(
         song.tempo_bpm, song.beats_per_bar, song.metre_confidence
     )];
     notes.extend(song.warnings.iter().cloned());
-    let wanted = match prior_metre(library, song) {
-        Some((prior, why)) if prior != song.beats_per_bar => {
-            notes.push(why);
-            prior
-        }
-        _ => song.beats_per_bar,
+    // An asked style narrows the library and counts the song for it; else the song's metre
+    // and tempo choose among all units.
+    let styled = match &direction.style {
+        Some(style) => Some(crate::style::in_style(
+            library,
+            song,
+            style,
+            direction.force_style,
+            &mut notes,
+        )?),
+        None => None,
     };
-    let metre = chosen_metre(library, wanted);
-    if metre != wanted {
-        notes.push(format!(
-            "the library has no units in {wanted} beats a bar: danced in {metre}"
-        ));
+    let (library, counted, metre) = match &styled {
+        Some(styled) => (&styled.library, styled.song.clone(), styled.metre),
+        None => {
+            let metre = auto_metre(library, song, &mut notes);
+            (library, at_dance_tempo(library, song, metre), metre)
+        }
+    };
+    let energised = direction
+        .energy
+        .map(|energy| crate::energy::energised(library, energy));
+    let library = energised.as_ref().unwrap_or(library);
+    if let Some(energy) = direction.energy {
+        notes.push(format!("energy {energy:.2}"));
     }
-    let counted = at_dance_tempo(library, song, metre);
     let song = &counted;
     let path = search(library, song, metre, options);
+    if styled.is_none() {
+        notes.extend(crate::style::chosen_style_note(library, &path, metre));
+    }
     let (mut rotations, mut roots) = render(library, song, &path, options);
     smooth(
         &mut rotations,
@@ -250,7 +265,9 @@ pub fn dance_directed(
         .map(|(k, &unit)| {
             let u = &library.units[unit];
             Step {
-                unit,
+                unit: styled
+                    .as_ref()
+                    .map_or(unit, |styled| styled.original_units[unit]),
                 clip: library.clips[u.clip].name.clone(),
                 source_s: [u.start_s, u.end_s],
                 song_s: [song.beats[k], song.beats[k + 1]],
@@ -264,6 +281,25 @@ pub fn dance_directed(
         beats_per_bar: metre,
         notes,
     })
+}
+
+/// The metre the song is danced in when no style is asked: the song's, or the priors' where
+/// it is uncertain, among the metres the library has units in.
+fn auto_metre(library: &Library, song: &SongAnalysis, notes: &mut Vec<String>) -> usize {
+    let wanted = match prior_metre(library, song) {
+        Some((prior, why)) if prior != song.beats_per_bar => {
+            notes.push(why);
+            prior
+        }
+        _ => song.beats_per_bar,
+    };
+    let metre = chosen_metre(library, wanted);
+    if metre != wanted {
+        notes.push(format!(
+            "the library has no units in {wanted} beats a bar: danced in {metre}"
+        ));
+    }
+    metre
 }
 
 /// Below this metre confidence the music does not say whether it is in three or in four.
@@ -340,7 +376,7 @@ fn at_dance_tempo(library: &Library, song: &SongAnalysis, metre: usize) -> SongA
 /// grid extended to cover the song and then doubled has one), the bars kept: the same song
 /// tracked an octave apart then counts its beats from the same first beat as at the
 /// library's tempo.
-fn within_song(mut song: SongAnalysis) -> SongAnalysis {
+pub(crate) fn within_song(mut song: SongAnalysis) -> SongAnalysis {
     let leading = song
         .beats
         .windows(2)
@@ -414,6 +450,8 @@ fn search(
     };
     let settles =
         |unit: usize| -> f64 { settle_weight * f64::from(library.units[unit].settled_ends) };
+    // What a direction adds to each unit (an energy's liveliness); nothing by default.
+    let bias = |unit: usize| -> f64 { library.unit_bias.get(unit).copied().unwrap_or(0.0) };
     let match_score = |k: usize, unit: usize| -> f64 {
         let scorer = library
             .matcher
@@ -422,6 +460,7 @@ fn search(
             * f64::from(scorer.score(&library.unit_music[unit], &library.unit_motion[unit]))
             - tempo_cost(k, unit)
             + settles(unit)
+            + bias(unit)
     };
     let variation = |k: usize, unit: usize| -> f64 {
         uniform(options.seed, k as u64, unit as u64) * options.variation_weight
@@ -560,6 +599,7 @@ fn search(
                         )
                     - tempo_cost(k, unit)
                     + settles(unit)
+                    + bias(unit)
                     - options.transition_weight * f64::from(edge.distance) / threshold
                     - floor_cost(x, z)
                     + variation(k, unit);

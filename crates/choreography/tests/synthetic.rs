@@ -40,6 +40,7 @@ fn pair(name: &str, period: f64, seconds: f64) -> TrainingPair {
         motion: nodding_walk(period, seconds),
         samples: clicks(period, seconds),
         sample_rate: SR,
+        style: None,
     }
 }
 
