@@ -57,5 +57,11 @@ pub fn dance(
         Some(dir) => Model::from_dir(py, dir, Some(method))?,
         None => Model::builtin(py, method)?,
     };
-    dance_to_song(py, model.generator(), &song, seed)
+    dance_to_song(
+        py,
+        model.generator(),
+        &song,
+        seed,
+        &choreo_model::Direction::default(),
+    )
 }

@@ -10,6 +10,7 @@ mod arrays;
 mod audio;
 mod dance;
 mod datasets;
+mod direction;
 mod errors;
 mod evaluation;
 mod json;

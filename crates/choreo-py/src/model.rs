@@ -72,13 +72,16 @@ pub(crate) fn dance_to_song(
     generator: &Choreographer,
     path: &std::path::Path,
     seed: u64,
+    direction: &choreo_model::Direction,
 ) -> PyResult<Motion> {
     let options = DanceOptions {
         seed,
         ..DanceOptions::default()
     };
     detached(py, || {
-        generator.dance(path, &options).map(|dance| dance.motion)
+        generator
+            .dance_directed(path, &options, direction)
+            .map(|dance| dance.motion)
     })
     .map(Motion::new)
 }
@@ -225,6 +228,17 @@ impl Model {
     ///     to float32).
     /// seed : int
     ///     The same seed and song give the same dance (choreography generator).
+    /// style : str or None
+    ///     The style to dance (choreography generator): one of the model's (the built-in
+    ///     model's are ``'cha-cha'``, ``'rumba'``, ``'tango'``, ``'waltz'``); ``None`` or
+    ///     ``'auto'``: the one the song's metre and tempo choose. A style whose metre does not
+    ///     fit the song's (a waltz on a song in four) raises ``ValueError`` unless ``force``.
+    /// energy : float, {'low', 'normal', 'high'} or None
+    ///     How lively, 0 (calm) to 1 (lively); the names are 0.2, 0.5, 0.8; ``None``: the
+    ///     default dance (0.5 dances the same).
+    /// force : bool
+    ///     With ``style``: dance it even where its metre does not fit the song's, on bars of
+    ///     the style's own metre.
     ///
     /// Returns
     /// -------
@@ -239,18 +253,30 @@ impl Model {
     ///     If the features have another dimension than ``model.feature_dim``, or if features
     ///     are given to the choreography generator (it dances to a song file).
     /// ValueError
-    ///     If the features are not a 2-D real array.
+    ///     If the features are not a 2-D real array; for an unknown style (the message lists
+    ///     the model's), a style of another metre without ``force``, an energy outside 0 to 1,
+    ///     or any of them given to the thesis network.
     /// AudioFileNotFoundError, AudioError
     ///     For a missing or undecodable song.
-    #[pyo3(signature = (path_or_features, seed = 0))]
+    #[pyo3(signature = (path_or_features, seed = 0, style = None, energy = None, force = false))]
     fn generate(
         &self,
         py: Python<'_>,
         path_or_features: &Bound<'_, PyAny>,
         seed: u64,
+        style: Option<String>,
+        energy: Option<&Bound<'_, PyAny>>,
+        force: bool,
     ) -> PyResult<Motion> {
+        let direction = crate::direction::direction(style, energy, force)?;
         if let Some(path) = as_path(path_or_features)? {
-            return dance_to_song(py, &self.generator, &path, seed);
+            return dance_to_song(py, &self.generator, &path, seed, &direction);
+        }
+        if !direction.is_default() {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "style, energy and force direct the choreography generator, which dances to a \
+                 song file; features take none",
+            ));
         }
         let Some(choreographer) = self.thesis() else {
             return Err(model_input_error(

@@ -8,16 +8,33 @@
 //! displacement is scaled by `TRAVEL_RANGE ^ (2 * energy - 1)`: a lively dance covers more
 //! floor, a calm one less.
 
+use rotations::DQuat;
+
 use crate::error::{ChoreographyError, Result};
 use crate::library::Library;
 
-/// The search score, per standard deviation of log unit speed, at energy 0 or 1 (half of it
-/// at 0.2 or 0.8 is 0.6 of it). Chosen on the training songs (see the crate's
-/// `examples/energy_sweep.rs`), never on the validation ones.
+/// The search score, per standard deviation of log unit speed, at energy 0 or 1 (0.6 of it
+/// at 0.2 or 0.8). Chosen on 8 training songs (W_1, W_3, W_10, C_2, C_4, R_2, R_3, T_5;
+/// choreo-model's `examples/directed.rs`), never on the validation ones: the speed rises
+/// from 0.5 to 0.8 by 10 % at 1.0, 12 % at 2.0 and 14 % at 12.0 from the units alone (the
+/// beam finds few lively units that join), so the gain stays moderate and
+/// [`AMPLITUDE_RANGE`] does the rest.
 pub const ENERGY_GAIN: f64 = 2.0;
 
 /// The factor on the root's travel at energy 1 (its inverse at 0).
 pub const TRAVEL_RANGE: f64 = 1.25;
+
+/// The factor on every joint's movement about its slow course at energy 1 (its inverse at 0):
+/// what units alone cannot give. The beam search only finds so many lively units that join
+/// (fast ones end in fast poses, which few others start from), so past the default the
+/// movement itself is enlarged: each joint's rotation away from its course over a bar
+/// ([`COURSE_S`]) is scaled, the poses held and the course danced kept. 1.3 with the gain of
+/// 2.0 raised the mean joint speed of the 8 training songs from 0.5 to 0.8 by 19 % (1.15:
+/// 13 %, short of the 15 % asked), at a jerk of 0.92x the real dancers'.
+pub const AMPLITUDE_RANGE: f64 = 1.3;
+
+/// The standard deviation, in seconds, of the Gaussian that gives a joint's slow course.
+pub const COURSE_S: f64 = 0.5;
 
 /// An energy is a number from 0 to 1.
 pub(crate) fn check(energy: Option<f64>) -> Result<()> {
@@ -72,4 +89,25 @@ pub(crate) fn liveliness(library: &Library) -> Vec<f64> {
         return vec![0.0; speeds.len()];
     }
     speeds.iter().map(|s| (s - mean) / sd).collect()
+}
+
+/// The rendered frames of a dance of `energy` (rotating joints per frame, joint 0 the root):
+/// every joint, the root's rotation too, moved `AMPLITUDE_RANGE ^ (2 * energy - 1)` times as far from its
+/// slow course (a Gaussian of [`COURSE_S`] over the frames at `fps`). Nothing changes at 0.5.
+pub(crate) fn enlarge(rotations: &mut [Vec<DQuat>], energy: f64, fps: f64) {
+    let factor = AMPLITUDE_RANGE.powf(2.0 * energy - 1.0);
+    if factor == 1.0 || rotations.len() < 3 {
+        return;
+    }
+    let mut course = rotations.to_vec();
+    let mut roots = vec![rotations::DVec3::ZERO; rotations.len()];
+    crate::synth::smooth(&mut course, &mut roots, COURSE_S * fps);
+    for (frame, slow) in rotations.iter_mut().zip(&course) {
+        for (q, base) in frame.iter_mut().zip(slow) {
+            let away = base.inverse() * *q;
+            let away = if away.w < 0.0 { -away } else { away };
+            let (axis, angle) = away.to_axis_angle();
+            *q = (*base * DQuat::from_axis_angle(axis, angle * factor)).normalize();
+        }
+    }
 }

@@ -250,6 +250,9 @@ pub fn dance_directed(
         notes.extend(crate::style::chosen_style_note(library, &path, metre));
     }
     let (mut rotations, mut roots) = render(library, song, &path, options);
+    if let Some(energy) = direction.energy {
+        crate::energy::enlarge(&mut rotations, energy, options.fps);
+    }
     smooth(
         &mut rotations,
         &mut roots,
@@ -815,7 +818,7 @@ fn render(
 /// Gaussian smoothing over frames with a standard deviation of `sigma` frames: rotations as
 /// the normalised weighted mean of the sign-aligned neighbours (accurate for the small angles
 /// between neighbouring frames), root positions as the weighted mean. The ends reflect.
-fn smooth(rotations: &mut [Vec<DQuat>], roots: &mut [DVec3], sigma: f64) {
+pub(crate) fn smooth(rotations: &mut [Vec<DQuat>], roots: &mut [DVec3], sigma: f64) {
     if sigma <= 0.0 || rotations.len() < 3 {
         return;
     }

@@ -219,10 +219,20 @@ class Model:
     @property
     def path(self) -> pathlib.Path | None:
         """The model directory, ``None`` for the built-in model."""
-    def generate(self, path_or_features: _Path | npt.ArrayLike, seed: int = 0) -> Motion:
+    def generate(
+        self,
+        path_or_features: _Path | npt.ArrayLike,
+        seed: int = 0,
+        style: str | None = None,
+        energy: float | Literal["low", "normal", "high"] | None = None,
+        force: bool = False,
+    ) -> Motion:
         """A dance for a song, or (thesis network only) for its features of shape
         ``(frames, feature_dim)``: ``frames`` frames at ``fps``, quaternions
-        ``(frames, len(joint_names), 4)``; the same seed gives the same dance."""
+        ``(frames, len(joint_names), 4)``; the same seed gives the same dance. ``style``
+        (choreography generator: one of the model's styles, or ``'auto'``/``None``), ``force``
+        (dance a style of another metre than the song's) and ``energy`` (0 calm to 1 lively,
+        or ``'low'``/``'normal'``/``'high'``) direct the dance; bad ones raise ``ValueError``."""
 
 def train(
     data_dir: _Path,
