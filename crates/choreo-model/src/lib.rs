@@ -27,6 +27,7 @@ mod character;
 pub mod error;
 pub mod evaluation;
 mod generator;
+pub mod style;
 pub mod tempo_checks;
 
 pub use ::metrics as dance_metrics;

@@ -37,6 +37,17 @@ pub enum MetricsError {
         /// The operating system's message.
         message: String,
     },
+    /// A saved style classifier cannot be used.
+    #[error("style classifier {path}: {message}")]
+    StyleModel {
+        /// The file.
+        path: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A model cannot be trained on the data given.
+    #[error("{0}")]
+    Training(String),
     /// Drawing a plot of the report failed.
     #[error("cannot draw {path}: {message}")]
     Plot {

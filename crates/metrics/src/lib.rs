@@ -98,6 +98,7 @@ pub mod report;
 pub mod scores;
 pub mod sensitivity;
 pub mod signal;
+pub mod style;
 pub mod table;
 pub mod tempo;
 pub mod travel;
