@@ -107,7 +107,8 @@ fn eval_split_parser() -> impl TypedValueParser<Value = EvalSplit> {
     after_long_help = "JSON (--json): {\"dance\": D, \"mse\": M} with one split, \
 {\"dance\": {\"train\": D, \"val\": D}, \"mse\": M} with --split all. Each D has \
 \"split\" (\"train\" or \"val\"), \"table\" (the rows, each with its mean, per style and per \
-song scores) and \"novelty\"; M is the --mse report or null. A metric without a defined \
+song scores, and style_confusion: per target style the shares of its windows recognised as \
+each style) and \"novelty\"; M is the --mse report or null. A metric without a defined \
 value is null."
 )]
 pub struct EvalArgs {
@@ -147,6 +148,12 @@ pub struct EvalArgs {
     /// Print the report as JSON instead of a table (its shape is below, in `--help`).
     #[arg(long)]
     json: bool,
+    /// Also ask the choreography generator for this style (repeatable): one more row,
+    /// "choreography --style STYLE", whose style column is the share of its windows
+    /// recognised as STYLE (a style the style classifier knows: cha-cha, rumba, tango, waltz
+    /// for the built-in one).
+    #[arg(long, value_name = "STYLE")]
+    style: Vec<String>,
 }
 
 /// Runs `choreo train`.
@@ -349,6 +356,15 @@ fn train_choreography_cli(args: &TrainArgs) -> Result<()> {
     .with_context(|| format!("training on {}", args.data.display()))?
     .context("training stopped")?;
     bar.finish_and_clear();
+    let classifier = choreo_model::style::style_classifier_path(&args.output);
+    if classifier.is_file() {
+        println!(
+            "style classifier of the training dances in {}",
+            classifier.display()
+        );
+    } else {
+        println!("no style classifier: the training dances have fewer than two styles");
+    }
     println!(
         "built a choreography library in {:.1} s: {} units, {} edges ({} jumps), \
          {:.1} % reachable, {:.1} % can continue, {:.1} % in the largest strongly connected part; \
@@ -470,6 +486,11 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     };
     let choreography = load(Method::Choreography)?;
     let thesis = load(Method::Thesis)?;
+    // The model directory's own classifier (trained with its library), else the built-in one.
+    let style_classifier = match &args.model {
+        Some(dir) => choreo_model::style::load_style_classifier(dir)?,
+        None => None,
+    };
     let splits: &[Split] = match &args.split {
         EvalSplit::One(split) => std::slice::from_ref(split),
         EvalSplit::All => &[Split::Train, Split::Val],
@@ -508,6 +529,8 @@ pub fn eval(args: EvalArgs) -> Result<()> {
             stretch_test: !args.no_stretch,
             seed: args.seed,
             report: report.as_deref(),
+            styles: &args.style,
+            style_classifier: style_classifier.as_ref(),
         };
         let evaluation = evaluate_dances_with(&args.data, &options, |progress| {
             bar.set_length(progress.total as u64);

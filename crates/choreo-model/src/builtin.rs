@@ -197,6 +197,19 @@ pub(crate) fn library() -> Result<choreography::Library> {
     )?)
 }
 
+/// The built-in style classifier (`models/builtin/style-classifier.json`, made by `choreo
+/// train` on the Dance-with-Melody training split), read from the binary itself.
+pub fn style_classifier() -> Result<::metrics::style::StyleClassifier> {
+    let bytes = include_bytes!(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../models/builtin/style-classifier.json"
+    ));
+    Ok(::metrics::style::StyleClassifier::from_json(
+        bytes,
+        Path::new("<built-in model>/style-classifier.json"),
+    )?)
+}
+
 /// The skeleton of the built-in model (`skeleton.bvh` of its snapshot, the one the
 /// choreography library's clips are on): the 17-joint figure that `choreo dataset import
 /// dance-with-melody` solves on the whole Dance-with-Melody data, with its frames dropped.

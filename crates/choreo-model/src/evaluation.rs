@@ -18,10 +18,11 @@ use std::ops::ControlFlow;
 use std::path::Path;
 
 use ::metrics::PointMotion;
+use ::metrics::style::StyleClassifier;
 use ::metrics::table::{EvalInput, EvalRow, EvalSong, EvalTable, STRETCH_RATES, evaluate};
 use audio_features::{beat_track, time_stretch};
 use bvh::Bvh;
-use choreography::{DanceOptions, MatchKind, Step, TrainingPair};
+use choreography::{DanceOptions, Direction, MatchKind, Step, TrainingPair};
 use dataset::Split;
 use rotations::DQuat;
 use serde::Serialize;
@@ -46,6 +47,11 @@ pub struct EvalOptions<'a> {
     pub seed: u64,
     /// Write `report.md` and its plots into this folder.
     pub report: Option<&'a Path>,
+    /// Styles to ask the choreography generator for (`choreo eval --style`): one more row per
+    /// style, "choreography --style STYLE", whose style column is the share recognised as it.
+    pub styles: &'a [String],
+    /// The style classifier of the style column (the built-in one when `None`).
+    pub style_classifier: Option<&'a StyleClassifier>,
 }
 
 /// The table and what the choreography generator's dances were made of.
@@ -193,8 +199,18 @@ pub fn evaluate_dances_with(
             &builtin_thesis
         }
     };
+    let builtin_style;
+    let style_classifier = match options.style_classifier {
+        Some(classifier) => classifier,
+        None => {
+            builtin_style = crate::builtin::style_classifier()?;
+            &builtin_style
+        }
+    };
+    crate::style::check_asked_styles(style_classifier, options.styles)?;
+    let song_styles = crate::style::pair_styles(data_dir)?;
     progress.total = 1
-        + evaluated.len() * (MatchKind::ALL.len() + 1)
+        + evaluated.len() * (MatchKind::ALL.len() + 1 + options.styles.len())
         + 2
         + usize::from(options.report.is_some());
 
@@ -203,7 +219,10 @@ pub fn evaluate_dances_with(
         .map(|pair| {
             Ok(EvalSong {
                 name: pair.name.clone(),
-                style: style_of(&pair.name),
+                style: song_styles
+                    .get(&pair.name)
+                    .cloned()
+                    .unwrap_or_else(|| style_of(&pair.name)),
                 music_beats: beat_track(&pair.samples, pair.sample_rate).times,
                 real: PointMotion::from_bvh(&pair.motion),
             })
@@ -235,6 +254,7 @@ pub fn evaluate_dances_with(
             choreography,
             evaluated,
             &dance_options,
+            &Direction::default(),
             stretch,
             &mut progress,
         )?
@@ -252,11 +272,37 @@ pub fn evaluate_dances_with(
         }
         rows.push(row);
     }
+    for style in options.styles {
+        let direction = Direction {
+            style: Some(style.clone()),
+            ..Direction::default()
+        };
+        let dance_options = DanceOptions {
+            seed: options.seed,
+            ..DanceOptions::default()
+        };
+        let label = format!("choreography --style {style}");
+        let Some((mut row, _)) = generator_row(
+            &label,
+            choreography,
+            evaluated,
+            &dance_options,
+            &direction,
+            false,
+            &mut progress,
+        )?
+        else {
+            return Ok(None);
+        };
+        row.asked_style = Some(style.clone());
+        rows.push(row);
+    }
     let Some((thesis_row, _)) = generator_row(
         "thesis",
         thesis,
         evaluated,
         &DanceOptions::default(),
+        &Direction::default(),
         options.stretch_test,
         &mut progress,
     )?
@@ -301,6 +347,7 @@ pub fn evaluate_dances_with(
         songs: &songs,
         rows: &rows,
         reference: &reference,
+        style: Some(style_classifier),
     };
     let evaluation = DanceEvaluation {
         split: options.split,
@@ -351,6 +398,7 @@ fn generator_row(
     generator: &Choreographer,
     songs: &[TrainingPair],
     options: &DanceOptions,
+    direction: &Direction,
     stretch_test: bool,
     progress: &mut Progress,
 ) -> Result<Option<(EvalRow, Vec<DanceSteps>)>> {
@@ -363,14 +411,24 @@ fn generator_row(
         if !progress.next(&format!("{name}: {}", song.name)) {
             return Ok(None);
         }
-        let dance = generator.dance_to_samples(&song.samples, song.sample_rate, options)?;
+        let dance = generator.dance_to_samples_directed(
+            &song.samples,
+            song.sample_rate,
+            options,
+            direction,
+        )?;
         row.motions.push(Some(PointMotion::from_bvh(&dance.motion)));
         steps.push((dance.steps, dance.beats_per_bar));
         if stretch_test {
             let mut versions = Vec::new();
             for rate in STRETCH_RATES {
                 let stretched = time_stretch(&song.samples, rate)?;
-                let dance = generator.dance_to_samples(&stretched, song.sample_rate, options)?;
+                let dance = generator.dance_to_samples_directed(
+                    &stretched,
+                    song.sample_rate,
+                    options,
+                    direction,
+                )?;
                 versions.push(PointMotion::from_bvh(&dance.motion));
             }
             let fast = versions.pop();
@@ -441,7 +499,7 @@ fn nearest_neighbour_row(
     Ok(EvalRow {
         name: "music nearest-neighbour".into(),
         motions,
-        stretched: Vec::new(),
+        ..EvalRow::default()
     })
 }
 
@@ -489,7 +547,7 @@ fn mean_pose_row(training: &[TrainingPair], songs: &[TrainingPair]) -> Result<Ev
     Ok(EvalRow {
         name: "mean pose".into(),
         motions,
-        stretched: Vec::new(),
+        ..EvalRow::default()
     })
 }
 
@@ -534,7 +592,7 @@ fn random_motion_row(training: &[TrainingPair], songs: &[TrainingPair], seed: u6
     EvalRow {
         name: "random real motion".into(),
         motions,
-        stretched: Vec::new(),
+        ..EvalRow::default()
     }
 }
 
@@ -643,7 +701,7 @@ fn generated_dances(folder: &Path, songs: &[TrainingPair]) -> Result<(EvalRow, V
     let row = EvalRow {
         name: format!("generated ({})", folder.display()),
         motions,
-        stretched: Vec::new(),
+        ..EvalRow::default()
     };
     Ok((row, not_scored))
 }
@@ -704,6 +762,7 @@ fn novelty_of(song: &str, steps: &[Step], beats_per_bar: usize, duration_s: f64)
 pub fn evaluation_text(evaluation: &DanceEvaluation) -> String {
     let mut text = format!("{}\n", split_heading(evaluation));
     text.push_str(&evaluation.table.to_text());
+    text.push_str(&crate::style::confusion_text(&evaluation.table));
     text.push_str("\nnovelty of the default generator (choreography):\n");
     for n in &evaluation.novelty {
         text.push_str(&format!(

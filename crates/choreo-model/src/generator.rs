@@ -380,7 +380,9 @@ pub fn load_choreography_pairs(
 }
 
 /// Trains the choreography generator on the training split of the data set in `data_dir`
-/// and saves its library into `model_dir/choreography` (replacing it whole, atomically).
+/// and saves its library into `model_dir/choreography` (replacing it whole, atomically), and
+/// beside it the style classifier of the training split's dances
+/// ([`crate::style::STYLE_CLASSIFIER_FILE`]; removed when they have fewer than two styles).
 /// `on_progress(done, total)` is called after each analysed pair; once it returns
 /// [`ControlFlow::Break`] it is not called again, and nothing is written when the analysis
 /// ends (it cannot stop midway): `Ok(None)`.
@@ -396,6 +398,8 @@ pub fn train_choreography(
             data_dir.as_ref().display()
         )));
     }
+    // Trained first, so that a data set it cannot read leaves the model directory alone.
+    let style_classifier = crate::style::train_style_classifier_if_styled(data_dir.as_ref())?;
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
     let mut go_on = true;
     let library = Library::train(
@@ -410,5 +414,6 @@ pub fn train_choreography(
         return Ok(None);
     }
     library.save(choreography::library_dir(model_dir.as_ref()))?;
+    crate::style::write_style_classifier(model_dir.as_ref(), style_classifier.as_ref())?;
     Ok(Some(library.stats()))
 }

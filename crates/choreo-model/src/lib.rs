@@ -42,7 +42,9 @@ pub use retarget;
 pub use rotations;
 pub use thesis_lstm as thesis;
 
-pub use builtin::{import_bvh_pairs, library_skeleton};
+pub use builtin::{
+    import_bvh_pairs, library_skeleton, style_classifier as builtin_style_classifier,
+};
 pub use character::Character;
 pub use choreography::{Area, DanceOptions, Direction, KeyPose};
 pub use error::{ErrorKind, ModelError, Result};

@@ -154,6 +154,8 @@ pub fn evaluate<'py>(
             stretch_test,
             seed,
             report: None,
+            styles: &[],
+            style_classifier: None,
         };
         let result = detached(py, || {
             evaluate_dances_with(&data_dir, &options, |progress| {

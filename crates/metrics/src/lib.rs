@@ -99,6 +99,7 @@ pub mod scores;
 pub mod sensitivity;
 pub mod signal;
 pub mod style;
+pub mod style_eval;
 pub mod table;
 pub mod tempo;
 pub mod travel;

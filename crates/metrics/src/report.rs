@@ -129,7 +129,7 @@ const MUSIC: [Column<Scores>; 12] = [
 ];
 
 /// Motion quality.
-const QUALITY: [Column<Scores>; 7] = [
+const QUALITY: [Column<Scores>; 8] = [
     col(
         "jerk cm/s³",
         "mean \\|Δ³p\\|·fps³ over frames and points, world positions",
@@ -165,6 +165,11 @@ const QUALITY: [Column<Scores>; 7] = [
         "slow/fast test: share of songs with both stretched versions within 5 % of 1/rate",
         |s| s.slow_fast_within_5pct,
     ),
+    col(
+        "style",
+        "share of the dance's 4 s windows that the style classifier (trained on real dances) recognises as the song's style, or as the asked style of a --style row; the ground truth's is the ceiling",
+        |s| s.style_share,
+    ),
 ];
 
 /// Set-level scores of a row.
@@ -193,7 +198,7 @@ const DISTRIBUTION: [Column<RowSummary>; 5] = [
 ];
 
 /// The compact set of the per-style, per-song and text tables.
-const KEY: [Column<Scores>; 10] = [
+const KEY: [Column<Scores>; 11] = [
     col("speed ×GT", "", |s| s.speed_ratio),
     col("spread ×GT", "", |s| s.spread_ratio),
     col("BAS own", "", |s| s.bas_bailando.own),
@@ -204,6 +209,7 @@ const KEY: [Column<Scores>; 10] = [
     col("skating ×GT", "", |s| s.foot_skating_ratio),
     col("root ×GT", "", |s| s.root_speed_ratio),
     col("turn ×GT", "", |s| s.turning_ratio),
+    col("style", "", |s| s.style_share),
 ];
 
 /// A number with about three significant digits; `–` for a missing value.

@@ -18,6 +18,8 @@ use crate::features::{FeatureConfig, motion_features};
 use crate::fid::{FeatureSet, diversity, fid, fid_halves, normalise};
 use crate::motion::PointMotion;
 use crate::scores::MotionScores;
+use crate::style::StyleClassifier;
+use crate::style_eval::{StyleConfusion, share_as, window_styles};
 use crate::tempo::{tempo_from_periods, time_scale};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -55,6 +57,9 @@ pub struct EvalRow {
     /// Per song, the dances of the song time-stretched by [`STRETCH_RATES`] (0.8, then 1.25);
     /// empty: the slow/fast test was not run.
     pub stretched: Vec<Option<(PointMotion, PointMotion)>>,
+    /// The style the row's generator was asked to dance (`choreo eval --style`): its style
+    /// share counts the windows recognised as this style instead of the song's own.
+    pub asked_style: Option<String>,
 }
 
 /// Everything [`evaluate`] scores.
@@ -67,6 +72,9 @@ pub struct EvalInput<'a> {
     /// Real dances for the FID statistics (all real dances of the data set), in a fixed order
     /// (the FID of halves splits it in the middle).
     pub reference: &'a [PointMotion],
+    /// The style classifier of the style column and confusion ([`crate::style_eval`]);
+    /// `None`: no style scores.
+    pub style: Option<&'a StyleClassifier>,
 }
 
 /// A music-following score against the own song, against a swapped song, and the gap.
@@ -151,6 +159,9 @@ pub struct Scores {
     /// Slow/fast test: 1 when both versions are within 5 %, else 0; a mean is the share of
     /// songs.
     pub slow_fast_within_5pct: Option<f64>,
+    /// Share of the dance's style windows recognised as the song's style (as the row's asked
+    /// style for a `--style` row) by the style classifier ([`crate::style_eval`]).
+    pub style_share: Option<f64>,
 }
 
 impl Scores {
@@ -180,6 +191,7 @@ impl Scores {
             turning_ratio: m(|s| s.turning_ratio),
             slow_fast_error: m(|s| s.slow_fast_error),
             slow_fast_within_5pct: m(|s| s.slow_fast_within_5pct),
+            style_share: m(|s| s.style_share),
         }
     }
 }
@@ -247,6 +259,11 @@ pub struct RowSummary {
     /// Mean over song pairs `i < j` of `mean_joint_distance(dance i, dance j) /
     /// mean_joint_distance(real i, real j)` ([`crate::sensitivity::mean_joint_distance`]).
     pub music_sensitivity: Option<f64>,
+    /// The style the row was asked to dance (`--style` rows), else `null`.
+    pub asked_style: Option<String>,
+    /// Target style (the song's, or the asked one) x recognised style; `null` without a
+    /// style classifier.
+    pub style_confusion: Option<StyleConfusion>,
     /// Row-level warnings (FID, sensitivity, missing dances).
     pub warnings: Vec<String>,
 }
@@ -291,12 +308,13 @@ pub fn evaluate(input: &EvalInput) -> EvalTable {
     let mut warnings = Vec::new();
     let context = Context::new(input, &mut warnings);
     let real: Vec<Option<&PointMotion>> = input.songs.iter().map(|s| Some(&s.real)).collect();
-    let mut rows = vec![context.score_row(GROUND_TRUTH, &real, &[], 0)];
+    let mut rows = vec![context.score_row(GROUND_TRUTH, &real, &[], 0, None)];
     for row in input.rows {
         let motions: Vec<Option<&PointMotion>> = row.motions.iter().map(Option::as_ref).collect();
-        rows.push(context.score_row(&row.name, &motions, &row.stretched, 0));
+        let asked = row.asked_style.as_deref();
+        rows.push(context.score_row(&row.name, &motions, &row.stretched, 0, asked));
     }
-    rows.push(context.score_row(SWAPPED_GROUND_TRUTH, &real, &[], 1));
+    rows.push(context.score_row(SWAPPED_GROUND_TRUTH, &real, &[], 1, None));
     let (fid_halves_k, fid_halves_g) = context.reference_halves(&mut warnings);
     EvalTable {
         songs: input
@@ -351,6 +369,7 @@ struct Context<'a> {
     config: FeatureConfig,
     reference: Features,
     real_distances: BTreeMap<(usize, usize), Option<f64>>,
+    style: Option<&'a StyleClassifier>,
 }
 
 impl<'a> Context<'a> {
@@ -370,6 +389,7 @@ impl<'a> Context<'a> {
                 &songs.iter().map(|s| Some(&s.real)).collect::<Vec<_>>(),
                 &mut scratch,
             ),
+            style: input.style,
         }
     }
 
@@ -390,6 +410,7 @@ impl<'a> Context<'a> {
         motions: &[Option<&PointMotion>],
         stretched: &[Option<(PointMotion, PointMotion)>],
         shift: usize,
+        asked_style: Option<&str>,
     ) -> RowSummary {
         let mut warnings = Vec::new();
         check_length(
@@ -408,13 +429,16 @@ impl<'a> Context<'a> {
                 &mut warnings,
             );
         }
-        let per_song: Vec<SongScores> = (0..self.songs.len())
+        let mut per_song: Vec<SongScores> = (0..self.songs.len())
             .map(|i| {
                 let motion = motions.get(i).copied().flatten();
                 let pair = stretched.get(i).and_then(Option::as_ref);
                 self.score_song(i, motion, pair, shift)
             })
             .collect();
+        let style_confusion = self
+            .style
+            .map(|classifier| style_scores(classifier, motions, asked_style, &mut per_song));
         let songs_available = per_song.iter().filter(|s| s.available).count();
         if songs_available < self.songs.len() {
             warnings.push(format!(
@@ -454,6 +478,8 @@ impl<'a> Context<'a> {
             feature_windows: features.kinetic.len(),
             music_sensitivity: music_sensitivity(&padded, &self.real_distances, &mut warnings),
             per_song,
+            asked_style: asked_style.map(str::to_string),
+            style_confusion,
             warnings: dedup(warnings),
         }
     }
@@ -528,6 +554,29 @@ impl<'a> Context<'a> {
             halves(&self.reference.geometric),
         )
     }
+}
+
+/// Sets every available song's style share (recognised as `asked`, else as the song's style)
+/// and gives the row's confusion of target against recognised style.
+fn style_scores(
+    classifier: &StyleClassifier,
+    motions: &[Option<&PointMotion>],
+    asked: Option<&str>,
+    per_song: &mut [SongScores],
+) -> StyleConfusion {
+    let mut dances = Vec::new();
+    for (song, motion) in per_song.iter_mut().zip(motions) {
+        let Some(motion) = motion else { continue };
+        let target = asked.unwrap_or(&song.style).to_string();
+        if let Some(classes) = window_styles(classifier, motion, &mut song.warnings) {
+            song.scores.style_share = share_as(classifier, &classes, &target, &mut song.warnings);
+            dances.push((target, classes));
+        }
+    }
+    StyleConfusion::of(
+        classifier,
+        dances.iter().map(|(s, c)| (s.as_str(), c.as_slice())),
+    )
 }
 
 fn check_length(row: &str, what: &str, len: usize, songs: usize, warnings: &mut Vec<String>) {
@@ -626,6 +675,7 @@ fn combine(
         turning_ratio: r("turning", s.turning_rate, truth.turning_rate),
         slow_fast_error: None,
         slow_fast_within_5pct: None,
+        style_share: None,
     }
 }
 

@@ -71,13 +71,14 @@ fn row(name: &str, motions: Vec<Option<PointMotion>>) -> EvalRow {
     EvalRow {
         name: name.into(),
         motions,
-        stretched: Vec::new(),
+        ..EvalRow::default()
     }
 }
 
 fn table_of(songs: &[EvalSong], rows: &[EvalRow]) -> EvalTable {
     let reference = reference(songs);
     evaluate(&EvalInput {
+        style: None,
         songs,
         rows,
         reference: &reference,
@@ -342,6 +343,7 @@ fn edge_cases_do_not_panic() {
 
     // No reference: FID is null with a warning.
     let empty = evaluate(&EvalInput {
+        style: None,
         songs: one,
         rows: &[],
         reference: &[],
@@ -352,6 +354,7 @@ fn edge_cases_do_not_panic() {
 
     // No songs at all.
     let nothing = evaluate(&EvalInput {
+        style: None,
         songs: &[],
         rows: &rows,
         reference: &[],
@@ -362,6 +365,7 @@ fn edge_cases_do_not_panic() {
         dir.path(),
         &nothing,
         &EvalInput {
+            style: None,
             songs: &[],
             rows: &rows,
             reference: &[],
@@ -393,6 +397,7 @@ fn slow_fast_test_measures_the_time_scale_against_one_over_rate() {
             .iter()
             .map(|&b| Some((follow(b, 0.8), follow(b, 1.25))))
             .collect(),
+        asked_style: None,
     };
     let ignoring = EvalRow {
         name: "ignores".into(),
@@ -401,6 +406,7 @@ fn slow_fast_test_measures_the_time_scale_against_one_over_rate() {
             .iter()
             .map(|m| m.clone().map(|m| (m.clone(), m)))
             .collect(),
+        asked_style: None,
     };
     let table = table_of(&songs, &[following, ignoring]);
     let f = table.row("follows").unwrap();
@@ -485,6 +491,7 @@ fn write_report_writes_markdown_json_and_decodable_plots() {
     ];
     let reference = reference(&songs);
     let input = EvalInput {
+        style: None,
         songs: &songs,
         rows: &rows,
         reference: &reference,
@@ -542,6 +549,7 @@ fn real_captures_give_a_complete_table_and_report() {
     ];
     let reference = [a.clone(), b.clone()];
     let input = EvalInput {
+        style: None,
         songs: &songs,
         rows: &rows,
         reference: &reference,
