@@ -361,17 +361,14 @@ impl StyleClassifier {
             return None;
         }
         let n = classes.len() as f64;
-        let mut shares = vec![0.0; self.styles.len()];
-        let mut still = 0.0;
+        let mut counts = vec![0usize; self.styles.len() + 1];
         for c in classes {
-            match c {
-                Some(c) => shares[*c] += 1.0 / n,
-                None => still += 1.0 / n,
-            }
+            counts[c.unwrap_or(self.styles.len()).min(self.styles.len())] += 1;
         }
+        let still = counts.pop().unwrap_or(0) as f64 / n;
         Some(StyleShares {
             windows: classes.len(),
-            shares,
+            shares: counts.into_iter().map(|c| c as f64 / n).collect(),
             still,
         })
     }
