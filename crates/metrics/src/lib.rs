@@ -98,6 +98,8 @@ pub mod report;
 pub mod scores;
 pub mod sensitivity;
 pub mod signal;
+pub mod style;
+pub mod style_eval;
 pub mod table;
 pub mod tempo;
 pub mod travel;
