@@ -19,7 +19,7 @@ pub struct DirectionArgs {
     force: bool,
     /// How lively: a number from 0 (calm) to 1 (lively), or `low`, `normal`, `high` (0.2,
     /// 0.5, 0.8). Absent: the default dance.
-    #[arg(long, value_name = "0..1", value_parser = parse_energy)]
+    #[arg(long, value_name = "0..1", value_parser = parse_energy, allow_negative_numbers = true)]
     energy: Option<f64>,
 }
 

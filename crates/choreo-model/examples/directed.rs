@@ -10,7 +10,8 @@
 //! every song of the split with each seed; a song whose metre refuses the style is listed as
 //! refused. Per row: mean joint speed (m/s... in the data's units per second), the ratios to
 //! the real dancer of speed, spread (mean pose distance), jerk and foot skating, and the beat
-//! alignment score against the own and a swapped song.
+//! alignment score against the own and a swapped song, and the share of windows the built-in
+//! style classifier recognises as the asked style (the song's own without one).
 
 use choreo_model::dance_metrics::PointMotion;
 use choreo_model::dance_metrics::table::{EvalInput, EvalRow, EvalSong, evaluate};
@@ -50,6 +51,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             };
             let mut row = EvalRow {
                 name: format!("{config} s{seed}"),
+                asked_style: direction.style.clone(),
                 ..EvalRow::default()
             };
             for pair in &pairs {
@@ -84,21 +86,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let reference: Vec<PointMotion> = songs.iter().map(|s| s.real.clone()).collect();
+    let classifier = choreo_model::builtin_style_classifier()?;
     let table = evaluate(&EvalInput {
         songs: &songs,
         rows: &rows,
         reference: &reference,
+        style: Some(&classifier),
     });
     println!(
-        "{:<28} {:<11} {:>7} {:>6} {:>6} {:>6} {:>6} {:>7} {:>7}",
-        "row", "song", "speed", "speedx", "spread", "jerkx", "skatex", "BASown", "BASswp"
+        "{:<28} {:<11} {:>7} {:>6} {:>6} {:>6} {:>6} {:>7} {:>7} {:>6}",
+        "row", "song", "speed", "speedx", "spread", "jerkx", "skatex", "BASown", "BASswp", "style"
     );
     let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
     for row in &table.rows {
         for song in row.per_song.iter().filter(|s| s.available) {
             let s = &song.scores;
             println!(
-                "{:<28} {:<11} {:>7} {:>6} {:>6} {:>6} {:>6} {:>7} {:>7}",
+                "{:<28} {:<11} {:>7} {:>6} {:>6} {:>6} {:>6} {:>7} {:>7} {:>6}",
                 row.name,
                 song.song,
                 show(s.mean_joint_speed),
@@ -108,11 +112,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 show(s.foot_skating_ratio),
                 show(s.bas_bailando.own),
                 show(s.bas_bailando.swapped),
+                show(s.style_share),
             );
         }
         let s = &row.mean;
         println!(
-            "{:<28} {:<11} {:>7} {:>6} {:>6} {:>6} {:>6} {:>7} {:>7}",
+            "{:<28} {:<11} {:>7} {:>6} {:>6} {:>6} {:>6} {:>7} {:>7} {:>6}",
             row.name,
             "MEAN",
             show(s.mean_joint_speed),
@@ -122,6 +127,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             show(s.foot_skating_ratio),
             show(s.bas_bailando.own),
             show(s.bas_bailando.swapped),
+            show(s.style_share),
         );
     }
     Ok(())
