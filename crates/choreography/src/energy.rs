@@ -85,7 +85,7 @@ pub(crate) fn liveliness(library: &Library) -> Vec<f64> {
     let n = speeds.len().max(1) as f64;
     let mean = speeds.iter().sum::<f64>() / n;
     let sd = (speeds.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / n).sqrt();
-    if !(sd > 1e-9) {
+    if sd.is_nan() || sd <= 1e-9 {
         return vec![0.0; speeds.len()];
     }
     speeds.iter().map(|s| (s - mean) / sd).collect()
@@ -109,5 +109,54 @@ pub(crate) fn enlarge(rotations: &mut [Vec<DQuat>], energy: f64, fps: f64) {
             let (axis, angle) = away.to_axis_angle();
             *q = (*base * DQuat::from_axis_angle(axis, angle * factor)).normalize();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A joint swinging 0.3 rad about a held bend of 0.5 rad, twice a second, at 26 fps.
+    fn swinging() -> Vec<Vec<DQuat>> {
+        (0..260)
+            .map(|f| {
+                let t = f as f64 / 26.0;
+                let angle = 0.5 + 0.3 * (2.0 * std::f64::consts::PI * 2.0 * t).sin();
+                vec![DQuat::IDENTITY, DQuat::from_rotation_x(angle)]
+            })
+            .collect()
+    }
+
+    fn swing_of(frames: &[Vec<DQuat>]) -> (f64, f64) {
+        // Away from the reflected ends, where the course bends.
+        let angles: Vec<f64> = frames[60..200]
+            .iter()
+            .map(|f| 2.0 * f[1].x.atan2(f[1].w))
+            .collect();
+        let max = angles.iter().copied().fold(f64::MIN, f64::max);
+        let min = angles.iter().copied().fold(f64::MAX, f64::min);
+        ((max - min) / 2.0, (max + min) / 2.0)
+    }
+
+    #[test]
+    fn energy_scales_the_swing_about_the_held_pose() {
+        let mut lively = swinging();
+        enlarge(&mut lively, 1.0, 26.0);
+        let (swing, centre) = swing_of(&lively);
+        assert!((swing - 0.3 * AMPLITUDE_RANGE).abs() < 0.01, "{swing}");
+        assert!((centre - 0.5).abs() < 0.01, "{centre}");
+        let mut calm = swinging();
+        enlarge(&mut calm, 0.0, 26.0);
+        let (swing, _) = swing_of(&calm);
+        assert!((swing - 0.3 / AMPLITUDE_RANGE).abs() < 0.01, "{swing}");
+        let mut default = swinging();
+        enlarge(&mut default, 0.5, 26.0);
+        assert_eq!(default, swinging());
+    }
+
+    #[test]
+    fn an_energy_is_a_number_from_zero_to_one() {
+        assert!(check(Some(0.0)).is_ok() && check(Some(1.0)).is_ok() && check(None).is_ok());
+        assert!(check(Some(1.01)).is_err() && check(Some(f64::NAN)).is_err());
     }
 }

@@ -170,7 +170,7 @@ fn restrict(library: &Library, style: &str) -> (Library, Vec<usize>) {
         .map(|&old| {
             library.graph.edges[old]
                 .iter()
-                .filter_map(|e| unit_map[e.to].map(|to| crate::graph::Edge { to, ..e.clone() }))
+                .filter_map(|e| unit_map[e.to].map(|to| crate::graph::Edge { to, ..*e }))
                 .collect()
         })
         .collect();
