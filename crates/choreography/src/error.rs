@@ -54,6 +54,14 @@ pub enum ChoreographyError {
     /// Reading the skeleton of a library failed.
     #[error("the library's skeleton: {0}")]
     Skeleton(#[from] bvh::BvhError),
+    /// A direction of the dance (issue 24: floor area, key poses) cannot be danced.
+    #[error("option `{option}`: {message}")]
+    Direction {
+        /// The option's name (`area`, `keys`).
+        option: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
 }
 
 impl ChoreographyError {

@@ -31,12 +31,14 @@
 //! ```
 #![warn(missing_docs)]
 
+mod area;
 mod clip;
 mod direction;
 mod error;
 mod exact_array;
 mod feet;
 mod graph;
+mod keys;
 mod library;
 mod matching;
 mod music;
@@ -44,11 +46,13 @@ mod npy;
 mod synth;
 mod units;
 
+pub use area::{AreaGuide, step_length};
 pub use clip::{Clip, Pose, heading, unwrap_angles, wrap_pi};
 pub use direction::{Area, Direction, KeyPose};
 pub use error::{ChoreographyError, Result};
 pub use feet::{Leg, find_legs, lock_feet, two_bone};
 pub use graph::{Edge, Graph, GraphOptions, GraphStats, build_graph};
+pub use keys::{KeyGuide, pose_of_frame};
 pub use library::{Floor, Library, TrainingPair, library_dir};
 pub use matching::{MatchKind, Matcher, Standardiser};
 pub use music::{BANDS, MUSIC_DIM, SongAnalysis, analyse_song, song_from_rhythm};

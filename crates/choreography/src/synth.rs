@@ -200,7 +200,11 @@ pub fn dance_directed(
     direction: &Direction,
 ) -> Result<Dance> {
     options.validate()?;
-    let _ = direction;
+    // The area is checked before anything is danced (centred on the dance's start later).
+    let area = direction
+        .area
+        .map(|a| crate::area::AreaGuide::new(library, &a, [0.0, 0.0]))
+        .transpose()?;
     // A library loaded from files has both (the loader checks it); one built in code may not.
     if library.units.is_empty()
         || library.clips.is_empty()
@@ -233,15 +237,29 @@ pub fn dance_directed(
     }
     let counted = at_dance_tempo(library, song, metre);
     let song = &counted;
-    let path = search(library, song, metre, options);
+    let keys = (!direction.keys.is_empty())
+        .then(|| crate::keys::KeyGuide::new(library, song, &direction.keys, options.fps))
+        .transpose()?;
+    let path = search(library, song, metre, options, area, keys.as_ref());
     let (mut rotations, mut roots) = render(library, song, &path, options);
     smooth(
         &mut rotations,
         &mut roots,
         options.smoothing_s * options.fps,
     );
+    // Where the dance starts on the floor: the area's centre, the origin of key positions.
+    let origin = [roots[0].x, roots[0].z];
+    if let Some(keys) = &keys {
+        keys.apply_positions(&mut roots, origin);
+    }
+    if let Some(area) = area {
+        area.centred(origin).contain(&mut roots);
+    }
     if options.lock_feet {
         lock_feet_of(library, &mut rotations, &roots, options.fps);
+    }
+    if let Some(keys) = &keys {
+        keys.apply_poses(&mut rotations);
     }
     let motion = to_bvh(library, rotations, &roots, options.fps)?;
     let steps = path
@@ -385,12 +403,22 @@ fn bar_position(song: &SongAnalysis, metre: usize, k: usize) -> usize {
     (k + metre - song.downbeat_phase % metre) % metre
 }
 
-/// The beam search: one unit per beat interval.
+/// Where `unit` starts on the floor (x, z): the start of a dance that begins with it.
+fn start_of(library: &Library, unit: usize) -> [f64; 2] {
+    let u = &library.units[unit];
+    let root = library.clips[u.clip].sample(u.start_s).root;
+    [root.x, root.z]
+}
+
+/// The beam search: one unit per beat interval; an `area` (centred on the dance's start here)
+/// replaces the training floor's cost, `keys` add theirs.
 fn search(
     library: &Library,
     song: &SongAnalysis,
     metre: usize,
     options: &DanceOptions,
+    area: Option<crate::area::AreaGuide>,
+    keys: Option<&crate::keys::KeyGuide>,
 ) -> Vec<usize> {
     let intervals = song.intervals();
     let max_run = options.max_copy_bars * metre;
@@ -426,9 +454,14 @@ fn search(
     let variation = |k: usize, unit: usize| -> f64 {
         uniform(options.seed, k as u64, unit as u64) * options.variation_weight
     };
-    let floor_cost = |x: f64, z: f64| -> f64 {
-        options.floor_weight * (library.floor.outside(x, z) / 50.0).powi(2)
+    let mut area = area;
+    let floor_cost = |area: Option<crate::area::AreaGuide>, x: f64, z: f64| -> f64 {
+        match area {
+            Some(area) => options.floor_weight * area.cost(x, z),
+            None => options.floor_weight * (library.floor.outside(x, z) / 50.0).powi(2),
+        }
     };
+    let key_cost = |k: usize, unit: usize| keys.map_or(0.0, |keys| keys.cost(library, k, unit));
     let starts = |k: usize| -> Vec<usize> {
         let position = bar_position(song, metre, k);
         (0..library.units.len())
@@ -489,7 +522,7 @@ fn search(
                 z,
                 heading,
                 run: 0,
-                score: match_score(0, unit) + variation(0, unit),
+                score: match_score(0, unit) + variation(0, unit) - key_cost(0, unit),
                 parent: 0,
                 recent: vec![unit],
             }
@@ -513,6 +546,7 @@ fn search(
         });
         let pick = (options.seed % first.len() as u64) as usize;
         first = vec![first.swap_remove(pick)];
+        area = area.map(|a| a.centred(start_of(library, first[0].unit)));
     }
     // Only the last beat's states are kept whole; of the earlier ones, what the path is read back
     // from (a two-hour song has 14 000 beats of 32 states, each carrying its recent units).
@@ -561,7 +595,8 @@ fn search(
                     - tempo_cost(k, unit)
                     + settles(unit)
                     - options.transition_weight * f64::from(edge.distance) / threshold
-                    - floor_cost(x, z)
+                    - floor_cost(area, x, z)
+                    - key_cost(k, unit)
                     + variation(k, unit);
                 let mut recent = state.recent.clone();
                 recent.push(unit);
@@ -596,6 +631,7 @@ fn search(
                         run: 0,
                         score: state.score - options.transition_weight * 2.0
                             + match_score(k, unit)
+                            - key_cost(k, unit)
                             + variation(k, unit),
                         parent: 0,
                         recent: vec![unit],
