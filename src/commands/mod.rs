@@ -6,6 +6,7 @@ pub mod dataset;
 pub mod model;
 pub mod render;
 pub mod retarget;
+pub mod staging;
 
 use choreo_model::bvh::{Bvh, WriteOptions};
 use choreo_model::gltf::{Format, GltfOptions};

@@ -78,6 +78,8 @@ pub struct DanceArgs {
     /// the built-in table does not know.
     #[arg(long, value_name = "MAP.toml", requires = "skeleton")]
     map: Option<PathBuf>,
+    #[command(flatten)]
+    staging: super::staging::StagingArgs,
     /// Say how the song was heard (tempo, metre and how sure) and what was chosen where the
     /// music left it open.
     #[arg(long, short)]
@@ -381,6 +383,12 @@ pub fn dance(args: DanceArgs) -> Result<()> {
         seed: args.seed,
         ..DanceOptions::default()
     };
+    let (area, keys) = args.staging.resolve(&generator)?;
+    let direction = choreo_model::Direction {
+        area,
+        keys,
+        ..choreo_model::Direction::default()
+    };
     let spinner = ProgressBar::new_spinner().with_message(format!(
         "dancing ({}) to {}",
         generator.method(),
@@ -388,8 +396,9 @@ pub fn dance(args: DanceArgs) -> Result<()> {
     ));
     spinner.enable_steady_tick(std::time::Duration::from_millis(120));
     let dance = generator
-        .dance(&args.audio, &options)
-        .with_context(|| format!("dancing to {}", args.audio.display()))?;
+        .dance_directed(&args.audio, &options, &direction)
+        .with_context(|| format!("dancing to {}", args.audio.display()))
+        .map_err(|e| super::staging::name_the_option(e, &args.audio))?;
     spinner.finish_and_clear();
     let dance = match (&character, &args.skeleton) {
         (Some(character), Some(skeleton)) => {

@@ -29,11 +29,15 @@ use choreo_model::{Area, Choreographer, DanceOptions, Direction, KeyPose, Method
 const SEEDS: [u64; 3] = [0, 1, 2];
 const AREAS_M: [(f64, f64); 4] = [(1.0, 1.0), (2.0, 2.0), (3.0, 2.0), (6.0, 4.0)];
 /// Training dances and frames the key poses are taken from (the split's own are never used).
-const KEY_SOURCES: [(&str, usize); 3] = [("DANCE_W_3", 400), ("DANCE_C_2", 700), ("DANCE_R_3", 900)];
+const KEY_SOURCES: [(&str, usize); 3] =
+    [("DANCE_W_3", 400), ("DANCE_C_2", 700), ("DANCE_R_3", 900)];
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let data = PathBuf::from(args.next().ok_or("usage: directed_floors DATA [val|train]")?);
+    let data = PathBuf::from(
+        args.next()
+            .ok_or("usage: directed_floors DATA [val|train]")?,
+    );
     let split: Split = args.next().as_deref().unwrap_or("val").parse()?;
     let set = DataSet::open(&data)?;
     let Choreographer::Choreography(library) = Choreographer::builtin(Method::Choreography)? else {
@@ -47,7 +51,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .map(|(name, frame)| {
             let pair = set.pairs.iter().find(|p| p.name == *name).ok_or(*name)?;
-            Ok::<_, Box<dyn std::error::Error>>((name.to_string(), read_motion(&pair.motion)?, *frame))
+            Ok::<_, Box<dyn std::error::Error>>((
+                name.to_string(),
+                read_motion(&pair.motion)?,
+                *frame,
+            ))
         })
         .collect::<Result<_, _>>()?;
     let mut area_rows: Vec<Vec<(f64, f64, f64, f64)>> = vec![Vec::new(); AREAS_M.len()];
@@ -60,12 +68,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let (rhythm, _) = analyse_file(&pair.audio, &DecodeOptions::default())?;
         let song = choreography::song_from_rhythm(&rhythm, true);
         for seed in SEEDS {
-            let options = DanceOptions { seed, ..DanceOptions::default() };
+            let options = DanceOptions {
+                seed,
+                ..DanceOptions::default()
+            };
             let plain = dance(&library, &song, &options, &Direction::default())?;
             let plain_skate = foot_skating(&plain, &mut warnings)?.ok_or("skating")?;
+            let plain_turn = turning_rate(&plain, &mut warnings).ok_or("turning")? / real_turn;
+            println!(
+                "{} seed {seed} undirected: turning {plain_turn:.2}x real, skating {:.2}x real",
+                pair.name,
+                plain_skate / real_skate
+            );
             for (row, &(w, d)) in AREAS_M.iter().enumerate() {
                 let direction = Direction {
-                    area: Some(Area { width: w * 100.0, depth: d * 100.0 }),
+                    area: Some(Area {
+                        width: w * 100.0,
+                        depth: d * 100.0,
+                    }),
                     ..Direction::default()
                 };
                 let motion = dance(&library, &song, &options, &direction)?;
@@ -94,11 +114,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     })
                 })
                 .collect::<Result<_, _>>()?;
-            let direction = Direction { keys: keys.clone(), ..Direction::default() };
+            let direction = Direction {
+                keys: keys.clone(),
+                ..Direction::default()
+            };
             let motion = dance(&library, &song, &options, &direction)?;
             let fps = motion.fps;
-            let frames: Vec<usize> =
-                keys.iter().map(|k| (k.time_s * fps).round() as usize).collect();
+            let frames: Vec<usize> = keys
+                .iter()
+                .map(|k| (k.time_s * fps).round() as usize)
+                .collect();
             let distances: Vec<f64> = frames
                 .iter()
                 .zip(&sources)
@@ -110,7 +135,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             println!(
                 "{} seed {seed} keys: joint distance {} cm, jerk near keys {:.2}x the rest",
                 pair.name,
-                distances.iter().map(|d| format!("{d:.2}")).collect::<Vec<_>>().join(" / "),
+                distances
+                    .iter()
+                    .map(|d| format!("{d:.2}"))
+                    .collect::<Vec<_>>()
+                    .join(" / "),
                 near / rest
             );
             key_rows.push((distances.iter().copied().fold(0.0, f64::max), near / rest));
@@ -119,7 +148,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("\nsummary over {split} songs x seeds {SEEDS:?}");
     for (row, &(w, d)) in AREAS_M.iter().enumerate() {
         let rows = &area_rows[row];
-        let min = |f: fn(&(f64, f64, f64, f64)) -> f64| rows.iter().map(f).fold(f64::INFINITY, f64::min);
+        let min =
+            |f: fn(&(f64, f64, f64, f64)) -> f64| rows.iter().map(f).fold(f64::INFINITY, f64::min);
         let max = |f: fn(&(f64, f64, f64, f64)) -> f64| rows.iter().map(f).fold(0.0, f64::max);
         println!(
             "area {w}x{d} m: inside min {:.2} %; turning {:.2}-{:.2}x real; skating max {:.2}x \

@@ -187,6 +187,12 @@ impl ModelError {
             ModelError::InvalidConfig(_) | ModelError::Edit(_) | ModelError::Retarget(_) => {
                 ErrorKind::InvalidArgument
             }
+            // A floor area or key pose that cannot be danced (issue 24).
+            ModelError::Choreography(choreography::ChoreographyError::Direction { .. })
+            | ModelError::Song {
+                source: choreography::ChoreographyError::Direction { .. },
+                ..
+            } => ErrorKind::InvalidArgument,
             ModelError::Render(
                 R::ImageSize { .. }
                 | R::FrameRate(_)

@@ -17,6 +17,7 @@ mod model;
 mod motion;
 mod player;
 mod rhythm;
+mod staging;
 mod training;
 
 use pyo3::prelude::*;

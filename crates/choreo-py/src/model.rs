@@ -83,6 +83,26 @@ pub(crate) fn dance_to_song(
     .map(Motion::new)
 }
 
+/// [`dance_to_song`] as `direction` asks (floor area, key poses).
+fn dance_to_song_directed(
+    py: Python<'_>,
+    generator: &Choreographer,
+    path: &std::path::Path,
+    seed: u64,
+    direction: &choreo_model::Direction,
+) -> PyResult<Motion> {
+    let options = DanceOptions {
+        seed,
+        ..DanceOptions::default()
+    };
+    detached(py, || {
+        generator
+            .dance_directed(path, &options, direction)
+            .map(|dance| dance.motion)
+    })
+    .map(Motion::new)
+}
+
 #[pymethods]
 impl Model {
     /// Load the model of a model directory (written by :func:`choreo.train` or
@@ -225,6 +245,14 @@ impl Model {
     ///     to float32).
     /// seed : int
     ///     The same seed and song give the same dance (choreography generator).
+    /// area : (float, float) or None
+    ///     A floor rectangle (width along x, depth along z, metres) the dancer's root stays
+    ///     inside in every frame, centred where the dance starts; each side at least one step
+    ///     (choreography generator).
+    /// keys : list of (float, Motion or path, int) or None
+    ///     Key poses ``(seconds, pose, frame)``: at that time the dance passes through frame
+    ///     ``frame`` (0 if left out) of the pose, a motion of the model's skeleton or a BVH
+    ///     file; at least a beat apart, within the song (choreography generator).
     ///
     /// Returns
     /// -------
@@ -237,19 +265,27 @@ impl Model {
     /// ------
     /// ModelInputError
     ///     If the features have another dimension than ``model.feature_dim``, or if features
-    ///     are given to the choreography generator (it dances to a song file).
+    ///     are given to the choreography generator (it dances to a song file); an area smaller
+    ///     than a step, a key pose of another skeleton or a frame past its end.
     /// ValueError
-    ///     If the features are not a 2-D real array.
+    ///     If the features are not a 2-D real array; a key past the song's end, or keys
+    ///     closer than a beat.
     /// AudioFileNotFoundError, AudioError
     ///     For a missing or undecodable song.
-    #[pyo3(signature = (path_or_features, seed = 0))]
+    #[pyo3(signature = (path_or_features, seed = 0, area = None, keys = None))]
     fn generate(
         &self,
         py: Python<'_>,
         path_or_features: &Bound<'_, PyAny>,
         seed: u64,
+        area: Option<(f64, f64)>,
+        keys: Option<Vec<crate::staging::KeyArg<'_>>>,
     ) -> PyResult<Motion> {
+        let direction = crate::staging::direction(py, &self.generator, area, keys)?;
         if let Some(path) = as_path(path_or_features)? {
+            if !direction.is_default() {
+                return dance_to_song_directed(py, &self.generator, &path, seed, &direction);
+            }
             return dance_to_song(py, &self.generator, &path, seed);
         }
         let Some(choreographer) = self.thesis() else {

@@ -126,8 +126,7 @@ pub fn check(library: &Library, area: &Area) -> Result<()> {
             message,
         })
     };
-    if !(area.width.is_finite() && area.depth.is_finite() && area.width > 0.0 && area.depth > 0.0)
-    {
+    if !(area.width.is_finite() && area.depth.is_finite() && area.width > 0.0 && area.depth > 0.0) {
         return bad(format!(
             "{} x {}: the sides must be positive numbers",
             area.width, area.depth

@@ -76,7 +76,10 @@ impl KeyGuide {
         let mut order: Vec<&KeyPose> = keys.iter().collect();
         for key in &order {
             if !key.time_s.is_finite() || key.time_s < 0.0 {
-                return refuse(format!("a key at {} s: the time must be 0 or more", key.time_s));
+                return refuse(format!(
+                    "a key at {} s: the time must be 0 or more",
+                    key.time_s
+                ));
             }
             if key.time_s > song.duration_s {
                 return refuse(format!(
@@ -123,7 +126,9 @@ impl KeyGuide {
             .map(|(i, key)| {
                 let time = frames[i] as f64 / fps;
                 let gap = |other: Option<&usize>| {
-                    other.map_or(f64::INFINITY, |&f| (f as f64 - frames[i] as f64).abs() / fps)
+                    other.map_or(f64::INFINITY, |&f| {
+                        (f as f64 - frames[i] as f64).abs() / fps
+                    })
                 };
                 let window_s = WINDOW_S
                     .min(gap(i.checked_sub(1).and_then(|p| frames.get(p))))

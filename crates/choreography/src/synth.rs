@@ -629,8 +629,7 @@ fn search(
                         z,
                         heading,
                         run: 0,
-                        score: state.score - options.transition_weight * 2.0
-                            + match_score(k, unit)
+                        score: state.score - options.transition_weight * 2.0 + match_score(k, unit)
                             - key_cost(k, unit)
                             + variation(k, unit),
                         parent: 0,

@@ -2,7 +2,7 @@
 
 import os
 import pathlib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Literal, TypedDict, final, overload
 
 import numpy as np
@@ -219,10 +219,19 @@ class Model:
     @property
     def path(self) -> pathlib.Path | None:
         """The model directory, ``None`` for the built-in model."""
-    def generate(self, path_or_features: _Path | npt.ArrayLike, seed: int = 0) -> Motion:
+    def generate(
+        self,
+        path_or_features: _Path | npt.ArrayLike,
+        seed: int = 0,
+        area: tuple[float, float] | None = None,
+        keys: Sequence[tuple[float, Motion | _Path, int] | tuple[float, Motion | _Path]]
+        | None = None,
+    ) -> Motion:
         """A dance for a song, or (thesis network only) for its features of shape
         ``(frames, feature_dim)``: ``frames`` frames at ``fps``, quaternions
-        ``(frames, len(joint_names), 4)``; the same seed gives the same dance."""
+        ``(frames, len(joint_names), 4)``; the same seed gives the same dance. ``area``
+        (width, depth in metres) keeps the root inside a floor rectangle centred where the
+        dance starts; ``keys`` are ``(seconds, pose, frame)`` the dance passes through."""
 
 def train(
     data_dir: _Path,

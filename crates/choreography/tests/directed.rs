@@ -1,0 +1,244 @@
+//! Floor areas and key poses (issue 24) on a synthetic library whose dancers walk straight
+//! ahead at 30 cm/s nodding on the beats: left alone, a dance travels 30 cm a second, so an
+//! area is only kept by the generator; a key pose (a head bent sideways, which no training
+//! frame has) is only met if the residual is blended in.
+
+use bvh::Bvh;
+use choreography::{
+    Area, ChoreographyError, DanceOptions, Direction, GraphOptions, KeyPose, Library, TrainingPair,
+    analyse_song, dance, dance_directed, pose_of_frame,
+};
+use metrics::PointMotion;
+use rotations::DQuat;
+
+const SR: u32 = 22_050;
+const FPS: f64 = 25.0;
+
+fn clicks(period: f64, seconds: f64) -> Vec<f32> {
+    let mut signal = vec![0.0f32; (seconds * f64::from(SR)) as usize];
+    let mut t = period;
+    while t < seconds {
+        let start = (t * f64::from(SR)) as usize;
+        for (i, sample) in signal.iter_mut().skip(start).take(2000).enumerate() {
+            *sample = 0.8 * (-(i as f32) / 300.0).exp() * if i % 2 == 0 { 1.0 } else { -1.0 };
+        }
+        t += period;
+    }
+    signal
+}
+
+/// The walker of `synthetic.rs` with the head's rotation given per frame (degrees, Z X Y).
+fn walker(period: f64, seconds: f64, head: impl Fn(f64) -> [f64; 3]) -> Bvh {
+    let frames = (seconds * FPS) as usize;
+    let mut text = String::from(
+        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  JOINT Head\n  {\n    OFFSET 0 50 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 20 0\n    }\n  }\n}\nMOTION\n",
+    );
+    text.push_str(&format!("Frames: {frames}\nFrame Time: {}\n", 1.0 / FPS));
+    for f in 0..frames {
+        let t = f as f64 / FPS;
+        let nod = 40.0 * (std::f64::consts::PI * t / period).sin().abs();
+        let [z, x, y] = head(t);
+        text.push_str(&format!(
+            "0 90 {:.4} 0 0 0 {z:.4} {:.4} {y:.4}\n",
+            30.0 * t,
+            x + nod
+        ));
+    }
+    Bvh::parse(&text).unwrap()
+}
+
+fn library() -> Library {
+    let pairs: Vec<TrainingPair> = [("slow", 0.6), ("fast", 0.5)]
+        .iter()
+        .map(|&(name, period)| TrainingPair {
+            name: name.into(),
+            motion: walker(period, 40.0, |_| [0.0; 3]),
+            samples: clicks(period, 40.0),
+            sample_rate: SR,
+        })
+        .collect();
+    Library::train(&pairs, &GraphOptions::default(), 2, &mut |_, _| {}).unwrap()
+}
+
+fn roots(motion: &Bvh) -> Vec<[f64; 2]> {
+    let points = PointMotion::from_bvh(motion);
+    let root = points.root();
+    (0..points.frames)
+        .map(|f| {
+            let p = points.position(f, root);
+            [p.x, p.z]
+        })
+        .collect()
+}
+
+#[test]
+fn the_root_stays_inside_the_area_in_every_frame_and_moves_smoothly() {
+    let library = library();
+    let song = analyse_song(&clicks(0.55, 30.0), SR, true).unwrap();
+    let plain = roots(
+        &dance(&library, &song, &DanceOptions::default())
+            .unwrap()
+            .motion,
+    );
+    let travel =
+        (plain[plain.len() - 1][0] - plain[0][0]).hypot(plain[plain.len() - 1][1] - plain[0][1]);
+    assert!(travel > 500.0, "the undirected dance travels {travel} cm");
+    for (width, depth) in [(100.0, 100.0), (300.0, 200.0)] {
+        let direction = Direction {
+            area: Some(Area { width, depth }),
+            ..Direction::default()
+        };
+        let made = dance_directed(&library, &song, &DanceOptions::default(), &direction).unwrap();
+        let path = roots(&made.motion);
+        let start = path[0];
+        for (f, p) in path.iter().enumerate() {
+            assert!(
+                (p[0] - start[0]).abs() <= width / 2.0 && (p[1] - start[1]).abs() <= depth / 2.0,
+                "{width}x{depth}: frame {f} at {p:?}, start {start:?}"
+            );
+        }
+        // No jump: the root never moves faster than the undirected dance's fastest step.
+        let fastest = |path: &[[f64; 2]]| {
+            path.windows(2)
+                .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+                .fold(0.0, f64::max)
+        };
+        assert!(fastest(&path) <= fastest(&plain) + 1e-6);
+    }
+}
+
+/// The head's local rotation in frame `frame` of `motion`.
+fn head(motion: &Bvh, frame: usize) -> DQuat {
+    let [x, y, z, w] = motion.quaternions().get(frame, 1);
+    DQuat::from_xyzw(x.into(), y.into(), z.into(), w.into())
+}
+
+#[test]
+fn a_key_pose_is_met_at_its_time_and_reached_smoothly() {
+    let library = library();
+    let song = analyse_song(&clicks(0.55, 20.0), SR, true).unwrap();
+    // A pose no training frame has: the head bent 30 degrees sideways.
+    let source = walker(0.5, 1.0, |_| [30.0, 0.0, 0.0]);
+    let rotations = pose_of_frame(&library, &source, 3).unwrap();
+    let key = |time_s| KeyPose {
+        time_s,
+        rotations: rotations.clone(),
+        position: None,
+        heading: None,
+    };
+    let direction = Direction {
+        keys: vec![key(6.0), key(12.0)],
+        ..Direction::default()
+    };
+    let made = dance_directed(&library, &song, &DanceOptions::default(), &direction).unwrap();
+    let wanted = head(&source, 3);
+    let fps = made.motion.motion.fps();
+    for time in [6.0, 12.0] {
+        let frame = (time * fps).round() as usize;
+        let angle = head(&made.motion, frame).angle_between(wanted);
+        assert!(
+            angle < 1e-3,
+            "at {time} s the head is {angle} rad off the key"
+        );
+        // Half a second before, the pose is on its way: bent sideways, but not yet all the way.
+        let before = head(&made.motion, frame - (0.5 * fps) as usize);
+        let bend = before.to_euler(glam::EulerRot::ZXY).0;
+        assert!(
+            bend.to_degrees() > 5.0 && bend.to_degrees() < 29.0,
+            "{}",
+            bend.to_degrees()
+        );
+        // Two seconds away, the key has no influence: the head is upright sideways.
+        let far = head(&made.motion, frame + (2.0 * fps) as usize);
+        assert!(far.to_euler(glam::EulerRot::ZXY).0.abs() < 0.02);
+    }
+}
+
+fn message(error: ChoreographyError) -> String {
+    error.to_string()
+}
+
+#[test]
+fn bad_areas_and_keys_are_refused_naming_the_option() {
+    let library = library();
+    let song = analyse_song(&clicks(0.55, 10.0), SR, true).unwrap();
+    let options = DanceOptions::default();
+    let refused = |direction: Direction| {
+        message(dance_directed(&library, &song, &options, &direction).unwrap_err())
+    };
+    // One step of these walkers: 30 cm/s over a beat of 0.5-0.6 s.
+    let step = choreography::step_length(&library);
+    assert!((14.0..19.0).contains(&step), "{step}");
+    let area = |width, depth| Direction {
+        area: Some(Area { width, depth }),
+        ..Direction::default()
+    };
+    let small = refused(area(10.0, 100.0));
+    assert!(
+        small.contains("`area`") && small.contains("one step"),
+        "{small}"
+    );
+    assert!(refused(area(f64::NAN, 100.0)).contains("`area`"));
+    let rotations = pose_of_frame(&library, &walker(0.5, 1.0, |_| [0.0; 3]), 0).unwrap();
+    let keys = |times: &[f64]| Direction {
+        keys: times
+            .iter()
+            .map(|&time_s| KeyPose {
+                time_s,
+                rotations: rotations.clone(),
+                position: None,
+                heading: None,
+            })
+            .collect(),
+        ..Direction::default()
+    };
+    let past = refused(keys(&[3.0, 12.0]));
+    assert!(
+        past.contains("`keys`") && past.contains("past the song's end"),
+        "{past}"
+    );
+    let close = refused(keys(&[3.0, 3.2]));
+    assert!(
+        close.contains("`keys`") && close.contains("closer than one beat"),
+        "{close}"
+    );
+    let mut short = keys(&[3.0]);
+    short.keys[0].rotations.pop();
+    assert!(refused(short).contains("another skeleton"));
+    // A BVH of other joints, and a frame past the file's end.
+    let other = Bvh::parse(
+        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  JOINT Neck\n  {\n    OFFSET 0 50 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 20 0\n    }\n  }\n}\nMOTION\nFrames: 1\nFrame Time: 0.04\n0 0 0 0 0 0 0 0 0\n",
+    )
+    .unwrap();
+    let skeleton = message(pose_of_frame(&library, &other, 0).unwrap_err());
+    assert!(skeleton.contains("a key pose of another skeleton") && skeleton.contains("Neck"));
+    let frame = message(pose_of_frame(&library, &walker(0.5, 1.0, |_| [0.0; 3]), 25).unwrap_err());
+    assert!(
+        frame.contains("frame 25 is past the file's end (25 frames"),
+        "{frame}"
+    );
+}
+
+#[test]
+fn a_default_direction_dances_todays_dance() {
+    let library = library();
+    let song = analyse_song(&clicks(0.55, 12.0), SR, true).unwrap();
+    let options = DanceOptions {
+        seed: 3,
+        ..DanceOptions::default()
+    };
+    let today = dance(&library, &song, &options).unwrap();
+    let directed = dance_directed(&library, &song, &options, &Direction::default()).unwrap();
+    assert_eq!(today.motion, directed.motion);
+    assert_eq!(today.steps, directed.steps);
+    // An area as large as the whole dance changes nothing but what it must (nothing here).
+    let roomy = Direction {
+        area: Some(Area {
+            width: 1e6,
+            depth: 1e6,
+        }),
+        ..Direction::default()
+    };
+    let wide = dance_directed(&library, &song, &options, &roomy).unwrap();
+    assert_eq!(roots(&wide.motion), roots(&today.motion));
+}
