@@ -74,7 +74,7 @@ pub(crate) fn direction(
                     choreo_model::dataset::read_motion(&path).map_err(|e| to_exception(py, e))?
                 }
                 None => source
-                    .downcast::<Motion>()
+                    .cast::<Motion>()
                     .map_err(|_| {
                         model_input_error(
                             py,
