@@ -59,7 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
         .collect::<Result<_, _>>()?;
     let mut area_rows: Vec<Vec<(f64, f64, f64, f64)>> = vec![Vec::new(); AREAS_M.len()];
-    let mut key_rows = Vec::new();
+    let mut key_rows: Vec<(f64, f64, f64)> = Vec::new();
     for pair in set.pairs.iter().filter(|p| p.split == Some(split)) {
         let real = PointMotion::from_bvh(&read_motion(&pair.motion)?);
         let mut warnings = Vec::new();
@@ -132,17 +132,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 })
                 .collect();
             let (near, rest) = jerk_near(&motion, &frames, 1.5);
+            let (plain_near, plain_rest) = jerk_near(&plain, &frames, 1.5);
             println!(
-                "{} seed {seed} keys: joint distance {} cm, jerk near keys {:.2}x the rest",
+                "{} seed {seed} keys: joint distance {} cm, jerk near keys {:.2}x the rest \
+                 (undirected, same frames: {:.2}x)",
                 pair.name,
                 distances
                     .iter()
                     .map(|d| format!("{d:.2}"))
                     .collect::<Vec<_>>()
                     .join(" / "),
-                near / rest
+                near / rest,
+                plain_near / plain_rest
             );
-            key_rows.push((distances.iter().copied().fold(0.0, f64::max), near / rest));
+            key_rows.push((
+                distances.iter().copied().fold(0.0, f64::max),
+                near / rest,
+                plain_near / plain_rest,
+            ));
         }
     }
     println!("\nsummary over {split} songs x seeds {SEEDS:?}");
@@ -161,10 +168,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             max(|r| r.3)
         );
     }
+    let above = key_rows.iter().filter(|r| r.1 > 1.3).count();
     println!(
-        "keys: joint distance max {:.2} cm; jerk near keys max {:.2}x the rest",
+        "keys: joint distance max {:.2} cm; jerk near keys max {:.2}x the rest, mean {:.2}x, \
+         {above} of {} dances above 1.3x (undirected dance at the same frames: max {:.2}x, \
+         mean {:.2}x)",
         key_rows.iter().map(|r| r.0).fold(0.0, f64::max),
-        key_rows.iter().map(|r| r.1).fold(0.0, f64::max)
+        key_rows.iter().map(|r| r.1).fold(0.0, f64::max),
+        key_rows.iter().map(|r| r.1).sum::<f64>() / key_rows.len() as f64,
+        key_rows.len(),
+        key_rows.iter().map(|r| r.2).fold(0.0, f64::max),
+        key_rows.iter().map(|r| r.2).sum::<f64>() / key_rows.len() as f64,
     );
     Ok(())
 }

@@ -27,9 +27,14 @@ use crate::library::Library;
 use crate::music::SongAnalysis;
 
 /// Score the search takes off per radian of mean joint-rotation difference to a key pose on
-/// the beat interval that holds the key: about ten beats' worth of music match per radian.
-pub const KEY_WEIGHT: f64 = 8.0;
-/// Seconds either side of a key over which its residual is blended in and out.
+/// the beat interval that holds the key. Tuned on the training songs (3 keys a song, seeds
+/// 0-2, `directed_floors` example): the jerk within 1.5 s of the keys against the rest of
+/// the dance is 1.11x on average at 0 and at 4, 1.18x at 8, 1.25x at 16 (a strong pull
+/// makes the search jump into a unit for its pose, and the jump's blend adds jerk); 4 has the
+/// lowest worst case (1.65x against 1.88x at 0).
+pub const KEY_WEIGHT: f64 = 4.0;
+/// Seconds either side of a key over which its residual is blended in and out: 1.5 s gave
+/// more jerk near the keys on the training songs than 1 s (1.21x against 1.18x at weight 8).
 pub const WINDOW_S: f64 = 1.0;
 
 /// A key as the generator uses it.
@@ -195,17 +200,27 @@ impl KeyGuide {
             let mut target = key.rotations.clone();
             let facing = key.heading.unwrap_or_else(|| heading(at[0]));
             target[0] = (yaw_rotation(facing - heading(target[0])) * target[0]).normalize();
+            // Each joint's offset in its parent's frame, which moves with the body; the root's
+            // in its own frame (its parent, the world, does not turn with a spinning dancer, so
+            // an offset there would wobble round the body as it turns).
             let offsets: Vec<DQuat> = target
                 .iter()
                 .zip(at)
-                .map(|(want, have)| {
-                    let offset = (*want * have.inverse()).normalize();
+                .enumerate()
+                .map(|(j, (want, have))| {
+                    let offset = if j == 0 {
+                        have.inverse() * *want
+                    } else {
+                        *want * have.inverse()
+                    }
+                    .normalize();
                     if offset.w < 0.0 { -offset } else { offset }
                 })
                 .collect();
             for (frame, weight) in self.window(key, rotations.len()) {
-                for (q, offset) in rotations[frame].iter_mut().zip(&offsets) {
-                    *q = (slerp(DQuat::IDENTITY, *offset, weight) * *q).normalize();
+                for (j, (q, offset)) in rotations[frame].iter_mut().zip(&offsets).enumerate() {
+                    let part = slerp(DQuat::IDENTITY, *offset, weight);
+                    *q = if j == 0 { *q * part } else { part * *q }.normalize();
                 }
             }
             // Exactly the key's pose at its frame (the offsets were computed from it).
