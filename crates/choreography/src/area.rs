@@ -82,8 +82,9 @@ impl AreaGuide {
         AREA_WEIGHT * (overshoot / AREA_SCALE).powi(2)
     }
 
-    /// `(x, z)` mapped strictly inside the rectangle: unchanged within the margin of the
-    /// edges, compressed smoothly towards the edge beyond it.
+    /// `(x, z)` mapped inside the rectangle: unchanged within the margin of the edges,
+    /// compressed smoothly towards the edge beyond it (reached only in the limit, or where
+    /// the overshoot is so large that `tanh` rounds to 1).
     pub fn contain_point(&self, x: f64, z: f64) -> (f64, f64) {
         let squeeze = |axis: usize, value: f64| {
             let margin = self.margin[axis];
@@ -160,11 +161,11 @@ mod tests {
         let area = guide(100.0, 60.0);
         // Inside the inner rectangle nothing moves.
         assert_eq!(area.contain_point(20.0, 0.0), (20.0, 0.0));
-        // Far outside, still strictly inside.
+        // Far outside, still inside (on the edge only in the limit, where tanh rounds to 1).
         for (x, z) in [(1e4, 3e3), (-500.0, 40.0), (60.0, -36.0), (10.0, 25.0)] {
             let (cx, cz) = area.contain_point(x, z);
             assert!(area.inside(cx, cz), "({x}, {z}) -> ({cx}, {cz})");
-            assert!((cx - 10.0).abs() < 50.0 && (cz + 5.0).abs() < 30.0);
+            assert!((cx - 10.0).abs() <= 50.0 && (cz + 5.0).abs() <= 30.0);
         }
         // Monotonic and continuous in slope at the knee: a step just across it moves about
         // as far as the input did.

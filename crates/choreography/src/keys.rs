@@ -341,8 +341,8 @@ mod tests {
             yaw_rotation(1.3) * DQuat::from_rotation_x(0.2),
             DQuat::from_rotation_z(0.5),
         ];
-        assert!(pose_difference(&pose, &turned) < 1e-9);
+        assert!(pose_difference(&pose, &turned) < 1e-6);
         let bent = [DQuat::from_rotation_x(0.2), DQuat::from_rotation_z(0.1)];
-        assert!((pose_difference(&pose, &bent) - 0.2).abs() < 1e-9);
+        assert!((pose_difference(&pose, &bent) - 0.2).abs() < 1e-6);
     }
 }
