@@ -7,6 +7,7 @@ pub mod direct;
 pub mod model;
 pub mod render;
 pub mod retarget;
+pub mod staging;
 
 use choreo_model::bvh::{Bvh, WriteOptions};
 use choreo_model::gltf::{Format, GltfOptions};

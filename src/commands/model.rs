@@ -80,6 +80,8 @@ pub struct DanceArgs {
     map: Option<PathBuf>,
     #[command(flatten)]
     direction: super::direct::DirectionArgs,
+    #[command(flatten)]
+    staging: super::staging::StagingArgs,
     /// Say how the song was heard (tempo, metre and how sure), what was chosen where the
     /// music left it open, and which style was danced and why.
     #[arg(long, short)]
@@ -399,6 +401,12 @@ pub fn dance(args: DanceArgs) -> Result<()> {
         seed: args.seed,
         ..DanceOptions::default()
     };
+    let (area, keys) = args.staging.resolve(&generator)?;
+    let direction = choreo_model::Direction {
+        area,
+        keys,
+        ..args.direction.direction()
+    };
     let spinner = ProgressBar::new_spinner().with_message(format!(
         "dancing ({}) to {}",
         generator.method(),
@@ -406,8 +414,9 @@ pub fn dance(args: DanceArgs) -> Result<()> {
     ));
     spinner.enable_steady_tick(std::time::Duration::from_millis(120));
     let dance = generator
-        .dance_directed(&args.audio, &options, &args.direction.direction())
-        .with_context(|| format!("dancing to {}", args.audio.display()))?;
+        .dance_directed(&args.audio, &options, &direction)
+        .with_context(|| format!("dancing to {}", args.audio.display()))
+        .map_err(|e| super::staging::name_the_option(e, &args.audio))?;
     spinner.finish_and_clear();
     let dance = match (&character, &args.skeleton) {
         (Some(character), Some(skeleton)) => {

@@ -188,12 +188,13 @@ impl ModelError {
                 ErrorKind::InvalidArgument
             }
             // A direction the generator cannot dance (an unknown style, an energy out of
-            // range) is the caller's argument.
+            // range, a floor area or key pose that cannot be danced) is the caller's argument.
             ModelError::Choreography(source) | ModelError::Song { source, .. }
                 if matches!(
                     source,
                     choreography::ChoreographyError::Style(_)
                         | choreography::ChoreographyError::Option { .. }
+                        | choreography::ChoreographyError::Direction { .. }
                 ) =>
             {
                 ErrorKind::InvalidArgument

@@ -239,6 +239,14 @@ impl Model {
     /// force : bool
     ///     With ``style``: dance it even where its metre does not fit the song's, on bars of
     ///     the style's own metre.
+    /// area : (float, float) or None
+    ///     A floor rectangle (width along x, depth along z, metres) the dancer's root stays
+    ///     inside in every frame, centred where the dance starts; each side at least one step
+    ///     (choreography generator).
+    /// keys : list of (float, Motion or path, int) or None
+    ///     Key poses ``(seconds, pose, frame)``: at that time the dance passes through frame
+    ///     ``frame`` (0 if left out) of the pose, a motion of the model's skeleton or a BVH
+    ///     file; at least a beat apart, within the song (choreography generator).
     ///
     /// Returns
     /// -------
@@ -251,14 +259,19 @@ impl Model {
     /// ------
     /// ModelInputError
     ///     If the features have another dimension than ``model.feature_dim``, or if features
-    ///     are given to the choreography generator (it dances to a song file).
+    ///     are given to the choreography generator (it dances to a song file); an area smaller
+    ///     than a step, a key pose of another skeleton or a frame past its end.
     /// ValueError
     ///     If the features are not a 2-D real array; for an unknown style (the message lists
     ///     the model's), a style of another metre without ``force``, an energy outside 0 to 1,
-    ///     or any of them given to the thesis network.
+    ///     or any of them given to the thesis network; a key past the song's end, or keys
+    ///     closer than a beat.
     /// AudioFileNotFoundError, AudioError
     ///     For a missing or undecodable song.
-    #[pyo3(signature = (path_or_features, seed = 0, style = None, energy = None, force = false))]
+    #[pyo3(signature = (
+        path_or_features, seed = 0, style = None, energy = None, force = false, area = None,
+        keys = None
+    ))]
     fn generate(
         &self,
         py: Python<'_>,
@@ -267,15 +280,25 @@ impl Model {
         style: Option<String>,
         energy: Option<&Bound<'_, PyAny>>,
         force: bool,
+        area: Option<(f64, f64)>,
+        keys: Option<Vec<crate::staging::KeyArg<'_>>>,
     ) -> PyResult<Motion> {
-        let direction = crate::direction::direction(style, energy, force)?;
+        let (area, keys) = {
+            let staged = crate::staging::direction(py, &self.generator, area, keys)?;
+            (staged.area, staged.keys)
+        };
+        let direction = choreo_model::Direction {
+            area,
+            keys,
+            ..crate::direction::direction(style, energy, force)?
+        };
         if let Some(path) = as_path(path_or_features)? {
             return dance_to_song(py, &self.generator, &path, seed, &direction);
         }
         if !direction.is_default() {
             return Err(pyo3::exceptions::PyValueError::new_err(
-                "style, energy and force direct the choreography generator, which dances to a \
-                 song file; features take none",
+                "style, energy, force, area and keys direct the choreography generator, which \
+                 dances to a song file; features take none",
             ));
         }
         let Some(choreographer) = self.thesis() else {

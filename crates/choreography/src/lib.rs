@@ -31,6 +31,7 @@
 //! ```
 #![warn(missing_docs)]
 
+mod area;
 mod clip;
 mod direction;
 mod energy;
@@ -38,6 +39,7 @@ mod error;
 mod exact_array;
 mod feet;
 mod graph;
+mod keys;
 mod library;
 mod matching;
 mod music;
@@ -46,12 +48,14 @@ mod style;
 mod synth;
 mod units;
 
+pub use area::{AreaGuide, step_length};
 pub use clip::{Clip, Pose, heading, unwrap_angles, wrap_pi};
 pub use direction::{Area, Direction, KeyPose};
 pub use energy::{ENERGY_GAIN, TRAVEL_RANGE};
 pub use error::{ChoreographyError, Result};
 pub use feet::{Leg, find_legs, lock_feet, two_bone};
 pub use graph::{Edge, Graph, GraphOptions, GraphStats, build_graph};
+pub use keys::{KeyGuide, pose_of_frame};
 pub use library::{Floor, Library, TrainingPair, library_dir};
 pub use matching::{MatchKind, Matcher, Standardiser};
 pub use music::{BANDS, MUSIC_DIM, SongAnalysis, analyse_song, song_from_rhythm};

@@ -2,7 +2,7 @@
 
 import os
 import pathlib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Literal, TypedDict, final, overload
 
 import numpy as np
@@ -231,13 +231,18 @@ class Model:
         style: str | None = None,
         energy: float | Literal["low", "normal", "high"] | None = None,
         force: bool = False,
+        area: tuple[float, float] | None = None,
+        keys: Sequence[tuple[float, Motion | _Path, int] | tuple[float, Motion | _Path]]
+        | None = None,
     ) -> Motion:
         """A dance for a song, or (thesis network only) for its features of shape
         ``(frames, feature_dim)``: ``frames`` frames at ``fps``, quaternions
         ``(frames, len(joint_names), 4)``; the same seed gives the same dance. ``style``
         (choreography generator: one of the model's styles, or ``'auto'``/``None``), ``force``
         (dance a style of another metre than the song's) and ``energy`` (0 calm to 1 lively,
-        or ``'low'``/``'normal'``/``'high'``) direct the dance; bad ones raise ``ValueError``."""
+        or ``'low'``/``'normal'``/``'high'``) direct the dance; bad ones raise ``ValueError``.
+        ``area`` (width, depth in metres) keeps the root inside a floor rectangle centred where
+        the dance starts; ``keys`` are ``(seconds, pose, frame)`` the dance passes through."""
 
 def train(
     data_dir: _Path,
