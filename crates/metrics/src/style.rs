@@ -522,66 +522,72 @@ fn fit_softmax(
         v = next.iter().map(|x| x / norm).collect();
     }
     let step = 1.0 / (0.5 * eigen * 1.05 + l2);
-    // Parameters as one (k x (d + 1)) matrix, the bias last.
-    let mut theta = vec![vec![0.0; d + 1]; k];
+    // Parameters as one k x (d + 1) row-major matrix, the bias last in each row.
+    let width = d + 1;
+    let mut theta = vec![0.0; k * width];
     let mut previous = theta.clone();
+    let mut look = theta.clone();
+    let mut grad = theta.clone();
+    let mut p = vec![0.0; k];
     let mut t = 1.0f64;
     for _ in 0..config.iterations {
         let t_next = (1.0 + (1.0 + 4.0 * t * t).sqrt()) / 2.0;
         let momentum = (t - 1.0) / t_next;
-        let look: Vec<Vec<f64>> = theta
-            .iter()
-            .zip(&previous)
-            .map(|(a, b)| {
-                a.iter()
-                    .zip(b)
-                    .map(|(a, b)| a + momentum * (a - b))
-                    .collect()
-            })
-            .collect();
-        let mut grad = vec![vec![0.0; d + 1]; k];
+        for ((l, a), b) in look.iter_mut().zip(&theta).zip(&previous) {
+            *l = a + momentum * (a - b);
+        }
+        grad.iter_mut().for_each(|g| *g = 0.0);
         for ((row, &label), &w) in z.iter().zip(y).zip(s) {
-            let mut p: Vec<f64> = look
-                .iter()
-                .map(|th| th[d] + th.iter().zip(row).map(|(a, b)| a * b).sum::<f64>())
-                .collect();
+            for (c, q) in p.iter_mut().enumerate() {
+                let th = &look[c * width..(c + 1) * width];
+                *q = th[d] + dot(&th[..d], row);
+            }
             let max = p.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
             let mut total = 0.0;
             for q in p.iter_mut() {
                 *q = (*q - max).exp();
                 total += *q;
             }
-            for (c, g) in grad.iter_mut().enumerate() {
-                let e = w * (p[c] / total - f64::from(u8::from(c == label)));
+            for (c, q) in p.iter().enumerate() {
+                let e = w * (q / total - if c == label { 1.0 } else { 0.0 });
+                let g = &mut grad[c * width..(c + 1) * width];
                 for (g, a) in g.iter_mut().zip(row) {
                     *g += e * a;
                 }
                 g[d] += e;
             }
         }
-        let next: Vec<Vec<f64>> = look
-            .iter()
-            .zip(&grad)
-            .map(|(th, g)| {
-                th.iter()
-                    .zip(g)
-                    .enumerate()
-                    .map(|(j, (a, g))| {
-                        let penalty = if j < d { l2 * a } else { 0.0 };
-                        a - step * (g + penalty)
-                    })
-                    .collect()
-            })
-            .collect();
-        previous = std::mem::replace(&mut theta, next);
+        std::mem::swap(&mut previous, &mut theta);
+        for (j, ((next, l), g)) in theta.iter_mut().zip(&look).zip(&grad).enumerate() {
+            let penalty = if j % width < d { l2 * l } else { 0.0 };
+            *next = l - step * (g + penalty);
+        }
         t = t_next;
     }
-    let bias = theta.iter().map(|th| th[d]).collect();
-    let weights = theta.into_iter().map(|mut th| {
-        th.truncate(d);
-        th
-    });
-    (weights.collect(), bias)
+    let bias = (0..k).map(|c| theta[c * width + d]).collect();
+    let weights = (0..k)
+        .map(|c| theta[c * width..c * width + d].to_vec())
+        .collect();
+    (weights, bias)
+}
+
+/// `sum_i a[i] b[i]` in four interleaved partial sums (which the compiler can vectorise; a
+/// single running sum it cannot reorder).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = a4
+        .remainder()
+        .iter()
+        .zip(b4.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in a4.zip(b4) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Leave-one-motion-out evaluation: for each motion, a classifier trained on all the others
@@ -603,8 +609,7 @@ impl LeaveOneOut {
         let mut styles: Vec<String> = labelled.iter().map(|(s, _)| s.clone()).collect();
         styles.sort();
         styles.dedup();
-        let mut motions = Vec::new();
-        for held in 0..labelled.len() {
+        let fold = |held: usize| -> Result<(usize, Vec<Option<usize>>), MetricsError> {
             let rest: Vec<_> = labelled
                 .iter()
                 .enumerate()
@@ -621,8 +626,30 @@ impl LeaveOneOut {
                         .and_then(|c| styles.binary_search(&model.styles[c]).ok())
                 })
                 .collect();
-            motions.push((styles.binary_search(style).expect("listed"), classes));
-        }
+            Ok((styles.binary_search(style).expect("listed"), classes))
+        };
+        // The folds are independent: one thread per core, results in motion order.
+        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let mut results: Vec<Option<Result<_, MetricsError>>> =
+            (0..labelled.len()).map(|_| None).collect();
+        std::thread::scope(|scope| {
+            for (t, chunk) in results
+                .chunks_mut(labelled.len().div_ceil(threads).max(1))
+                .enumerate()
+            {
+                let fold = &fold;
+                let start = t * labelled.len().div_ceil(threads).max(1);
+                scope.spawn(move || {
+                    for (i, slot) in chunk.iter_mut().enumerate() {
+                        *slot = Some(fold(start + i));
+                    }
+                });
+            }
+        });
+        let motions = results
+            .into_iter()
+            .map(|r| r.expect("every fold ran"))
+            .collect::<Result<_, _>>()?;
         Ok(LeaveOneOut { styles, motions })
     }
 
