@@ -540,6 +540,8 @@ fn eval_scores_every_row_and_the_thesis_regresses_to_the_mean() {
         "--json".as_ref(),
         "--report".as_ref(),
         report.as_os_str(),
+        "--style".as_ref(),
+        "waltz".as_ref(),
     ]);
     assert!(!stdout.contains("NaN"), "{stdout}");
     let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
@@ -583,6 +585,23 @@ fn eval_scores_every_row_and_the_thesis_regresses_to_the_mean() {
     // joint speed than the real dancers (it is a control, not a dance).
     let neighbour = speed_ratio("music nearest-neighbour");
     assert!(neighbour > 1.0, "nearest-neighbour speed ratio {neighbour}");
+    // The style column: the real dances are recognised as their songs' styles, a held pose as
+    // none; the --style row counts its windows against the asked style.
+    let style = |name: &str| row(name)["mean"]["style_share"].as_f64();
+    assert!(
+        style("ground truth").unwrap() > 0.9,
+        "{:?}",
+        style("ground truth")
+    );
+    assert_eq!(style("mean pose"), Some(0.0));
+    let asked = row("choreography --style waltz");
+    assert_eq!(asked["asked_style"], "waltz");
+    let targets: Vec<&String> = asked["style_confusion"]["shares"]
+        .as_object()
+        .unwrap()
+        .keys()
+        .collect();
+    assert_eq!(targets, ["waltz"]);
 
     let markdown = std::fs::read_to_string(report.join("report.md")).unwrap();
     assert!(markdown.contains("choreography") && markdown.contains("thesis"));
@@ -600,6 +619,31 @@ fn eval_scores_every_row_and_the_thesis_regresses_to_the_mean() {
         let name = picture.file_name().unwrap().to_string_lossy();
         assert!(markdown.contains(&*name), "report.md does not show {name}");
     }
+}
+
+#[test]
+fn eval_refuses_a_style_the_classifier_does_not_know_before_dancing() {
+    let test = "eval_refuses_a_style_the_classifier_does_not_know_before_dancing";
+    let dir = tempfile::tempdir().unwrap();
+    let Some(data) = import_data(test, dir.path()) else {
+        return;
+    };
+    let report = dir.path().join("report");
+    let output = choreo(&[
+        "eval".as_ref(),
+        data.as_os_str(),
+        "--style".as_ref(),
+        "foxtrot".as_ref(),
+        "--report".as_ref(),
+        report.as_os_str(),
+    ]);
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("--style foxtrot") && stderr.contains("waltz"),
+        "{stderr}"
+    );
+    assert!(!report.exists(), "a report was written");
 }
 
 #[test]
