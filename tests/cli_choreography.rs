@@ -629,7 +629,7 @@ fn eval_refuses_a_style_the_classifier_does_not_know_before_dancing() {
         return;
     };
     let report = dir.path().join("report");
-    let output = choreo(&[
+    let output = choreo([
         "eval".as_ref(),
         data.as_os_str(),
         "--style".as_ref(),

@@ -270,6 +270,29 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, DatasetEr
     })
 }
 
+/// The style a Dance-with-Melody name says (`DANCE_W_3` is a `waltz`; `C` cha-cha, `R` rumba,
+/// `T` tango), else `None`.
+///
+/// ```
+/// assert_eq!(dataset::style_from_name("DANCE_W_3"), Some("waltz"));
+/// assert_eq!(dataset::style_from_name("DANCE_C_12"), Some("cha-cha"));
+/// assert_eq!(dataset::style_from_name("my_salsa"), None);
+/// assert_eq!(dataset::style_from_name("DANCE_X_1"), None);
+/// ```
+pub fn style_from_name(name: &str) -> Option<&'static str> {
+    let mut parts = name.split('_');
+    if parts.next() != Some("DANCE") {
+        return None;
+    }
+    match parts.next() {
+        Some("C") => Some("cha-cha"),
+        Some("R") => Some("rumba"),
+        Some("T") => Some("tango"),
+        Some("W") => Some("waltz"),
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -297,28 +320,5 @@ mod tests {
         let error = read_sequence(&folder).unwrap_err().to_string();
         assert!(error.contains("skeletons.json"), "{error}");
         assert!(error.contains("23 points in frame 0, found 1"), "{error}");
-    }
-}
-
-/// The style a Dance-with-Melody name says (`DANCE_W_3` is a `waltz`; `C` cha-cha, `R` rumba,
-/// `T` tango), else `None`.
-///
-/// ```
-/// assert_eq!(dataset::style_from_name("DANCE_W_3"), Some("waltz"));
-/// assert_eq!(dataset::style_from_name("DANCE_C_12"), Some("cha-cha"));
-/// assert_eq!(dataset::style_from_name("my_salsa"), None);
-/// assert_eq!(dataset::style_from_name("DANCE_X_1"), None);
-/// ```
-pub fn style_from_name(name: &str) -> Option<&'static str> {
-    let mut parts = name.split('_');
-    if parts.next() != Some("DANCE") {
-        return None;
-    }
-    match parts.next() {
-        Some("C") => Some("cha-cha"),
-        Some("R") => Some("rumba"),
-        Some("T") => Some("tango"),
-        Some("W") => Some("waltz"),
-        _ => None,
     }
 }
