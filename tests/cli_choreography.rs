@@ -596,6 +596,15 @@ fn eval_scores_every_row_and_the_thesis_regresses_to_the_mean() {
     assert_eq!(style("mean pose"), Some(0.0));
     let asked = row("choreography --style waltz");
     assert_eq!(asked["asked_style"], "waltz");
+    // A waltz is danced only to the validation songs in three (two of the four): the songs in
+    // four, where the generator refuses it, are left out of its row, not failed.
+    assert_eq!(
+        (
+            asked["songs_available"].as_u64(),
+            row("choreography")["songs_available"].as_u64()
+        ),
+        (Some(2), Some(4))
+    );
     let targets: Vec<&String> = asked["style_confusion"]["shares"]
         .as_object()
         .unwrap()

@@ -193,6 +193,7 @@ impl ModelError {
                 if matches!(
                     source,
                     choreography::ChoreographyError::Style(_)
+                        | choreography::ChoreographyError::StyleMetre { .. }
                         | choreography::ChoreographyError::Option { .. }
                         | choreography::ChoreographyError::Direction { .. }
                 ) =>

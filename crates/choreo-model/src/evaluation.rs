@@ -411,12 +411,26 @@ fn generator_row(
         if !progress.next(&format!("{name}: {}", song.name)) {
             return Ok(None);
         }
-        let dance = generator.dance_to_samples_directed(
+        let dance = match generator.dance_to_samples_directed(
             &song.samples,
             song.sample_rate,
             options,
             direction,
-        )?;
+        ) {
+            // An asked style is danced only on the songs whose metre it fits (a waltz on the
+            // songs in three): the others are not scored in its row.
+            Err(ModelError::Choreography(choreography::ChoreographyError::StyleMetre {
+                ..
+            })) => {
+                row.motions.push(None);
+                steps.push((Vec::new(), 0));
+                if stretch_test {
+                    row.stretched.push(None);
+                }
+                continue;
+            }
+            result => result?,
+        };
         row.motions.push(Some(PointMotion::from_bvh(&dance.motion)));
         steps.push((dance.steps, dance.beats_per_bar));
         if stretch_test {

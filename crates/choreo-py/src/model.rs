@@ -272,6 +272,8 @@ impl Model {
         path_or_features, seed = 0, style = None, energy = None, force = false, area = None,
         keys = None
     ))]
+    // Python's keyword arguments, one per direction of the dance: no struct to gather them in.
+    #[allow(clippy::too_many_arguments)]
     fn generate(
         &self,
         py: Python<'_>,

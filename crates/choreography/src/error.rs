@@ -34,6 +34,23 @@ pub enum ChoreographyError {
     /// a library without styles).
     #[error("{0}")]
     Style(String),
+    /// An asked style whose metre does not fit the song's (a waltz on a song in four), and no
+    /// `force_style`.
+    #[error(
+        "option `style` = {style:?}: {style} is danced in {style_metre} beats a bar and the song \
+         is heard in {song_metre} (metre confidence {confidence:.2}); --force dances it anyway, \
+         on bars of {style_metre}"
+    )]
+    StyleMetre {
+        /// The asked style.
+        style: String,
+        /// Beats a bar of its units.
+        style_metre: usize,
+        /// Beats a bar the song is heard in.
+        song_metre: usize,
+        /// How sure the analysis is of the song's metre.
+        confidence: f64,
+    },
     /// A file of a library directory could not be read or written (or was not read: not a
     /// regular file, such as a FIFO or a device, or too large).
     #[error("{}: {source}", path.display())]

@@ -91,12 +91,12 @@ pub(crate) fn in_style(
                  regrouped into bars of {metre} from its first downbeat"
             ));
         } else {
-            return Err(ChoreographyError::Style(format!(
-                "option `style` = {style:?}: {style} is danced in {metre} beats a bar and the \
-                 song is heard in {heard} (metre confidence {:.2}); --force dances it anyway, \
-                 on bars of {metre}",
-                song.metre_confidence
-            )));
+            return Err(ChoreographyError::StyleMetre {
+                style: style.to_string(),
+                style_metre: metre,
+                song_metre: heard,
+                confidence: song.metre_confidence,
+            });
         }
         song = regrouped(&song, metre);
     }

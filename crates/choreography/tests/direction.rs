@@ -144,7 +144,7 @@ fn a_style_of_another_metre_is_refused_unless_forced() {
     let options = DanceOptions::default();
     let error = dance_directed(&library, &song, &options, &styled("waltz", false)).unwrap_err();
     let message = error.to_string();
-    assert!(matches!(error, ChoreographyError::Style(_)));
+    assert!(matches!(error, ChoreographyError::StyleMetre { .. }));
     assert!(
         message.contains("waltz is danced in 3 beats a bar and the song is heard in 4")
             && message.contains("--force"),
