@@ -4,20 +4,27 @@ the means over seeds and each NAME's over the first's.
 
     python3 summary.py FOLDER SEEDS [NAME ...]
 """
+import re
 import sys
 from pathlib import Path
 
 folder, seeds = Path(sys.argv[1]), int(sys.argv[2])
-COLUMNS = {"speed": 1, "spread": 2, "BAS": 3, "FID_k": 11, "FID_g": 12}
+# The table's header names its columns, split by two or more spaces ("speed ×GT"); the
+# default's row name is one word, so its fields line up with them.
+COLUMNS = {"speed": "speed ×GT", "spread": "spread ×GT", "BAS": "BAS own", "FID_k": "FID_k",
+           "FID_g": "FID_g"}
 
 
 def row(path: Path) -> dict[str, float]:
+    header = None
     for line in path.read_text().splitlines():
         fields = line.split()
+        if fields[:1] == ["row"]:
+            header = re.split(r"\s{2,}", line.strip())
         # The default's row: "choreography" and a number (its controls say "(random)" ...).
-        if len(fields) > 1 and fields[0] == "choreography" and fields[1][0].isdigit():
-            return {name: float(fields[i]) for name, i in COLUMNS.items()}
-    raise SystemExit(f"{path}: no choreography row")
+        elif header and len(fields) > 1 and fields[0] == "choreography" and fields[1][0].isdigit():
+            return {name: float(fields[header.index(title)]) for name, title in COLUMNS.items()}
+    raise SystemExit(f"{path}: no header or no choreography row")
 
 
 means = {}

@@ -243,10 +243,16 @@ impl Model {
     ///     A floor rectangle (width along x, depth along z, metres) the dancer's root stays
     ///     inside in every frame, centred where the dance starts; each side at least one step
     ///     (choreography generator).
-    /// keys : list of (float, Motion or path, int) or None
+    /// keys : list of tuple or dict, or None
     ///     Key poses ``(seconds, pose, frame)``: at that time the dance passes through frame
     ///     ``frame`` (0 if left out) of the pose, a motion of the model's skeleton or a BVH
     ///     file; at least a beat apart, within the song (choreography generator).
+    ///     ``(seconds, pose, frame, position, heading)`` also puts the root at ``position``
+    ///     (``(x, z)`` metres from where the dance starts) and turns the dancer to face
+    ///     ``heading`` (degrees about the up axis, 0 facing +z) there; either may be ``None``.
+    ///     A dict ``{"time", "pose", "frame", "position", "heading"}`` (``frame``,
+    ///     ``position`` and ``heading`` optional) is the same key, as a ``[[key]]`` of a
+    ///     ``choreo dance --keys`` TOML file writes it.
     ///
     /// Returns
     /// -------
@@ -260,7 +266,9 @@ impl Model {
     /// ModelInputError
     ///     If the features have another dimension than ``model.feature_dim``, or if features
     ///     are given to the choreography generator (it dances to a song file); an area smaller
-    ///     than a step, a key pose of another skeleton or a frame past its end.
+    ///     than a step, a key pose of another skeleton or a frame past its end, a key's position
+    ///     or heading that is not finite numbers, a key dict without a time or pose or with
+    ///     an unknown field.
     /// ValueError
     ///     If the features are not a 2-D real array; for an unknown style (the message lists
     ///     the model's), a style of another metre without ``force``, an energy outside 0 to 1,

@@ -117,19 +117,25 @@ pub(crate) fn in_style(
 /// none was asked: the one the song's metre and tempo chose. `None` for a library without
 /// styles.
 pub(crate) fn chosen_style_note(library: &Library, path: &[usize], metre: usize) -> Option<String> {
+    let (style, beats) = main_style(library, path)?;
+    Some(format!(
+        "danced {style} ({:.0} % of the beats; style auto: chosen by the song's metre, {metre} \
+         beats a bar, and tempo)",
+        100.0 * beats as f64 / path.len().max(1) as f64
+    ))
+}
+
+/// The style most beats of `path` (units of `library`) are danced in, and how many beats;
+/// `None` for a library without styles or an empty path.
+pub(crate) fn main_style<'a>(library: &'a Library, path: &[usize]) -> Option<(&'a str, usize)> {
     let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
     for &unit in path {
         let style = library.clips[library.units[unit].clip].style.as_deref()?;
         *counts.entry(style).or_default() += 1;
     }
-    let (style, beats) = counts
-        .iter()
-        .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))?;
-    Some(format!(
-        "danced {style} ({:.0} % of the beats; style auto: chosen by the song's metre, {metre} \
-         beats a bar, and tempo)",
-        100.0 * *beats as f64 / path.len().max(1) as f64
-    ))
+    counts
+        .into_iter()
+        .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(a.0)))
 }
 
 /// The library of `style`'s clips and units only (every clip that is not of the style

@@ -242,9 +242,19 @@ pub fn dance_directed(
             (library, at_dance_tempo(library, song, metre), metre)
         }
     };
+    // Without an asked style, a calmer or livelier dance keeps the style the song's default
+    // dance takes: the energy changes how that dance is danced, not which dance it is (the
+    // liveliest units are mostly one style's, and pulled a lively cha-cha into a tango).
+    let kept_style = match direction.energy {
+        Some(energy) if styled.is_none() && energy != 0.5 => {
+            let plain = search(library, &counted, metre, options, None, None);
+            crate::style::main_style(library, &plain).map(|(style, _)| style.to_string())
+        }
+        _ => None,
+    };
     let energised = direction
         .energy
-        .map(|energy| crate::energy::energised(library, energy));
+        .map(|energy| crate::energy::energised(library, energy, kept_style.as_deref()));
     let library = energised.as_ref().unwrap_or(library);
     if let Some(energy) = direction.energy {
         notes.push(format!("energy {energy:.2}"));

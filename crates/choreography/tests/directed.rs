@@ -9,7 +9,7 @@ use choreography::{
     analyse_song, dance, dance_directed, pose_of_frame,
 };
 use metrics::PointMotion;
-use rotations::DQuat;
+use rotations::{DQuat, DVec3};
 
 const SR: u32 = 22_050;
 const FPS: f64 = 25.0;
@@ -154,6 +154,121 @@ fn a_key_pose_is_met_at_its_time_and_reached_smoothly() {
         assert!(far.to_euler(glam::EulerRot::ZXY).0.abs() < 0.02);
     }
 }
+
+/// Which way the root faces in frame `frame` of `motion` (radians about the up axis, 0
+/// facing +z, as a key's `heading`), from the root's rotation channels: where its +z goes.
+fn facing(motion: &Bvh, frame: usize) -> f64 {
+    let [x, y, z, w] = motion.quaternions().get(frame, 0);
+    let forward = DQuat::from_xyzw(x.into(), y.into(), z.into(), w.into()) * DVec3::Z;
+    forward.x.atan2(forward.z)
+}
+
+/// The largest distance any point of `motion` moves from one frame to the next.
+fn largest_step(motion: &Bvh) -> f64 {
+    let points = PointMotion::from_bvh(motion);
+    (1..points.frames)
+        .flat_map(|f| {
+            let points = &points;
+            (0..points.point_count())
+                .map(move |p| points.position(f, p).distance(points.position(f - 1, p)))
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_key_position_and_heading_are_met_at_its_time_and_reached_smoothly() {
+    let library = library();
+    let song = analyse_song(&clicks(0.55, 20.0), SR, true).unwrap();
+    let rotations = pose_of_frame(&library, &walker(0.5, 1.0, |_| [0.0; 3]), 3).unwrap();
+    let keyed = |position, heading| {
+        let direction = Direction {
+            keys: vec![KeyPose {
+                time_s: 8.0,
+                rotations: rotations.clone(),
+                position,
+                heading,
+            }],
+            ..Direction::default()
+        };
+        dance_directed(&library, &song, &DanceOptions::default(), &direction)
+            .unwrap()
+            .motion
+    };
+    // The same key without position and heading: the same units (the search weighs only the
+    // pose), so what differs below is what position and heading do.
+    let posed = keyed(None, None);
+    let fps = posed.motion.fps();
+    let frame = (8.0 * fps).round() as usize;
+    let from_start =
+        |path: &[[f64; 2]], f: usize| [path[f][0] - path[0][0], path[f][1] - path[0][1]];
+    let there = from_start(&roots(&posed), frame);
+    // Somewhere the walker would not be (beside and behind its path), facing 60 degrees left.
+    let asked = [there[0] + OFFSET_CM[0], there[1] + OFFSET_CM[1]];
+    let heading = 60.0f64.to_radians();
+    assert!(facing(&posed, frame).abs() < 0.05, "the walker faces +z");
+    let made = keyed(Some(asked), Some(heading));
+    let path = roots(&made);
+    let got = from_start(&path, frame);
+    let miss = (got[0] - asked[0]).hypot(got[1] - asked[1]);
+    assert!(
+        miss < 2.0,
+        "at 8 s the root is at {got:?}, {miss} cm off {asked:?}"
+    );
+    let turn = facing(&made, frame) - heading;
+    assert!(
+        turn.abs() < 2.0f64.to_radians(),
+        "at 8 s the root faces {} degrees off the key's heading",
+        turn.to_degrees()
+    );
+    // Two seconds away the key has no influence: the pose-only dance's root and facing.
+    let plain = roots(&posed);
+    for far in [frame - (2.0 * fps) as usize, frame + (2.0 * fps) as usize] {
+        let apart = (path[far][0] - plain[far][0]).hypot(path[far][1] - plain[far][1]);
+        assert!(
+            apart < 1e-6,
+            "frame {far}: {apart} cm from the pose-only dance"
+        );
+        assert!((facing(&made, far) - facing(&posed, far)).abs() < 1e-6);
+    }
+    // Reached and left smoothly. The root: the offset comes in with a raised cosine over a
+    // second each side, whose steepest slope moves it pi/2 * offset per second, so no frame
+    // adds more than that to the dance's own fastest root step (a jump would add the whole
+    // offset at once).
+    let jump = OFFSET_CM[0].hypot(OFFSET_CM[1]);
+    let root_step = |path: &[[f64; 2]]| {
+        (1..path.len())
+            .map(|f| (path[f][0] - path[f - 1][0]).hypot(path[f][1] - path[f - 1][1]))
+            .fold(0.0, f64::max)
+    };
+    let blend_step = std::f64::consts::FRAC_PI_2 * jump / fps;
+    let (own_root, made_root) = (root_step(&plain), root_step(&path));
+    assert!(
+        made_root <= own_root + blend_step + 1e-6,
+        "the root moves {made_root} cm in a frame, the dance's own at most {own_root} + {blend_step}"
+    );
+    // Every point: nothing jumps (a jump to the key would move the root the offset's length,
+    // and a hand by more, at once).
+    let own = largest_step(&posed);
+    assert!(own < jump, "{own}");
+    let largest = largest_step(&made);
+    assert!(
+        largest < own + 0.25 * jump,
+        "{largest} cm in a frame, the dance's own at most {own}"
+    );
+    // The heading turns a little each frame, not at once.
+    let fastest_turn = (1..path.len())
+        .map(|f| (facing(&made, f) - facing(&made, f - 1)).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        fastest_turn < heading / 10.0,
+        "{} degrees in a frame",
+        fastest_turn.to_degrees()
+    );
+}
+
+/// Where the position key of the test above asks the root to be against where the pose-only
+/// key has it at that time, cm.
+const OFFSET_CM: [f64; 2] = [8.0, -8.0];
 
 fn message(error: ChoreographyError) -> String {
     error.to_string()

@@ -240,6 +240,46 @@ fn energy_chooses_livelier_units_and_longer_travel() {
 }
 
 #[test]
+fn a_livelier_dance_keeps_the_style_of_the_default_dance() {
+    let song = analyse_song(&clicks(PERIOD, 20.0), SR, true).unwrap();
+    let options = DanceOptions::default();
+    let lively = Direction {
+        energy: Some(1.0),
+        ..Direction::default()
+    };
+    // Without styles, energy 1 dances units of the lively clip.
+    let plain = library();
+    let made = dance_directed(&plain, &song, &options, &lively).unwrap();
+    assert!(
+        clip_names(&made).contains(&"lively".to_string()),
+        "{:?}",
+        clip_names(&made)
+    );
+    // The calm and middle clips rumbas, the lively one a tango, all in four: the default dance
+    // is mostly a rumba (it keeps to the calm clip), and its lively version all rumba, from
+    // livelier rumba units.
+    let mut library = library();
+    for (clip, style) in library.clips.iter_mut().zip(["rumba", "rumba", "tango"]) {
+        clip.style = Some(style.into());
+    }
+    let steps_in = |dance: &choreography::Dance, clip: &str| {
+        dance.steps.iter().filter(|s| s.clip == clip).count()
+    };
+    let default = dance(&library, &song, &options).unwrap();
+    assert!(2 * steps_in(&default, "lively") < default.steps.len());
+    let made = dance_directed(&library, &song, &options, &lively).unwrap();
+    assert_eq!(steps_in(&made, "lively"), 0, "{:?}", clip_names(&made));
+    assert!(mean_unit_speed(&library, &made) > mean_unit_speed(&library, &default));
+    // An asked style is danced as asked: the kept style is only the automatic choice's.
+    let tango = Direction {
+        style: Some("tango".into()),
+        ..lively.clone()
+    };
+    let made = dance_directed(&library, &song_in(4), &options, &tango).unwrap();
+    assert_eq!(clip_names(&made), vec!["lively".to_string()]);
+}
+
+#[test]
 fn an_energy_outside_zero_to_one_is_refused_naming_the_option() {
     let library = library();
     let song = song_in(4);

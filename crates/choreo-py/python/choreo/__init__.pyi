@@ -232,7 +232,12 @@ class Model:
         energy: float | Literal["low", "normal", "high"] | None = None,
         force: bool = False,
         area: tuple[float, float] | None = None,
-        keys: Sequence[tuple[float, Motion | _Path, int] | tuple[float, Motion | _Path]]
+        keys: Sequence[
+            tuple[float, Motion | _Path, int, tuple[float, float] | None, float | None]
+            | tuple[float, Motion | _Path, int]
+            | tuple[float, Motion | _Path]
+            | Mapping[str, Any]
+        ]
         | None = None,
     ) -> Motion:
         """A dance for a song, or (thesis network only) for its features of shape
@@ -242,7 +247,12 @@ class Model:
         (dance a style of another metre than the song's) and ``energy`` (0 calm to 1 lively,
         or ``'low'``/``'normal'``/``'high'``) direct the dance; bad ones raise ``ValueError``.
         ``area`` (width, depth in metres) keeps the root inside a floor rectangle centred where
-        the dance starts; ``keys`` are ``(seconds, pose, frame)`` the dance passes through."""
+        the dance starts; ``keys`` are ``(seconds, pose, frame)`` the dance passes through, or
+        ``(seconds, pose, frame, position, heading)`` that also put the root at ``position``
+        (``(x, z)`` metres from where the dance starts) facing ``heading`` (degrees about the
+        up axis, 0 facing +z), either ``None``; or dicts ``{"time", "pose", "frame",
+        "position", "heading"}`` as a ``--keys`` TOML file's ``[[key]]`` (the last three
+        optional)."""
 
 def train(
     data_dir: _Path,
