@@ -6,7 +6,10 @@
 //! search adds `ENERGY_GAIN * (2 * energy - 1)` times that score to every unit: 0.5 adds
 //! nothing (the default dance), 0 favours the calmest units, 1 the liveliest. The root's
 //! displacement is scaled by `TRAVEL_RANGE ^ (2 * energy - 1)`: a lively dance covers more
-//! floor, a calm one less.
+//! floor, a calm one less. Without an asked style, the dance keeps the style the song's
+//! default dance takes ([`OTHER_STYLE_COST`]): on the training songs a lively DANCE_C_2 had
+//! turned from cha-cha into the one tango dance's units (0 % of its windows recognised as
+//! cha-cha, jerk 1.96x the real dancer's).
 
 use rotations::DQuat;
 
@@ -30,7 +33,9 @@ pub const TRAVEL_RANGE: f64 = 1.25;
 /// movement itself is enlarged: each joint's rotation away from its course over a bar
 /// ([`COURSE_S`]) is scaled, the poses held and the course danced kept. 1.3 with the gain of
 /// 2.0 raised the mean joint speed of the 8 training songs from 0.5 to 0.8 by 19 % (1.15:
-/// 13 %, short of the 15 % asked), at a jerk of 0.92x the real dancers'.
+/// 13 %, short of the 15 % asked), at a jerk of 0.92x the real dancers'. With only the swing
+/// below [`SWING_S`] scaled and the default's style kept, the same songs gained 21-23 % at
+/// 0.90-0.92x (seeds 0-2).
 pub const AMPLITUDE_RANGE: f64 = 1.3;
 
 /// The standard deviation, in seconds, of the Gaussian that gives a joint's slow course.
@@ -92,11 +97,10 @@ pub(crate) fn energised(library: &Library, energy: f64, keep_style: Option<&str>
 }
 
 /// Per unit, its log mean point speed standardised over the units of its own style in
-/// `library` (0 where they do not differ). Within its style, not over the whole library: a
-/// tango unit is livelier than most rumba ones, so a library-wide score would make a lively
-/// dance of an `auto` song drift into another style (on the training songs it did, and jerked
-/// with the one tango dance's units), where asking for energy should change how the style is
-/// danced. Units of clips without a style (an older library) are one group.
+/// `library` (0 where they do not differ): a unit is lively or calm for its style (a tango
+/// unit is livelier than most rumba ones), so that within a style, as [`energised`] keeps it,
+/// the score spans that style's own range. Units of clips without a style (an older library)
+/// are one group.
 pub(crate) fn liveliness(library: &Library) -> Vec<f64> {
     let style_of = |unit: &crate::units::Unit| library.clips[unit.clip].style.as_deref();
     let speeds: Vec<f64> = library
