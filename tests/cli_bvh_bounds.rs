@@ -7,6 +7,9 @@ use std::ffi::OsStr;
 use std::path::Path;
 use std::process::{Command, Output};
 
+use test_support::cli::assert_clean_error;
+use test_support::entries;
+
 const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
 
 /// Runs `choreo args` under `prlimit --as=3000000000` and `timeout 60`: a run that tried to
@@ -18,34 +21,6 @@ fn choreo_bounded<S: AsRef<OsStr>>(args: &[S]) -> Output {
         .args(args)
         .output()
         .expect("prlimit (util-linux) and timeout (coreutils) run the binary")
-}
-
-/// Asserts that `output` is a clean failure with exit status `code` whose stderr is an
-/// `error: ` line holding every one of `needles`; returns stderr.
-fn assert_clean_error(output: &Output, code: i32, needles: &[&str]) -> String {
-    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert_eq!(
-        output.status.code(),
-        Some(code),
-        "status {:?}, stderr: {stderr}",
-        output.status
-    );
-    assert!(stderr.starts_with("error: "), "{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    for needle in needles {
-        assert!(stderr.contains(needle), "{needle:?} not in: {stderr}");
-    }
-    stderr
-}
-
-/// The names in `dir`, sorted: the check that no temporary file was left behind.
-fn entries(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 /// A chain of `depth` joints, each inside the previous one with 3 rotation channels, an End

@@ -14,9 +14,11 @@ use bvh::Bvh;
 use bvh::rotations::DVec3;
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::sync::OnceLock;
 use test_support::skip;
+
+use test_support::cli::{Swing, run, run_ok, write_swinging_motion};
 
 const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
 /// Frames per second of every generated dance.
@@ -47,37 +49,11 @@ fn write_clicks(path: &Path, bpm: f64, seconds: f64) {
     test_support::write_wav_i16(path, RATE, 1, &samples);
 }
 
-/// Runs `choreo ARGS`.
-fn choreo<I, S>(args: I) -> Output
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<OsStr>,
-{
-    Command::new(CHOREO).args(args).output().unwrap()
-}
-
-/// Runs `choreo ARGS`, asserts that it succeeds, and returns its standard output.
-fn ok<I, S>(args: I) -> String
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<OsStr>,
-{
-    let args: Vec<_> = args.into_iter().map(|a| a.as_ref().to_owned()).collect();
-    let output = choreo(&args);
-    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
-    assert!(
-        output.status.success(),
-        "choreo {args:?} failed:\n{stdout}{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    stdout
-}
-
 /// `choreo dance SONG -o OUT EXTRA...`, read back.
 fn dance(song: &Path, out: &Path, extra: &[&str]) -> Bvh {
     let mut args: Vec<&OsStr> = vec!["dance".as_ref(), song.as_ref(), "-o".as_ref(), out.as_ref()];
     args.extend(extra.iter().map(|a| OsStr::new(*a)));
-    ok(args);
+    run_ok(CHOREO, args);
     Bvh::from_path(out).unwrap()
 }
 
@@ -216,7 +192,7 @@ fn dance_features_and_stretch_never_overwrite_their_input() {
                 other => other.as_ref(),
             })
             .collect();
-        let output = choreo(&args);
+        let output = run(CHOREO, &args);
         assert!(!output.status.success(), "{args:?}");
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert!(stderr.contains("the output is the input file"), "{stderr}");
@@ -254,14 +230,17 @@ fn an_unknown_method_fails_with_one_line_naming_the_accepted_values() {
     let song = dir.path().join("clicks.wav");
     write_clicks(&song, BPM, 2.0);
     let out = dir.path().join("x.bvh");
-    let output = choreo([
-        "dance".as_ref(),
-        song.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--method".as_ref(),
-        "bogus".as_ref(),
-    ]);
+    let output = run(
+        CHOREO,
+        [
+            "dance".as_ref(),
+            song.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+            "--method".as_ref(),
+            "bogus".as_ref(),
+        ],
+    );
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
@@ -290,13 +269,16 @@ fn shared_dance_with_melody(test: &str) -> Option<PathBuf> {
 fn import_data(test: &str, dir: &Path) -> Option<PathBuf> {
     let source = shared_dance_with_melody(test)?;
     let data = dir.join("data");
-    ok([
-        "dataset".as_ref(),
-        "import".as_ref(),
-        "dance-with-melody".as_ref(),
-        source.as_os_str(),
-        data.as_os_str(),
-    ]);
+    run_ok(
+        CHOREO,
+        [
+            "dataset".as_ref(),
+            "import".as_ref(),
+            "dance-with-melody".as_ref(),
+            source.as_os_str(),
+            data.as_os_str(),
+        ],
+    );
     assert!(data.join("dataset.toml").is_file());
     Some(data)
 }
@@ -311,20 +293,26 @@ fn train_builds_a_library_that_dance_uses() {
         return;
     };
     let model = dir.path().join("model");
-    let stdout = ok([
-        "train".as_ref(),
-        data.as_os_str(),
-        "-o".as_ref(),
-        model.as_os_str(),
-    ]);
+    let stdout = run_ok(
+        CHOREO,
+        [
+            "train".as_ref(),
+            data.as_os_str(),
+            "-o".as_ref(),
+            model.as_os_str(),
+        ],
+    );
     // A second run does not replace the library without --overwrite.
     let library = std::fs::read(model.join("choreography/library.json")).unwrap();
-    let refused = choreo([
-        "train".as_ref(),
-        data.as_os_str(),
-        "-o".as_ref(),
-        model.as_os_str(),
-    ]);
+    let refused = run(
+        CHOREO,
+        [
+            "train".as_ref(),
+            data.as_os_str(),
+            "-o".as_ref(),
+            model.as_os_str(),
+        ],
+    );
     assert!(!refused.status.success());
     let stderr = String::from_utf8_lossy(&refused.stderr);
     assert!(
@@ -379,24 +367,30 @@ fn train_builds_a_library_that_dance_uses() {
 
     // A library of four dances is not the built-in's, and `--model` dances with it.
     let subset = dir.path().join("four");
-    ok([
-        "dataset".as_ref(),
-        "subset".as_ref(),
-        data.as_os_str(),
-        "--pairs".as_ref(),
-        "DANCE_C_2,DANCE_R_2,DANCE_T_5,DANCE_W_1".as_ref(),
-        "--split".as_ref(),
-        "train".as_ref(),
-        "-o".as_ref(),
-        subset.as_os_str(),
-    ]);
+    run_ok(
+        CHOREO,
+        [
+            "dataset".as_ref(),
+            "subset".as_ref(),
+            data.as_os_str(),
+            "--pairs".as_ref(),
+            "DANCE_C_2,DANCE_R_2,DANCE_T_5,DANCE_W_1".as_ref(),
+            "--split".as_ref(),
+            "train".as_ref(),
+            "-o".as_ref(),
+            subset.as_os_str(),
+        ],
+    );
     let small = dir.path().join("small-model");
-    ok([
-        "train".as_ref(),
-        subset.as_os_str(),
-        "-o".as_ref(),
-        small.as_os_str(),
-    ]);
+    run_ok(
+        CHOREO,
+        [
+            "train".as_ref(),
+            subset.as_os_str(),
+            "-o".as_ref(),
+            small.as_os_str(),
+        ],
+    );
     assert!(!same_library(&small));
     let from_small = dir.path().join("small.bvh");
     let bvh = dance(&song, &from_small, &["--model", small.to_str().unwrap()]);
@@ -408,29 +402,6 @@ fn train_builds_a_library_that_dance_uses() {
         read(&from_small) != read(&builtin),
         "--model with another library gave the built-in's dance"
     );
-}
-
-/// A two-joint BVH of `frames` frames at 26 fps that swings its spine.
-fn write_motion(path: &Path, frames: usize) {
-    let mut text = String::from(
-        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition \
-         Zrotation Xrotation Yrotation\n  JOINT Spine\n  {\n    OFFSET 0 10 0\n    CHANNELS 3 \
-         Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 10 0\n    }\n  }\n}\n",
-    );
-    text.push_str(&format!(
-        "MOTION\nFrames: {frames}\nFrame Time: {}\n",
-        1.0 / FPS
-    ));
-    for f in 0..frames {
-        let a = (f as f64 * 0.3).sin() * 20.0;
-        text.push_str(&format!(
-            "0 90 0 {:.3} 0 0 {:.3} {:.3} 0\n",
-            a * 0.2,
-            a,
-            a * 0.5
-        ));
-    }
-    std::fs::write(path, text).unwrap();
 }
 
 #[test]
@@ -460,16 +431,19 @@ fn train_with_epochs_and_no_method_trains_the_thesis_network() {
     )
     .unwrap();
     let model = dir.path().join("model");
-    let stdout = ok([
-        "train".as_ref(),
-        all.as_os_str(),
-        "-o".as_ref(),
-        model.as_os_str(),
-        "--config".as_ref(),
-        config.as_os_str(),
-        "--epochs".as_ref(),
-        "1".as_ref(),
-    ]);
+    let stdout = run_ok(
+        CHOREO,
+        [
+            "train".as_ref(),
+            all.as_os_str(),
+            "-o".as_ref(),
+            model.as_os_str(),
+            "--config".as_ref(),
+            config.as_os_str(),
+            "--epochs".as_ref(),
+            "1".as_ref(),
+        ],
+    );
     // The network trained for the one epoch asked for (the config says 5), and no library.
     let epochs: Vec<&str> = stdout.lines().filter(|l| l.starts_with("epoch")).collect();
     assert_eq!(epochs.len(), 1, "{stdout}");
@@ -489,7 +463,7 @@ fn train_with_epochs_and_no_method_trains_the_thesis_network() {
             config.as_os_str(),
         ];
         args.extend(extra.iter().map(|a| OsStr::new(*a)));
-        choreo(args)
+        run(CHOREO, args)
     };
     let refused = again(&["--epochs", "1"]);
     assert!(!refused.status.success());
@@ -509,16 +483,19 @@ fn train_with_epochs_and_no_method_trains_the_thesis_network() {
     }
 
     // The network's options with --method choreography are a mistake, said in one line.
-    let output = choreo([
-        "train".as_ref(),
-        all.as_os_str(),
-        "-o".as_ref(),
-        dir.path().join("other").as_os_str(),
-        "--epochs".as_ref(),
-        "1".as_ref(),
-        "--method".as_ref(),
-        "choreography".as_ref(),
-    ]);
+    let output = run(
+        CHOREO,
+        [
+            "train".as_ref(),
+            all.as_os_str(),
+            "-o".as_ref(),
+            dir.path().join("other").as_os_str(),
+            "--epochs".as_ref(),
+            "1".as_ref(),
+            "--method".as_ref(),
+            "choreography".as_ref(),
+        ],
+    );
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("--method thesis"), "{stderr}");
@@ -533,16 +510,19 @@ fn eval_scores_every_row_and_the_thesis_regresses_to_the_mean() {
         return;
     };
     let report = dir.path().join("report");
-    let stdout = ok([
-        "eval".as_ref(),
-        data.as_os_str(),
-        "--no-stretch".as_ref(),
-        "--json".as_ref(),
-        "--report".as_ref(),
-        report.as_os_str(),
-        "--style".as_ref(),
-        "waltz".as_ref(),
-    ]);
+    let stdout = run_ok(
+        CHOREO,
+        [
+            "eval".as_ref(),
+            data.as_os_str(),
+            "--no-stretch".as_ref(),
+            "--json".as_ref(),
+            "--report".as_ref(),
+            report.as_os_str(),
+            "--style".as_ref(),
+            "waltz".as_ref(),
+        ],
+    );
     assert!(!stdout.contains("NaN"), "{stdout}");
     let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let rows = json["dance"]["table"]["rows"].as_array().expect("rows");
@@ -638,14 +618,17 @@ fn eval_refuses_a_style_the_classifier_does_not_know_before_dancing() {
         return;
     };
     let report = dir.path().join("report");
-    let output = choreo([
-        "eval".as_ref(),
-        data.as_os_str(),
-        "--style".as_ref(),
-        "foxtrot".as_ref(),
-        "--report".as_ref(),
-        report.as_os_str(),
-    ]);
+    let output = run(
+        CHOREO,
+        [
+            "eval".as_ref(),
+            data.as_os_str(),
+            "--style".as_ref(),
+            "foxtrot".as_ref(),
+            "--report".as_ref(),
+            report.as_os_str(),
+        ],
+    );
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
@@ -663,16 +646,19 @@ fn eval_split_all_gives_one_table_per_split_and_random_motion_is_another_dance()
         return;
     };
     let report = dir.path().join("report");
-    let stdout = ok([
-        "eval".as_ref(),
-        data.as_os_str(),
-        "--split".as_ref(),
-        "all".as_ref(),
-        "--no-stretch".as_ref(),
-        "--json".as_ref(),
-        "--report".as_ref(),
-        report.as_os_str(),
-    ]);
+    let stdout = run_ok(
+        CHOREO,
+        [
+            "eval".as_ref(),
+            data.as_os_str(),
+            "--split".as_ref(),
+            "all".as_ref(),
+            "--no-stretch".as_ref(),
+            "--json".as_ref(),
+            "--report".as_ref(),
+            report.as_os_str(),
+        ],
+    );
     assert!(!stdout.contains("NaN"), "{stdout}");
     let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let dance = json["dance"].as_object().expect("a table per split");
@@ -989,18 +975,21 @@ fn render_framing_whole_and_follow_frame_a_travelling_dance_differently() {
     let (file, _) = default_dance(dir.path());
     let render = |framing: &str, name: &str| {
         let out = dir.path().join(name);
-        ok([
-            "render".as_ref(),
-            file.as_os_str(),
-            "-o".as_ref(),
-            out.as_os_str(),
-            "--size".as_ref(),
-            "160x120".as_ref(),
-            "--fps".as_ref(),
-            "4".as_ref(),
-            "--framing".as_ref(),
-            framing.as_ref(),
-        ]);
+        run_ok(
+            CHOREO,
+            [
+                "render".as_ref(),
+                file.as_os_str(),
+                "-o".as_ref(),
+                out.as_os_str(),
+                "--size".as_ref(),
+                "160x120".as_ref(),
+                "--fps".as_ref(),
+                "4".as_ref(),
+                "--framing".as_ref(),
+                framing.as_ref(),
+            ],
+        );
         out
     };
     let whole = gif_frames(&render("whole", "whole.gif"));
@@ -1043,16 +1032,19 @@ fn render_framing_whole_and_follow_frame_a_travelling_dance_differently() {
     );
     let sheet = |framing: &str| {
         let out = dir.path().join(format!("{framing}.png"));
-        ok([
-            "render".as_ref(),
-            file.as_os_str(),
-            "--contact-sheet".as_ref(),
-            out.as_os_str(),
-            "--size".as_ref(),
-            "160x120".as_ref(),
-            "--framing".as_ref(),
-            framing.as_ref(),
-        ]);
+        run_ok(
+            CHOREO,
+            [
+                "render".as_ref(),
+                file.as_os_str(),
+                "--contact-sheet".as_ref(),
+                out.as_os_str(),
+                "--size".as_ref(),
+                "160x120".as_ref(),
+                "--framing".as_ref(),
+                framing.as_ref(),
+            ],
+        );
         std::fs::read(out).unwrap()
     };
     assert!(
@@ -1061,18 +1053,34 @@ fn render_framing_whole_and_follow_frame_a_travelling_dance_differently() {
     );
 
     // An unknown framing is refused, naming the accepted ones.
-    let output = choreo([
-        "render".as_ref(),
-        file.as_os_str(),
-        "-o".as_ref(),
-        dir.path().join("x.gif").as_os_str(),
-        "--framing".as_ref(),
-        "sideways".as_ref(),
-    ]);
+    let output = run(
+        CHOREO,
+        [
+            "render".as_ref(),
+            file.as_os_str(),
+            "-o".as_ref(),
+            dir.path().join("x.gif").as_os_str(),
+            "--framing".as_ref(),
+            "sideways".as_ref(),
+        ],
+    );
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
         stderr.contains("sideways") && stderr.contains("auto, whole or follow"),
         "{stderr}"
+    );
+}
+
+/// A two-joint BVH of `frames` frames that swings its spine ([`write_swinging_motion`]).
+fn write_motion(path: &Path, frames: usize) {
+    write_swinging_motion(
+        path,
+        frames,
+        Swing {
+            frame_time: 1.0 / FPS,
+            walk: 0.0,
+            sway: 0.2,
+        },
     );
 }

@@ -6,6 +6,8 @@ use dataset::{DataSet, LoadOptions, Split};
 use std::path::Path;
 use std::process::Command;
 
+use test_support::cli::{Swing, write_swinging_motion};
+
 const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
 const FPS: f64 = 26.0;
 
@@ -20,29 +22,6 @@ fn write_song(path: &Path, seconds: f32, pitch_hz: f32) {
         })
         .collect();
     test_support::write_wav_i16(path, 16_000, 1, &samples);
-}
-
-/// A two-joint BVH of `frames` frames at 26 fps that swings its spine.
-fn write_motion(path: &Path, frames: usize) {
-    let mut text = String::from(
-        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition \
-         Zrotation Xrotation Yrotation\n  JOINT Spine\n  {\n    OFFSET 0 10 0\n    CHANNELS 3 \
-         Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 10 0\n    }\n  }\n}\n",
-    );
-    text.push_str(&format!(
-        "MOTION\nFrames: {frames}\nFrame Time: {}\n",
-        1.0 / FPS
-    ));
-    for f in 0..frames {
-        let a = (f as f64 * 0.3).sin() * 20.0;
-        text.push_str(&format!(
-            "0 90 0 {:.3} 0 0 {:.3} {:.3} 0\n",
-            a * 0.2,
-            a,
-            a * 0.5
-        ));
-    }
-    std::fs::write(path, text).unwrap();
 }
 
 /// `all/` with a manifest of two pairs (`a` in train, `b` in val, `b` heard from 0.5 s).
@@ -257,4 +236,17 @@ fn a_partial_config_trains_and_a_misspelt_key_is_refused_with_its_line() {
         assert!(stderr.contains("partial.toml"), "{stderr}");
         assert!(!refused.exists(), "{stderr}");
     }
+}
+
+/// A two-joint BVH of `frames` frames that swings its spine ([`write_swinging_motion`]).
+fn write_motion(path: &Path, frames: usize) {
+    write_swinging_motion(
+        path,
+        frames,
+        Swing {
+            frame_time: 1.0 / FPS,
+            walk: 0.0,
+            sway: 0.2,
+        },
+    );
 }

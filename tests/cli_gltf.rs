@@ -1,45 +1,18 @@
 //! `-o dance.glb` / `-o dance.gltf` through the CLI: `choreo dance` and `choreo bvh convert`
 //! write glTF by the output's extension, and the figure in the file moves as the BVH the same
 //! command writes: every joint within 1e-3 of the figure's height at every frame, read by our
-//! independent sampler (`crates/gltf-export/tests/common/reader.rs`) and by three.js's
+//! independent sampler (`crates/test-support/src/gltf_checks/reader.rs`) and by three.js's
 //! `GLTFLoader` (when Node is there; required under `CI=true`).
-
-#[path = "../crates/gltf-export/tests/common/compare.rs"]
-mod compare;
-#[path = "../crates/gltf-export/tests/common/reader.rs"]
-mod reader;
-#[path = "../crates/gltf-export/tests/common/threejs.rs"]
-mod threejs;
 
 use bvh::Bvh;
 use compare::{SHARE_OF_HEIGHT, height, max_error, point_names};
 use std::ffi::OsStr;
 use std::path::Path;
-use std::process::{Command, Output};
+use test_support::gltf_checks::{compare, reader, threejs};
+
+use test_support::cli::{run, run_ok};
 
 const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
-
-fn choreo<I, S>(args: I) -> Output
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<OsStr>,
-{
-    Command::new(CHOREO).args(args).output().unwrap()
-}
-
-fn ok<I, S>(args: I)
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<OsStr>,
-{
-    let args: Vec<_> = args.into_iter().map(|a| a.as_ref().to_owned()).collect();
-    let output = choreo(&args);
-    assert!(
-        output.status.success(),
-        "choreo {args:?} failed:\n{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-}
 
 /// A 100 bpm click track of 10 s, 22.05 kHz mono.
 fn write_clicks(path: &Path) {
@@ -109,18 +82,24 @@ fn a_dance_written_as_glb_moves_as_the_same_dance_written_as_bvh() {
     let bvh_path = dir.path().join("dance.bvh");
     let glb = dir.path().join("dance.glb");
     let gltf = dir.path().join("bare.gltf");
-    ok([
-        OsStr::new("dance"),
-        song.as_os_str(),
-        "-o".as_ref(),
-        bvh_path.as_os_str(),
-    ]);
-    let output = choreo([
-        OsStr::new("dance"),
-        song.as_os_str(),
-        "-o".as_ref(),
-        glb.as_os_str(),
-    ]);
+    run_ok(
+        CHOREO,
+        [
+            OsStr::new("dance"),
+            song.as_os_str(),
+            "-o".as_ref(),
+            bvh_path.as_os_str(),
+        ],
+    );
+    let output = run(
+        CHOREO,
+        [
+            OsStr::new("dance"),
+            song.as_os_str(),
+            "-o".as_ref(),
+            glb.as_os_str(),
+        ],
+    );
     assert!(output.status.success());
     // Without --gltf-scale, the unit of choreo's skeleton (centimetres) is guessed and said.
     let stderr = String::from_utf8_lossy(&output.stderr);
@@ -128,13 +107,16 @@ fn a_dance_written_as_glb_moves_as_the_same_dance_written_as_bvh() {
         stderr.contains("glTF scale 0.01: the figure is") && stderr.contains("centimetres"),
         "{stderr}"
     );
-    ok([
-        OsStr::new("dance"),
-        song.as_os_str(),
-        "-o".as_ref(),
-        gltf.as_os_str(),
-        "--no-mesh".as_ref(),
-    ]);
+    run_ok(
+        CHOREO,
+        [
+            OsStr::new("dance"),
+            song.as_os_str(),
+            "-o".as_ref(),
+            gltf.as_os_str(),
+            "--no-mesh".as_ref(),
+        ],
+    );
     let bvh = Bvh::from_path(&bvh_path).unwrap();
     assert!(bvh.motion.frame_count() > 100);
     compare("choreo dance -o dance.glb", &bvh, &glb, 0.01);
@@ -159,24 +141,30 @@ fn bvh_convert_writes_glb_after_its_edits() {
     let converted = dir.path().join("converted.bvh");
     let glb = dir.path().join("converted.glb");
     let edits = ["--fps", "26", "--order", "XYZ"];
-    ok([
-        OsStr::new("bvh"),
-        "convert".as_ref(),
-        input.as_os_str(),
-        converted.as_os_str(),
-    ]
-    .into_iter()
-    .chain(edits.map(OsStr::new)));
-    ok([
-        OsStr::new("bvh"),
-        "convert".as_ref(),
-        input.as_os_str(),
-        glb.as_os_str(),
-        "--gltf-scale".as_ref(),
-        "0.01".as_ref(),
-    ]
-    .into_iter()
-    .chain(edits.map(OsStr::new)));
+    run_ok(
+        CHOREO,
+        [
+            OsStr::new("bvh"),
+            "convert".as_ref(),
+            input.as_os_str(),
+            converted.as_os_str(),
+        ]
+        .into_iter()
+        .chain(edits.map(OsStr::new)),
+    );
+    run_ok(
+        CHOREO,
+        [
+            OsStr::new("bvh"),
+            "convert".as_ref(),
+            input.as_os_str(),
+            glb.as_os_str(),
+            "--gltf-scale".as_ref(),
+            "0.01".as_ref(),
+        ]
+        .into_iter()
+        .chain(edits.map(OsStr::new)),
+    );
     let bvh = Bvh::from_path(&converted).unwrap();
     compare(
         "choreo bvh convert freebvh.bvh converted.glb",
@@ -195,12 +183,15 @@ fn a_glb_that_cannot_be_written_is_an_error_naming_it_and_nothing_is_left() {
     };
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("missing/out.glb");
-    let output = choreo([
-        OsStr::new("bvh"),
-        "convert".as_ref(),
-        input.as_os_str(),
-        missing.as_os_str(),
-    ]);
+    let output = run(
+        CHOREO,
+        [
+            OsStr::new("bvh"),
+            "convert".as_ref(),
+            input.as_os_str(),
+            missing.as_os_str(),
+        ],
+    );
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains(&missing.display().to_string()), "{stderr}");
@@ -212,14 +203,17 @@ fn a_glb_that_cannot_be_written_is_an_error_naming_it_and_nothing_is_left() {
     );
 
     let out = dir.path().join("out.glb");
-    let output = choreo([
-        OsStr::new("bvh"),
-        "convert".as_ref(),
-        input.as_os_str(),
-        out.as_os_str(),
-        "--gltf-scale".as_ref(),
-        "0".as_ref(),
-    ]);
+    let output = run(
+        CHOREO,
+        [
+            OsStr::new("bvh"),
+            "convert".as_ref(),
+            input.as_os_str(),
+            out.as_os_str(),
+            "--gltf-scale".as_ref(),
+            "0".as_ref(),
+        ],
+    );
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("out.glb: the scale is 0"), "{stderr}");

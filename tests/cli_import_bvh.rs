@@ -12,47 +12,27 @@ use bvh::rotations::DVec3;
 use dataset::{Manifest, Split};
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use test_support::cli::{run as run_choreo, run_ok};
 
 const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
 const MIXAMO: &str = "bvh/misc/freebvh.bvh";
 /// The four sequences of the round trip: one of each style, short ones.
 const SEQUENCES: [&str; 4] = ["DANCE_C_2", "DANCE_R_2", "DANCE_T_5", "DANCE_W_1"];
 
-fn choreo<I, S>(args: I) -> Output
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<OsStr>,
-{
-    Command::new(CHOREO).args(args).output().unwrap()
-}
-
-/// Runs `choreo ARGS`, asserts that it succeeds, returns its standard output.
-fn ok<I, S>(args: I) -> String
-where
-    I: IntoIterator<Item = S>,
-    S: AsRef<OsStr>,
-{
-    let args: Vec<_> = args.into_iter().map(|a| a.as_ref().to_owned()).collect();
-    let output = choreo(&args);
-    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
-    assert!(
-        output.status.success(),
-        "choreo {args:?} failed:\n{stdout}{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    stdout
-}
-
 /// `choreo dataset import bvh SRC DST`.
 fn import(src: &Path, dst: &Path) -> Output {
-    choreo([
-        "dataset".as_ref(),
-        "import".as_ref(),
-        "bvh".as_ref(),
-        src.as_os_str(),
-        dst.as_os_str(),
-    ])
+    run_choreo(
+        CHOREO,
+        [
+            "dataset".as_ref(),
+            "import".as_ref(),
+            "bvh".as_ref(),
+            src.as_os_str(),
+            dst.as_os_str(),
+        ],
+    )
 }
 
 /// The library's skeleton: the built-in model's (its snapshot's skeleton.bvh is the hierarchy
@@ -234,7 +214,7 @@ fn fps_map_and_skeleton_options_choose_the_rate_the_names_and_the_target() {
         let mut args: Vec<&OsStr> = ["dataset", "import", "bvh"].map(OsStr::new).to_vec();
         args.extend([src.as_os_str(), dst.as_os_str()]);
         args.extend(extra);
-        choreo(args)
+        run_choreo(CHOREO, args)
     };
     let fps = ["--fps", "50"].map(OsStr::new);
     let onto = [OsStr::new("--skeleton"), rig.as_os_str()];
@@ -301,15 +281,18 @@ fn fps_map_and_skeleton_options_choose_the_rate_the_names_and_the_target() {
     assert!(!output.status.success());
     assert!(stderr.contains("no-such-rig.bvh"), "{stderr}");
     assert!(files_in(&dst).is_empty());
-    let output = choreo([
-        "dataset".as_ref(),
-        "import".as_ref(),
-        "dance-with-melody".as_ref(),
-        src.as_os_str(),
-        dst.as_os_str(),
-        "--fps".as_ref(),
-        "30".as_ref(),
-    ]);
+    let output = run_choreo(
+        CHOREO,
+        [
+            "dataset".as_ref(),
+            "import".as_ref(),
+            "dance-with-melody".as_ref(),
+            src.as_os_str(),
+            dst.as_os_str(),
+            "--fps".as_ref(),
+            "30".as_ref(),
+        ],
+    );
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(!output.status.success());
     assert!(
@@ -439,13 +422,16 @@ fn dances_put_on_a_mixamo_rig_import_back_train_a_library_and_dance() {
         std::os::unix::fs::symlink(shared.join(name), four.join(name)).unwrap();
     }
     let original = dir.path().join("original");
-    ok([
-        "dataset".as_ref(),
-        "import".as_ref(),
-        "dance-with-melody".as_ref(),
-        four.as_os_str(),
-        original.as_os_str(),
-    ]);
+    run_ok(
+        CHOREO,
+        [
+            "dataset".as_ref(),
+            "import".as_ref(),
+            "dance-with-melody".as_ref(),
+            four.as_os_str(),
+            original.as_os_str(),
+        ],
+    );
     let manifest = Manifest::read(&original.join("dataset.toml")).unwrap();
 
     // Put on the Mixamo rig, written as NAME.bvh + NAME.mp3 + NAME.toml.
@@ -453,14 +439,17 @@ fn dances_put_on_a_mixamo_rig_import_back_train_a_library_and_dance() {
     std::fs::create_dir(&pairs).unwrap();
     for pair in &manifest.pairs {
         let name = pair.motion.file_stem().unwrap().to_str().unwrap();
-        ok([
-            "retarget".as_ref(),
-            original.join(&pair.motion).as_os_str(),
-            "--onto".as_ref(),
-            rig.as_os_str(),
-            "-o".as_ref(),
-            pairs.join(format!("{name}.bvh")).as_os_str(),
-        ]);
+        run_ok(
+            CHOREO,
+            [
+                "retarget".as_ref(),
+                original.join(&pair.motion).as_os_str(),
+                "--onto".as_ref(),
+                rig.as_os_str(),
+                "-o".as_ref(),
+                pairs.join(format!("{name}.bvh")).as_os_str(),
+            ],
+        );
         std::os::unix::fs::symlink(&pair.audio, pairs.join(format!("{name}.mp3"))).unwrap();
         let split = if name == "DANCE_W_1" { "val" } else { "train" };
         std::fs::write(
@@ -482,13 +471,16 @@ fn dances_put_on_a_mixamo_rig_import_back_train_a_library_and_dance() {
     );
 
     let imported = dir.path().join("imported");
-    let stdout = ok([
-        "dataset".as_ref(),
-        "import".as_ref(),
-        "bvh".as_ref(),
-        pairs.as_os_str(),
-        imported.as_os_str(),
-    ]);
+    let stdout = run_ok(
+        CHOREO,
+        [
+            "dataset".as_ref(),
+            "import".as_ref(),
+            "bvh".as_ref(),
+            pairs.as_os_str(),
+            imported.as_os_str(),
+        ],
+    );
     assert!(stdout.contains("imported 4 pairs"), "{stdout}");
     let back = Manifest::read(&imported.join("dataset.toml")).unwrap();
     assert_eq!(back.pairs.len(), 4);
@@ -554,25 +546,31 @@ fn dances_put_on_a_mixamo_rig_import_back_train_a_library_and_dance() {
 
     // `choreo train` builds a library from the import, and `choreo dance --model` dances.
     let model = dir.path().join("model");
-    let stdout = ok([
-        "train".as_ref(),
-        imported.as_os_str(),
-        "-o".as_ref(),
-        model.as_os_str(),
-    ]);
+    let stdout = run_ok(
+        CHOREO,
+        [
+            "train".as_ref(),
+            imported.as_os_str(),
+            "-o".as_ref(),
+            model.as_os_str(),
+        ],
+    );
     assert!(stdout.contains("units"), "{stdout}");
     assert!(model.join("choreography/library.json").is_file());
     let song = dir.path().join("clicks.wav");
     write_clicks(&song, 8.0);
     let out = dir.path().join("dance.bvh");
-    ok([
-        "dance".as_ref(),
-        song.as_os_str(),
-        "--model".as_ref(),
-        model.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-    ]);
+    run_ok(
+        CHOREO,
+        [
+            "dance".as_ref(),
+            song.as_os_str(),
+            "--model".as_ref(),
+            model.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+        ],
+    );
     let dance = Bvh::from_path(&out).unwrap();
     assert_eq!(dance.skeleton.joint_names(), library.joint_names());
     assert!(dance.motion.frame_count() > 100);

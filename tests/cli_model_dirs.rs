@@ -4,27 +4,11 @@
 //! success.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
+
+use test_support::cli::{Swing, assert_clean_error, run as run_choreo, write_swinging_motion};
 
 const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
-
-fn choreo<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    Command::new(CHOREO).args(args).output().unwrap()
-}
-
-/// Asserts a clean failure (status 1, one `error:` line holding every needle).
-fn assert_refused(output: &Output, needles: &[&str]) -> String {
-    let text = String::from_utf8_lossy(&output.stderr).into_owned();
-    assert_eq!(output.status.code(), Some(1), "{:?}: {text}", output.status);
-    assert!(
-        text.starts_with("error: ") && !text.contains("panicked"),
-        "{text}"
-    );
-    for needle in needles {
-        assert!(text.contains(needle), "{needle:?} not in: {text}");
-    }
-    text
-}
 
 /// A tone (with clicks) of `seconds` at 16 kHz.
 fn write_song(path: &Path, seconds: f32) {
@@ -36,24 +20,6 @@ fn write_song(path: &Path, seconds: f32) {
         })
         .collect();
     test_support::write_wav_i16(path, 16_000, 1, &samples);
-}
-
-/// A two-joint BVH of `frames` frames at 26 fps.
-fn write_motion(path: &Path, frames: usize) {
-    let mut text = String::from(
-        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition \
-         Zrotation Xrotation Yrotation\n  JOINT Spine\n  {\n    OFFSET 0 10 0\n    CHANNELS 3 \
-         Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 10 0\n    }\n  }\n}\n",
-    );
-    text.push_str(&format!(
-        "MOTION\nFrames: {frames}\nFrame Time: {}\n",
-        1.0 / 26.0
-    ));
-    for f in 0..frames {
-        let a = (f as f64 * 0.3).sin() * 20.0;
-        text.push_str(&format!("0 90 0 0 0 0 {a:.3} {:.3} 0\n", a * 0.5));
-    }
-    std::fs::write(path, text).unwrap();
 }
 
 /// A data set of two pairs: `a` to train on, `b` to validate on.
@@ -81,12 +47,15 @@ fn train_into_a_directory_another_run_holds_is_refused_by_name() {
     std::fs::create_dir(&model).unwrap();
     // What a first `choreo train` into the same directory holds while it trains.
     let held = choreo_model::atomic_file::FolderLock::try_lock(&model).unwrap();
-    let run = choreo(&[
-        "train".as_ref(),
-        data.as_os_str(),
-        "-o".as_ref(),
-        model.as_os_str(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "train".as_ref(),
+            data.as_os_str(),
+            "-o".as_ref(),
+            model.as_os_str(),
+        ],
+    );
     assert_refused(&run, &[model.to_str().unwrap(), "another `choreo train`"]);
     assert_eq!(
         std::fs::read_dir(&model).unwrap().count(),
@@ -103,22 +72,28 @@ fn train_into_a_file_is_refused_before_training() {
     write_song(&song, 1.0);
     let before = std::fs::read(&song).unwrap();
     // The data set does not exist: the output is refused before the data is even opened.
-    let run = choreo(&[
-        "train".as_ref(),
-        "no-such-data".as_ref(),
-        "-o".as_ref(),
-        song.as_os_str(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "train".as_ref(),
+            "no-such-data".as_ref(),
+            "-o".as_ref(),
+            song.as_os_str(),
+        ],
+    );
     assert_refused(&run, &[song.to_str().unwrap(), "not a folder"]);
     assert_eq!(std::fs::read(&song).unwrap(), before);
     // A failed run leaves no empty model directory behind.
     let fresh = dir.path().join("fresh");
-    let run = choreo(&[
-        "train".as_ref(),
-        "no-such-data".as_ref(),
-        "-o".as_ref(),
-        fresh.as_os_str(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "train".as_ref(),
+            "no-such-data".as_ref(),
+            "-o".as_ref(),
+            fresh.as_os_str(),
+        ],
+    );
     assert_eq!(run.status.code(), Some(1));
     assert!(!fresh.exists());
 }
@@ -133,29 +108,38 @@ fn a_model_directory_that_is_missing_or_empty_is_refused_by_name() {
     write_song(&song, 1.0);
     let out = dir.path().join("dance.bvh");
     // eval checks the model before the data set (which does not exist here either).
-    let run = choreo(&[
-        "eval".as_ref(),
-        "no-such-data".as_ref(),
-        "--model".as_ref(),
-        missing.as_os_str(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "eval".as_ref(),
+            "no-such-data".as_ref(),
+            "--model".as_ref(),
+            missing.as_os_str(),
+        ],
+    );
     assert_refused(&run, &[missing.to_str().unwrap(), "does not exist"]);
     for command in ["eval", "dance"] {
         let run = match command {
-            "eval" => choreo(&[
-                "eval".as_ref(),
-                "no-such-data".as_ref(),
-                "--model".as_ref(),
-                empty.as_os_str(),
-            ]),
-            _ => choreo(&[
-                "dance".as_ref(),
-                song.as_os_str(),
-                "-o".as_ref(),
-                out.as_os_str(),
-                "--model".as_ref(),
-                empty.as_os_str(),
-            ]),
+            "eval" => run_choreo(
+                CHOREO,
+                [
+                    "eval".as_ref(),
+                    "no-such-data".as_ref(),
+                    "--model".as_ref(),
+                    empty.as_os_str(),
+                ],
+            ),
+            _ => run_choreo(
+                CHOREO,
+                [
+                    "dance".as_ref(),
+                    song.as_os_str(),
+                    "-o".as_ref(),
+                    out.as_os_str(),
+                    "--model".as_ref(),
+                    empty.as_os_str(),
+                ],
+            ),
         };
         let text = assert_refused(&run, &[empty.to_str().unwrap(), "library.json", "MODEL"]);
         assert!(!text.contains("no MODEL file"), "{command}: {text}");
@@ -168,13 +152,16 @@ fn a_generated_folder_that_gives_nothing_to_score_fails_naming_why() {
     let dir = tempfile::tempdir().unwrap();
     let data = write_data_set(dir.path());
     let eval = |generated: &Path| {
-        choreo(&[
-            "eval".as_ref(),
-            data.as_os_str(),
-            "--no-stretch".as_ref(),
-            "--generated".as_ref(),
-            generated.as_os_str(),
-        ])
+        run_choreo(
+            CHOREO,
+            [
+                "eval".as_ref(),
+                data.as_os_str(),
+                "--no-stretch".as_ref(),
+                "--generated".as_ref(),
+                generated.as_os_str(),
+            ],
+        )
     };
     let missing = dir.path().join("no-folder");
     assert_refused(
@@ -200,4 +187,22 @@ fn a_generated_folder_that_gives_nothing_to_score_fails_naming_why() {
     std::fs::remove_file(&dance).unwrap();
     std::fs::create_dir(&dance).unwrap();
     assert_refused(&eval(&generated), &["b: not a regular file"]);
+}
+
+/// A two-joint BVH of `frames` frames that swings its spine ([`write_swinging_motion`]).
+fn write_motion(path: &Path, frames: usize) {
+    write_swinging_motion(
+        path,
+        frames,
+        Swing {
+            frame_time: 1.0 / 26.0,
+            walk: 0.0,
+            sway: 0.0,
+        },
+    );
+}
+
+/// Asserts a clean failure (status 1, one `error:` line holding every needle).
+fn assert_refused(output: &Output, needles: &[&str]) -> String {
+    assert_clean_error(output, 1, needles)
 }

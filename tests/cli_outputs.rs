@@ -6,38 +6,13 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
-const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
+use test_support::cli::{Swing, assert_clean_error, run as run_choreo, write_swinging_motion};
+use test_support::entries;
 
-fn choreo<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Output {
-    Command::new(CHOREO).args(args).output().unwrap()
-}
+const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
 
 fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-/// Asserts a clean failure (status 1, one `error:` line holding every needle).
-fn assert_refused(output: &Output, needles: &[&str]) -> String {
-    let text = stderr(output);
-    assert_eq!(output.status.code(), Some(1), "{:?}: {text}", output.status);
-    assert!(
-        text.starts_with("error: ") && !text.contains("panicked"),
-        "{text}"
-    );
-    for needle in needles {
-        assert!(text.contains(needle), "{needle:?} not in: {text}");
-    }
-    text
-}
-
-/// The names in `dir`, sorted: the check that no temporary file was left behind.
-fn entries(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 /// A 330 Hz tone of `seconds` at 16 kHz.
@@ -49,27 +24,6 @@ fn write_tone(path: &Path, seconds: f32) {
         })
         .collect();
     test_support::write_wav_i16(path, 16_000, 1, &samples);
-}
-
-/// A two-joint BVH of `frames` frames at 30 fps that walks and swings its spine.
-fn write_motion(path: &Path, frames: usize) {
-    let mut text = String::from(
-        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition \
-         Zrotation Xrotation Yrotation\n  JOINT Spine\n  {\n    OFFSET 0 10 0\n    CHANNELS 3 \
-         Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 10 0\n    }\n  }\n}\n",
-    );
-    text.push_str(&format!(
-        "MOTION\nFrames: {frames}\nFrame Time: 0.0333333\n"
-    ));
-    for f in 0..frames {
-        let a = (f as f64 * 0.3).sin() * 20.0;
-        text.push_str(&format!(
-            "{:.3} 90 0 0 0 0 {a:.3} {:.3} 0\n",
-            f as f64 * 0.1,
-            a * 0.5
-        ));
-    }
-    std::fs::write(path, text).unwrap();
 }
 
 /// A FIFO made with `mkfifo`.
@@ -98,12 +52,15 @@ fn dance_to_standard_output_prints_the_bvh_and_says_so_on_stderr() {
     let song = dir.path().join("song.wav");
     write_tone(&song, 3.0);
     for output in ["/dev/stdout", "-"] {
-        let run = choreo(&[
-            "dance".as_ref(),
-            song.as_os_str(),
-            "-o".as_ref(),
-            output.as_ref(),
-        ]);
+        let run = run_choreo(
+            CHOREO,
+            [
+                "dance".as_ref(),
+                song.as_os_str(),
+                "-o".as_ref(),
+                output.as_ref(),
+            ],
+        );
         assert!(run.status.success(), "{output}: {}", stderr(&run));
         let bvh = String::from_utf8_lossy(&run.stdout).into_owned();
         assert!(bvh.starts_with("HIERARCHY\n"), "{output}: {bvh:.80}");
@@ -147,12 +104,15 @@ fn dance_and_bvh_convert_stream_into_a_fifo() {
     write_tone(&song, 3.0);
     let pipe = fifo(&dir.path().join("dance.bvh"));
     let reader = read_fifo(&pipe);
-    let run = choreo(&[
-        "dance".as_ref(),
-        song.as_os_str(),
-        "-o".as_ref(),
-        pipe.as_os_str(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "dance".as_ref(),
+            song.as_os_str(),
+            "-o".as_ref(),
+            pipe.as_os_str(),
+        ],
+    );
     assert!(run.status.success(), "{}", stderr(&run));
     assert!(is_fifo(&pipe), "the FIFO was replaced by a file");
     let bvh = reader.join().unwrap();
@@ -161,22 +121,28 @@ fn dance_and_bvh_convert_stream_into_a_fifo() {
     let motion = dir.path().join("in.bvh");
     write_motion(&motion, 10);
     let reader = read_fifo(&pipe);
-    let run = choreo(&[
-        "bvh".as_ref(),
-        "convert".as_ref(),
-        motion.as_os_str(),
-        pipe.as_os_str(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "bvh".as_ref(),
+            "convert".as_ref(),
+            motion.as_os_str(),
+            pipe.as_os_str(),
+        ],
+    );
     assert!(run.status.success(), "{}", stderr(&run));
     assert!(is_fifo(&pipe));
     assert!(reader.join().unwrap().starts_with(b"HIERARCHY\n"));
     // `-` is standard output for bvh convert too.
-    let run = choreo(&[
-        "bvh".as_ref(),
-        "convert".as_ref(),
-        motion.as_os_str(),
-        "-".as_ref(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "bvh".as_ref(),
+            "convert".as_ref(),
+            motion.as_os_str(),
+            "-".as_ref(),
+        ],
+    );
     assert!(run.status.success(), "{}", stderr(&run));
     assert!(run.stdout.starts_with(b"HIERARCHY\n"));
     assert_eq!(entries(dir.path()), ["dance.bvh", "in.bvh", "song.wav"]);
@@ -200,12 +166,15 @@ fn a_character_device_is_written_into_never_replaced() {
     }
     let song = dir.path().join("song.wav");
     write_tone(&song, 2.0);
-    let run = choreo(&[
-        "dance".as_ref(),
-        song.as_os_str(),
-        "-o".as_ref(),
-        device.as_os_str(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "dance".as_ref(),
+            song.as_os_str(),
+            "-o".as_ref(),
+            device.as_os_str(),
+        ],
+    );
     assert!(run.status.success(), "{}", stderr(&run));
     let kind = std::fs::symlink_metadata(&device).unwrap().file_type();
     assert!(kind.is_char_device(), "the device became {kind:?}");
@@ -219,21 +188,27 @@ fn a_folder_or_a_socket_as_output_is_refused_by_name() {
     write_tone(&song, 2.0);
     let folder = dir.path().join("out");
     std::fs::create_dir(&folder).unwrap();
-    let run = choreo(&[
-        "dance".as_ref(),
-        song.as_os_str(),
-        "-o".as_ref(),
-        folder.as_os_str(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "dance".as_ref(),
+            song.as_os_str(),
+            "-o".as_ref(),
+            folder.as_os_str(),
+        ],
+    );
     assert_refused(&run, &[folder.to_str().unwrap(), "a folder"]);
     let socket = dir.path().join("socket");
     let _listener = std::os::unix::net::UnixListener::bind(&socket).unwrap();
-    let run = choreo(&[
-        "dance".as_ref(),
-        song.as_os_str(),
-        "-o".as_ref(),
-        socket.as_os_str(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "dance".as_ref(),
+            song.as_os_str(),
+            "-o".as_ref(),
+            socket.as_os_str(),
+        ],
+    );
     assert_refused(&run, &[socket.to_str().unwrap(), "a socket"]);
     assert_eq!(entries(dir.path()), ["out", "socket", "song.wav"]);
     assert!(entries(&folder).is_empty());
@@ -246,14 +221,17 @@ fn render_streams_a_gif_into_a_fifo() {
     write_motion(&motion, 15);
     let pipe = fifo(&dir.path().join("out.gif"));
     let reader = read_fifo(&pipe);
-    let run = choreo(&[
-        "render".as_ref(),
-        motion.as_os_str(),
-        "-o".as_ref(),
-        pipe.as_os_str(),
-        "--size".as_ref(),
-        "64x48".as_ref(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "render".as_ref(),
+            motion.as_os_str(),
+            "-o".as_ref(),
+            pipe.as_os_str(),
+            "--size".as_ref(),
+            "64x48".as_ref(),
+        ],
+    );
     assert!(run.status.success(), "{}", stderr(&run));
     assert!(is_fifo(&pipe));
     assert!(reader.join().unwrap().starts_with(b"GIF89a"));
@@ -285,13 +263,16 @@ fn a_negative_duration_is_named_plainly() {
     let motion = dir.path().join("in.bvh");
     write_motion(&motion, 30);
     let out = dir.path().join("o.gif");
-    let run = choreo(&[
-        "render".as_ref(),
-        motion.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-        "--duration=-5".as_ref(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "render".as_ref(),
+            motion.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+            "--duration=-5".as_ref(),
+        ],
+    );
     let text = assert_refused(
         &run,
         &["duration must be a positive number of seconds, got -5 s"],
@@ -400,12 +381,33 @@ fn the_temporary_file_of_a_killed_render_is_removed_by_the_next_render() {
 
     let short = dir.path().join("short.bvh");
     write_motion(&short, 10);
-    let run = choreo(&[
-        "render".as_ref(),
-        short.as_os_str(),
-        "-o".as_ref(),
-        out.as_os_str(),
-    ]);
+    let run = run_choreo(
+        CHOREO,
+        [
+            "render".as_ref(),
+            short.as_os_str(),
+            "-o".as_ref(),
+            out.as_os_str(),
+        ],
+    );
     assert!(run.status.success(), "{}", stderr(&run));
     assert_eq!(entries(dir.path()), ["long.bvh", "o.gif", "short.bvh"]);
+}
+
+/// A two-joint BVH of `frames` frames that swings its spine ([`write_swinging_motion`]).
+fn write_motion(path: &Path, frames: usize) {
+    write_swinging_motion(
+        path,
+        frames,
+        Swing {
+            frame_time: 0.0333333,
+            walk: 0.1,
+            sway: 0.0,
+        },
+    );
+}
+
+/// Asserts a clean failure (status 1, one `error:` line holding every needle).
+fn assert_refused(output: &Output, needles: &[&str]) -> String {
+    assert_clean_error(output, 1, needles)
 }

@@ -2,12 +2,12 @@
 
 use anyhow::{Context, Result};
 use choreo_model::dataset::Split;
+use choreo_model::evaluation::thesis_scores::{EvalReport, Scores, evaluate_on_dataset};
 use choreo_model::evaluation::{
     DanceEvaluation, EvalOptions, evaluate_dances_with, evaluation_text,
 };
-use choreo_model::thesis::pipeline::{EvalReport, Scores};
 use choreo_model::thesis::{
-    ChoreoConfig, TrainEvent, TrainOptions, TrainProgress, evaluate_on_dataset, train_on_dataset,
+    ChoreoConfig, TrainEvent, TrainOptions, TrainProgress, train_on_dataset,
 };
 use choreo_model::{Choreographer, DanceOptions, Method, train_choreography};
 use clap::Args;
@@ -221,6 +221,8 @@ fn train_locked(args: &TrainArgs, method: Method, network_options: bool) -> Resu
     let options = TrainOptions {
         resume: args.resume,
         max_steps: args.max_steps,
+        // The loss curve is drawn above the network (choreo-evaluation), beside its CSV.
+        loss_plot: Some(choreo_model::evaluation::loss::loss_plot),
         ..TrainOptions::default()
     };
     let started = Instant::now();

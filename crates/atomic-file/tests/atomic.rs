@@ -4,16 +4,7 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use atomic_file::{AtomicDir, AtomicFile, write_atomic, write_atomic_with};
-
-/// Names in `dir`, sorted.
-fn entries(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
+use test_support::entries;
 
 #[cfg(unix)]
 fn mode(path: &Path) -> u32 {

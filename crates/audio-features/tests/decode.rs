@@ -1,8 +1,6 @@
 //! Decoding: every WAV sample format against the values written, channel averaging, and
 //! each bad input of issue 7 with the error it must give.
 
-mod common;
-
 use audio_features::{
     AudioError, DecodeOptions, FeatureConfig, StreamResampler, decode_mono_chunks,
     features_from_file, load_mono, stft_features,
@@ -205,7 +203,7 @@ fn an_extensible_wav_with_an_impossible_sample_width_is_refused() {
 }
 
 fn shared_song_copy(dir: &Path, edit: impl FnOnce(&mut Vec<u8>)) -> Option<PathBuf> {
-    let song = common::song("DANCE_C_2")?;
+    let song = test_support::songs::song("DANCE_C_2")?;
     let mut bytes = std::fs::read(song).unwrap();
     edit(&mut bytes);
     let path = dir.join("edited.mp3");
@@ -427,7 +425,7 @@ fn features_written_as_npy_read_back_with_their_shape_and_values() {
         .collect();
     let features = stft_features(&signal, &FeatureConfig::default()).unwrap();
     features.write_npy(&path).unwrap();
-    let (shape, values) = common::read_npy(&path);
+    let (shape, values) = test_support::songs::read_npy(&path);
     assert_eq!(shape, [features.frames as u64, features.dim as u64]);
     assert_eq!(values, features.data);
 }

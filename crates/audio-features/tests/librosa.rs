@@ -2,13 +2,16 @@
 //! same 16 kHz signal, (b) the whole MP3 pipeline, (c) beats and tempo, (d) time stretch.
 //! Reference values come from `scripts/librosa_reference.py` through `CHOREO_PYTHON`.
 
-mod common;
-
 use audio_features::{
     DecodeOptions, FeatureConfig, beat_track_librosa, features_from_file, load_mono, stft,
     stft_features, time_stretch,
 };
-use common::{SONGS, librosa_reference, read_npy, relative_rms, song};
+use test_support::songs::{SONGS, read_npy, relative_rms, song};
+
+/// The librosa reference values, computed once into this test's temporary folder.
+fn librosa_reference() -> Option<std::path::PathBuf> {
+    test_support::songs::librosa_reference(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")))
+}
 
 #[test]
 fn a_features_of_the_same_signal_match_librosa_to_1e_4() {

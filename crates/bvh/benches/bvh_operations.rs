@@ -3,8 +3,7 @@
 //!
 //! `cargo bench -p choreo-bvh --bench bvh_operations`; reads `$CHOREO_DATA/bvh`.
 
-#[path = "../tests/shared_files/mod.rs"]
-mod shared_files;
+use test_support::bvh_files as shared_files;
 
 use bvh::Bvh;
 use bvh::rotations::EulerOrder;

@@ -74,15 +74,6 @@ fn scratch_dir(name: &str) -> PathBuf {
     dir
 }
 
-fn dir_entries(dir: &std::path::Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
-
 #[test]
 fn a_chain_at_the_depth_limit_parses_and_round_trips_with_linear_indentation() {
     let bvh = Bvh::parse(&chain(MAX_DEPTH, 2)).unwrap();
@@ -435,7 +426,7 @@ fn precision_above_the_limit_is_refused_not_panicking() {
         error.kind(),
         BvhErrorKind::PrecisionTooLarge { .. }
     ));
-    assert_eq!(dir_entries(&dir), Vec::<String>::new());
+    assert_eq!(test_support::entries(&dir), Vec::<String>::new());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

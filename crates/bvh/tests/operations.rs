@@ -1,7 +1,7 @@
 //! Motion operations: forward kinematics, rotation order, resampling, centring, quaternion
 //! features and joint edits, on hand-built skeletons (analytic answers) and on the shared files.
 
-mod shared_files;
+use test_support::bvh_files as shared_files;
 
 use bvh::rotations::{Axis, DQuat, DVec3, EulerOrder, geodesic_angle};
 use bvh::{Bvh, Channel, EditError, Joint, Motion, Quaternions, Skeleton};

@@ -1,7 +1,7 @@
 //! Every shared BVH file (`$CHOREO_DATA/bvh`) parses to what a naive reader sees in it, and
 //! writing then parsing gives the same file back.
 
-mod shared_files;
+use test_support::bvh_files as shared_files;
 
 use bvh::rotations::{Axis, EulerOrder};
 use bvh::{Bvh, Channel, WriteOptions};

@@ -6,7 +6,7 @@
 //! Needs `node` and `npm` (the test runs `npm ci` in `tests/js` when `node_modules` is missing);
 //! without them it is skipped with a message, unless `CI=true`.
 
-mod shared_files;
+use test_support::bvh_files as shared_files;
 
 use bvh::rotations::{DVec3, EulerOrder};
 use bvh::{Bvh, WorldPositions, WriteOptions};

@@ -31,13 +31,14 @@ pub enum ModelError {
         /// What burn said (missing tensors, shape mismatch, ...), or what the weights hold.
         source: thesis_lstm::error::WeightsError,
     },
-    /// The loss curve of a model directory could not be drawn.
+    /// A plot (the loss curve of a model directory, a plot of the evaluation report) could
+    /// not be drawn.
     #[error("{path}: {source}")]
     Plot {
         /// The picture concerned.
         path: PathBuf,
-        /// What the renderer said.
-        source: render::RenderError,
+        /// What the plot said (the renderer's error, for the plots drawn through it).
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// The files of a model directory do not belong together.
     #[error("{path}: {what} does not match: expected {expected}, found {found}")]
@@ -316,3 +317,27 @@ fn audio_kind(error: &audio_features::AudioError) -> ErrorKind {
 
 /// The crate's result type.
 pub type Result<T> = std::result::Result<T, ModelError>;
+
+impl From<choreo_evaluation::EvalError> for ModelError {
+    fn from(error: choreo_evaluation::EvalError) -> Self {
+        use choreo_evaluation::EvalError as E;
+        match error {
+            E::Io { path, source } => ModelError::Io { path, source },
+            E::Plot { path, source } => ModelError::Plot {
+                path,
+                source: Box::new(source),
+            },
+            E::NothingScored { path, reasons } => ModelError::NothingScored { path, reasons },
+            E::InvalidConfig(message) => ModelError::InvalidConfig(message),
+            E::NoData(message) => ModelError::NoData(message),
+            E::BuildMotion { what, source } => ModelError::BuildMotion { what, source },
+            E::Thesis(error) => error.into(),
+            E::Dataset(error) => ModelError::Dataset(error),
+            E::Audio(error) => ModelError::Audio(error),
+            E::Metrics(error) => ModelError::Metrics(error),
+            // The evaluation error is non-exhaustive: a variant added there without a mapping
+            // here still keeps its message.
+            other => ModelError::InvalidConfig(other.to_string()),
+        }
+    }
+}

@@ -14,8 +14,10 @@
 //! - **thesis** (crate [`thesis`]): the thesis's music-to-motion LSTM, a baseline.
 //!
 //! Training: [`train_choreography`] builds the default generator's model from a data set;
-//! [`thesis::train_on_dataset`] trains the network. Evaluation: [`evaluation`] makes the dance
-//! metrics table of `choreo eval`. Retargeting: [`Choreographer::dance_as`] dances as a
+//! [`thesis::train_on_dataset`] trains the network (with [`evaluation::loss::loss_plot`] as
+//! its `loss_plot`, for `loss_curve.png`). Evaluation: [`evaluation`] makes the dance metrics
+//! table of `choreo eval` (crate `choreo-evaluation`, re-exported with the facade's generators
+//! plugged in; [`tempo_checks`] are its tempo checks). Retargeting: [`Choreographer::dance_as`] dances as a
 //! [`Character`] (any skeleton, crate [`retarget`]); [`import_bvh_pairs`] turns dances of any
 //! skeleton into a data set on [`library_skeleton`]. The building blocks are re-exported:
 //! [`bvh`], [`rotations`], [`audio_features`], [`dataset`], [`render`], [`gltf`] (glTF
@@ -28,12 +30,12 @@ pub mod error;
 pub mod evaluation;
 mod generator;
 pub mod style;
-pub mod tempo_checks;
 
 pub use ::metrics as dance_metrics;
 pub use atomic_file;
 pub use audio_features;
 pub use bvh;
+pub use choreo_evaluation::tempo_checks;
 pub use choreography;
 pub use dataset;
 pub use gltf_export as gltf;

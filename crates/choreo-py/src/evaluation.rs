@@ -6,8 +6,8 @@ use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use choreo_model::dataset::Split;
+use choreo_model::evaluation::thesis_scores::evaluate_on_dataset;
 use choreo_model::evaluation::{DanceEvaluation, EvalOptions, EvalProgress, evaluate_dances_with};
-use choreo_model::thesis::evaluate_on_dataset;
 use choreo_model::{Choreographer, Method};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;

@@ -40,6 +40,8 @@ pub fn _train<'py>(
     let options = TrainOptions {
         resume,
         max_steps,
+        // The loss curve is drawn above the network (choreo-evaluation), beside its CSV.
+        loss_plot: Some(choreo_model::evaluation::loss::loss_plot),
         ..TrainOptions::default()
     };
     let mut stopped_by: Option<PyErr> = None;

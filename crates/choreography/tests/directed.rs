@@ -10,41 +10,15 @@ use choreography::{
 };
 use metrics::PointMotion;
 use rotations::DQuat;
-
-const SR: u32 = 22_050;
-const FPS: f64 = 25.0;
+use test_support::walkers::{Click, SAMPLE_RATE as SR, nodding_walk};
 
 fn clicks(period: f64, seconds: f64) -> Vec<f32> {
-    let mut signal = vec![0.0f32; (seconds * f64::from(SR)) as usize];
-    let mut t = period;
-    while t < seconds {
-        let start = (t * f64::from(SR)) as usize;
-        for (i, sample) in signal.iter_mut().skip(start).take(2000).enumerate() {
-            *sample = 0.8 * (-(i as f32) / 300.0).exp() * if i % 2 == 0 { 1.0 } else { -1.0 };
-        }
-        t += period;
-    }
-    signal
+    test_support::walkers::clicks(period, seconds, Click::Alternating)
 }
 
 /// The walker of `synthetic.rs` with the head's rotation given per frame (degrees, Z X Y).
 fn walker(period: f64, seconds: f64, head: impl Fn(f64) -> [f64; 3]) -> Bvh {
-    let frames = (seconds * FPS) as usize;
-    let mut text = String::from(
-        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  JOINT Head\n  {\n    OFFSET 0 50 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 20 0\n    }\n  }\n}\nMOTION\n",
-    );
-    text.push_str(&format!("Frames: {frames}\nFrame Time: {}\n", 1.0 / FPS));
-    for f in 0..frames {
-        let t = f as f64 / FPS;
-        let nod = 40.0 * (std::f64::consts::PI * t / period).sin().abs();
-        let [z, x, y] = head(t);
-        text.push_str(&format!(
-            "0 90 {:.4} 0 0 0 {z:.4} {:.4} {y:.4}\n",
-            30.0 * t,
-            x + nod
-        ));
-    }
-    Bvh::parse(&text).unwrap()
+    nodding_walk(period, seconds, 40.0, 30.0, head)
 }
 
 fn library() -> Library {

@@ -7,38 +7,18 @@ use choreography::{
     ChoreographyError, DanceOptions, Direction, GraphOptions, Library, SongAnalysis, TrainingPair,
     analyse_song, dance, dance_directed,
 };
+use test_support::walkers::{Click, SAMPLE_RATE as SR};
 
-const SR: u32 = 22_050;
-const FPS: f64 = 25.0;
 const PERIOD: f64 = 0.5;
 
 /// Clicks (short decaying bursts) every `period` seconds for `seconds`.
 fn clicks(period: f64, seconds: f64) -> Vec<f32> {
-    let mut signal = vec![0.0f32; (seconds * f64::from(SR)) as usize];
-    let mut t = period;
-    while t < seconds {
-        let start = (t * f64::from(SR)) as usize;
-        for (n, sample) in signal.iter_mut().skip(start).take(600).enumerate() {
-            *sample = 0.8 * (n as f32 * 0.35).sin() * (-(n as f32) / 120.0).exp();
-        }
-        t += period;
-    }
-    signal
+    test_support::walkers::clicks(period, seconds, Click::Sine)
 }
 
 /// A root walking along +Z at `walk` cm/s and a head nodding `nod` degrees once a beat.
 fn nodding_walk(nod: f64, walk: f64, seconds: f64) -> Bvh {
-    let frames = (seconds * FPS) as usize;
-    let mut text = String::from(
-        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  JOINT Head\n  {\n    OFFSET 0 50 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 20 0\n    }\n  }\n}\nMOTION\n",
-    );
-    text.push_str(&format!("Frames: {frames}\nFrame Time: {}\n", 1.0 / FPS));
-    for f in 0..frames {
-        let t = f as f64 / FPS;
-        let angle = nod * (std::f64::consts::PI * t / PERIOD).sin().abs();
-        text.push_str(&format!("0 90 {:.4} 0 0 0 0 {angle:.4} 0\n", walk * t));
-    }
-    Bvh::parse(&text).unwrap()
+    test_support::walkers::nodding_walk(PERIOD, seconds, nod, walk, |_| [0.0; 3])
 }
 
 fn pair(name: &str, nod: f64, walk: f64) -> TrainingPair {

@@ -6,33 +6,27 @@
 use bvh::Bvh;
 use choreography::{DanceOptions, GraphOptions, Library, TrainingPair, analyse_song, dance};
 use metrics::PointMotion;
+use test_support::walkers::{Click, SAMPLE_RATE as SR};
 
-const SR: u32 = 22_050;
-const FPS: f64 = 25.0;
+/// The click track of these tests.
+fn clicks(period: f64, seconds: f64) -> Vec<f32> {
+    test_support::walkers::clicks(period, seconds, Click::Sine)
+}
+
+/// Clicks at `first` seconds a beat until `change_s`, then at `second`.
+fn two_tempo_clicks(first: f64, second: f64, change_s: f64, seconds: f64) -> Vec<f32> {
+    test_support::walkers::two_tempo_clicks(first, second, change_s, seconds, Click::Sine)
+}
+
+/// A root that walks along +Z at 30 cm/s and a head that nods 40 degrees forward and back
+/// once per beat, upright (angle 0) exactly on the beats.
+fn nodding_walk(period: f64, seconds: f64) -> Bvh {
+    test_support::walkers::nodding_walk(period, seconds, 40.0, 30.0, |_| [0.0; 3])
+}
+
 /// A lean (radians) below which the nodding head counts as upright: the nod swings 40 degrees,
 /// and the generator's light smoothing rounds the sharp turn at upright by a few degrees.
 const UPRIGHT: f64 = 0.2;
-
-/// Clicks (short decaying bursts) at `period`, `period * 2`, ... for `seconds`.
-fn clicks(period: f64, seconds: f64) -> Vec<f32> {
-    two_tempo_clicks(period, period, seconds, seconds)
-}
-
-/// A root that walks along +Z at 30 cm/s and a head that nods forward and back once per
-/// beat, upright (angle 0) exactly on the beats.
-fn nodding_walk(period: f64, seconds: f64) -> Bvh {
-    let frames = (seconds * FPS) as usize;
-    let mut text = String::from(
-        "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n  JOINT Head\n  {\n    OFFSET 0 50 0\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    End Site\n    {\n      OFFSET 0 20 0\n    }\n  }\n}\nMOTION\n",
-    );
-    text.push_str(&format!("Frames: {frames}\nFrame Time: {}\n", 1.0 / FPS));
-    for f in 0..frames {
-        let t = f as f64 / FPS;
-        let nod = 40.0 * (std::f64::consts::PI * t / period).sin().abs();
-        text.push_str(&format!("0 90 {:.4} 0 0 0 0 {nod:.4} 0\n", 30.0 * t));
-    }
-    Bvh::parse(&text).unwrap()
-}
 
 fn pair(name: &str, period: f64, seconds: f64) -> TrainingPair {
     TrainingPair {
@@ -213,20 +207,6 @@ fn bad_options_and_songs_are_refused() {
     );
     assert!(analyse_song(&[f32::NAN; 100], SR, true).is_err());
     assert!(analyse_song(&[0.0; 100], 0, true).is_err());
-}
-
-/// Clicks at `first` seconds a beat until `change_s`, then at `second`.
-fn two_tempo_clicks(first: f64, second: f64, change_s: f64, seconds: f64) -> Vec<f32> {
-    let mut signal = vec![0.0f32; (seconds * f64::from(SR)) as usize];
-    let mut t = first;
-    while t < seconds {
-        let start = (t * f64::from(SR)) as usize;
-        for (n, sample) in signal.iter_mut().skip(start).take(600).enumerate() {
-            *sample = 0.8 * (n as f32 * 0.35).sin() * (-(n as f32) / 120.0).exp();
-        }
-        t += if t < change_s { first } else { second };
-    }
-    signal
 }
 
 /// Times at which the nodding head is upright (its lean has a local minimum near 0).

@@ -6,14 +6,10 @@
 //! channels agree, see [`position_channels_replace_nothing`]). Needs `bpy` or `blender` (see `common/blender.rs`);
 //! skipped with a message without.
 
-#[path = "common/blender.rs"]
-mod blender;
-#[path = "common/compare.rs"]
-mod compare;
-
 use bvh::Bvh;
 use choreo_gltf::{GltfOptions, guess_unit, write_gltf};
 use compare::{SHARE_OF_HEIGHT, SHARED_FILES as FILES, height};
+use test_support::gltf_checks::{blender, compare};
 
 /// About 30 frames spread over the motion, the first and the last among them.
 fn some_frames(count: usize) -> Vec<usize> {

@@ -4,16 +4,12 @@
 //! within 1e-3 of the figure's height, on real files of three flavours from the shared data
 //! (Mixamo names, CMU's ZYX order at 120 fps, Bandai-Namco's six channels per joint).
 
-#[path = "common/compare.rs"]
-mod compare;
-#[path = "common/reader.rs"]
-mod reader;
-
 use bvh::Bvh;
 use bvh::rotations::DVec3;
 use choreo_gltf::{Format, GltfOptions, to_gltf};
 use compare::{SHARE_OF_HEIGHT, SHARED_FILES as FILES, height, max_error, point_names};
 use reader::Loaded;
+use test_support::gltf_checks::{compare, reader};
 
 fn shared_bvh(test: &str, relative: &str) -> Option<Bvh> {
     let path = test_support::shared_path(test, relative)?;

@@ -4,12 +4,10 @@
 //! mostly background with a figure of the body's colour in its middle. The README's picture
 //! (`docs/gltf-dance.png`) is made by the same script.
 
-#[path = "common/threejs.rs"]
-mod threejs;
-
 use choreo_gltf::{GltfOptions, write_gltf};
 use render::tiny_skia::Pixmap;
 use std::process::Command;
+use test_support::gltf_checks::threejs;
 
 fn chromium_available(test: &str) -> bool {
     let runs = |program: &str| {

@@ -5,14 +5,10 @@
 //! at the default scale (the unit guessed from the figure's height: metres per file unit),
 //! the positions divided by it before the comparison.
 
-#[path = "common/compare.rs"]
-mod compare;
-#[path = "common/threejs.rs"]
-mod threejs;
-
 use bvh::Bvh;
 use choreo_gltf::{GltfOptions, guess_unit, write_gltf};
 use compare::{SHARE_OF_HEIGHT, SHARED_FILES as FILES, height, max_error, point_names};
+use test_support::gltf_checks::{compare, threejs};
 
 /// About 40 frames spread over the motion, the first and the last among them.
 fn some_frames(count: usize) -> Vec<usize> {

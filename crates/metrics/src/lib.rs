@@ -77,8 +77,10 @@
 //! [`table::evaluate`] scores rows of dances (ground truth, generators, controls) over a set of
 //! songs with every metric above, each music-following one against the own and a swapped
 //! song, and gives an [`EvalTable`] (means over songs, per style, per song; serialisable,
-//! `null` never NaN). [`EvalTable::to_markdown`] and [`EvalTable::to_text`] render it,
-//! [`report::write_report`] writes `report.md`, `table.json` and PNG plots into a folder.
+//! `null` never NaN). [`EvalTable::to_markdown`] and [`EvalTable::to_text`] render it as text;
+//! the report folder (`report.md`, `table.json` and PNG plots) is written by the evaluation
+//! crate above this one (`choreo_evaluation::report::write_report`), so that metrics needs no
+//! renderer (and no audio decoder).
 //!
 //! The skeleton of this project's data (Dance-with-Melody import, 17 joints, ZXY, cm, Y up,
 //! 25 fps; the model writes 26 fps) has the feet `LeftFoot`/`RightFoot` with toe end sites,
@@ -95,6 +97,7 @@ pub mod liveliness;
 pub mod motion;
 pub mod quality;
 pub mod report;
+pub mod rotation_error;
 pub mod scores;
 pub mod sensitivity;
 pub mod signal;
@@ -106,7 +109,6 @@ pub mod travel;
 
 pub use error::MetricsError;
 pub use motion::PointMotion;
-pub use report::write_report;
 pub use rotations;
 pub use scores::MotionScores;
 pub use table::{EvalInput, EvalRow, EvalSong, EvalTable, evaluate};

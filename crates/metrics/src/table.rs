@@ -4,8 +4,8 @@
 //! [`evaluate`] takes the motions (it generates nothing) and gives an [`EvalTable`]: per row
 //! the means over songs, a per-style and a per-song breakdown, and the set-level scores (FID,
 //! diversity, music sensitivity). Every value is `Option` (JSON `null`, never NaN), with the
-//! reason in a `warnings` list. [`crate::report`] renders the table as markdown, text and a
-//! report folder.
+//! reason in a `warnings` list. [`crate::report`] renders the table as markdown and text (the
+//! report folder with its plots is `choreo-evaluation`'s).
 //!
 //! Rows: **ground truth** (the songs' real dances) first, then the given rows in order, then
 //! **ground truth against a swapped song**: the real dance of song `i` scored with the beats of

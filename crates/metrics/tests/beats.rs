@@ -1,13 +1,11 @@
 //! Beat alignment: against an independent Python implementation, and on synthetic motions
 //! with known kinematic beats.
 
-mod common;
-
-use common::{floats, irregular_figure, positions_json, random, run_python};
 use metrics::PointMotion;
 use metrics::beats::{bas_bailando, bas_fact, clip_beats, kinematic_beats, kinematic_beats_fact};
 use metrics::rotations::DVec3;
 use metrics::signal::{gaussian_filter1d, mean_speed};
+use test_support::figures::{floats, irregular_figure, positions_json, random, run_python};
 
 /// Both scores, the speed curve, its smoothing and the kinematic beats equal numpy + scipy
 /// (`gaussian_filter1d`, `argrelextrema`) on an irregular motion at 26 fps and jittered

@@ -1,9 +1,6 @@
 //! No metric panics on degenerate input: each gives `None` (or a defined value) and a warning,
 //! and the JSON of the scores has no NaN.
 
-mod common;
-
-use common::{bouncing_figure, dwm_skeleton, irregular_figure};
 use metrics::PointMotion;
 use metrics::beats::{bas_bailando, bas_fact, kinematic_beats};
 use metrics::features::{FeatureConfig, motion_features};
@@ -13,6 +10,7 @@ use metrics::rotations::DVec3;
 use metrics::sensitivity::mean_joint_distance;
 use metrics::tempo::time_scale;
 use metrics::{MetricsError, MotionScores};
+use test_support::figures::{bouncing_figure, dwm_skeleton, irregular_figure};
 
 fn still_figure(frames: usize) -> PointMotion {
     let (names, parents, rest) = dwm_skeleton();

@@ -1,14 +1,12 @@
 //! Features, Fréchet distance and diversity: against a Python port of AIST++, and the
 //! properties a distance must have.
 
-mod common;
-
-use common::{irregular_figure, positions_json, random, run_python};
 use metrics::features::{
     FeatureConfig, SmplJoints, geometric_features, kinetic_features, motion_features,
 };
 use metrics::fid::{Gaussian, diversity, fid, fid_halves, normalise};
 use metrics::linalg::{matmul, sqrtm_symmetric, symmetric_eigen};
+use test_support::figures::{irregular_figure, positions_json, random, run_python};
 
 /// Kinetic and geometric features of a 3 s window equal the Python port of AIST++'s
 /// `kinetic.py` / `manual.py` (with our frame time and cm body sizes) to 1e-5 (relative for
@@ -38,7 +36,7 @@ fn features_match_python_port_of_aist() {
         return;
     };
     let kinetic = kinetic_features(&motion.positions, n, fps).unwrap();
-    let expected = common::floats(&reference["kinetic"]);
+    let expected = test_support::figures::floats(&reference["kinetic"]);
     assert_eq!(kinetic.len(), 3 * n);
     assert_eq!(kinetic.len(), expected.len());
     for (i, (a, b)) in kinetic.iter().zip(&expected).enumerate() {
@@ -48,7 +46,7 @@ fn features_match_python_port_of_aist() {
         );
     }
     let geometric = geometric_features(&motion.positions, n, fps, &joints).unwrap();
-    let expected = common::floats(&reference["geometric"]);
+    let expected = test_support::figures::floats(&reference["geometric"]);
     assert_eq!(geometric.len(), 32);
     assert_eq!(expected.len(), 32);
     for (i, (a, b)) in geometric.iter().zip(&expected).enumerate() {

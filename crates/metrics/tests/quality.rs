@@ -1,13 +1,11 @@
 //! Jerk, foot skating and PFC on motions whose answers are known.
 
-mod common;
-
-use common::dwm_skeleton;
 use metrics::PointMotion;
 use metrics::liveliness::{mean_joint_speed, mean_pose_distance};
 use metrics::quality::{foot_skating, jerk, pfc};
 use metrics::rotations::DVec3;
 use metrics::sensitivity::mean_joint_distance;
+use test_support::figures::dwm_skeleton;
 
 /// The Dance-with-Melody rest pose, each point moved by `offset(point name, t)`.
 fn figure(fps: f64, frames: usize, offset: impl Fn(&str, f64) -> DVec3) -> PointMotion {

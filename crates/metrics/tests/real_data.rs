@@ -2,14 +2,12 @@
 //! (`$CHOREO_DATA/bvh/bandai-namco/`, 30 fps, cm, Y up, position channels on every joint),
 //! skipped without the data (failing in CI).
 
-mod common;
-
 use metrics::MotionScores;
 use metrics::features::{FeatureConfig, SmplJoints, motion_features};
 use metrics::fid::{diversity, fid, normalise};
 use metrics::sensitivity::mean_joint_distance;
 
-use common::bandai_namco as load;
+use test_support::figures::bandai_namco as load;
 
 /// The file is in cm (head to toe 150-200 cm), its joints map to SMPL and feet, and every
 /// score lies in a range a human dancer can have.

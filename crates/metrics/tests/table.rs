@@ -1,79 +1,13 @@
-//! The evaluation table and the report: ratios against the ground truth, the swapped-song
-//! row, still and missing dances, the slow/fast test, JSON without NaN, and the report folder.
+//! The evaluation table: ratios against the ground truth, the swapped-song row, still and
+//! missing dances, the slow/fast test, JSON without NaN, markdown and text (the report folder
+//! with its plots is choreo-evaluation's, tested in its tests/report.rs).
 
-mod common;
-
-use common::{bouncing_figure, irregular_figure};
 use metrics::beats::{bas_bailando, bas_fact, clip_beats, kinematic_beats};
 use metrics::features::{FeatureConfig, motion_features};
 use metrics::fid::fid;
 use metrics::table::{GROUND_TRUTH, SWAPPED_GROUND_TRUTH, music_scores};
 use metrics::{EvalInput, EvalRow, EvalSong, EvalTable, MotionScores, PointMotion, evaluate};
-
-const FPS: f64 = 25.0;
-
-/// Beats at a constant `bpm` from 0 over `seconds`.
-fn click(bpm: f64, seconds: f64) -> Vec<f64> {
-    let period = 60.0 / bpm;
-    (0..)
-        .map(|k| k as f64 * period)
-        .take_while(|t| *t <= seconds)
-        .collect()
-}
-
-/// Three 20 s songs of two styles: two bouncing figures that follow their own beats, and an
-/// irregular one.
-fn songs() -> Vec<EvalSong> {
-    let frames = 500;
-    let seconds = frames as f64 / FPS;
-    let song = |name: &str, style: &str, bpm: f64, real: Option<PointMotion>| {
-        let beats = click(bpm, seconds);
-        let real = real.unwrap_or_else(|| bouncing_figure(FPS, frames, &beats));
-        EvalSong {
-            name: name.into(),
-            style: style.into(),
-            music_beats: beats,
-            real,
-        }
-    };
-    vec![
-        song("waltz 1", "waltz", 86.0, None),
-        song("cha-cha 1", "cha-cha", 123.0, None),
-        song(
-            "cha-cha 2",
-            "cha-cha",
-            110.0,
-            Some(irregular_figure(FPS, frames, 7)),
-        ),
-    ]
-}
-
-/// The reference set: the songs' real dances and three more irregular dances.
-fn reference(songs: &[EvalSong]) -> Vec<PointMotion> {
-    songs
-        .iter()
-        .map(|s| s.real.clone())
-        .chain((11..14).map(|seed| irregular_figure(FPS, 500, seed)))
-        .collect()
-}
-
-/// A still figure: the first frame of `motion` held for all its frames.
-fn still(motion: &PointMotion) -> PointMotion {
-    let first = motion.frame(0).to_vec();
-    PointMotion {
-        positions: first.repeat(motion.frames),
-        root_yaw: vec![0.0; motion.frames],
-        ..motion.clone()
-    }
-}
-
-fn row(name: &str, motions: Vec<Option<PointMotion>>) -> EvalRow {
-    EvalRow {
-        name: name.into(),
-        motions,
-        ..EvalRow::default()
-    }
-}
+use test_support::figures::{FPS, bouncing_figure, click, reference, row, songs, still};
 
 fn table_of(songs: &[EvalSong], rows: &[EvalRow]) -> EvalTable {
     let reference = reference(songs);
@@ -360,21 +294,7 @@ fn edge_cases_do_not_panic() {
         reference: &[],
     });
     assert_eq!(nothing.rows.len(), 5);
-    let dir = tempfile::tempdir().unwrap();
-    metrics::write_report(
-        dir.path(),
-        &nothing,
-        &EvalInput {
-            style: None,
-            songs: &[],
-            rows: &rows,
-            reference: &[],
-        },
-        None,
-        "",
-    )
-    .unwrap();
-    assert!(dir.path().join("report.md").is_file());
+    // Its report folder: choreo-evaluation's tests/report.rs.
 }
 
 /// The slow/fast test: a figure that follows the stretched beats scales by 1/rate (within
@@ -469,106 +389,4 @@ fn markdown_and_text_name_every_row_and_column() {
     let text = table.to_text();
     assert_eq!(text.lines().count(), 1 + table.rows.len() + 1, "{text}");
     assert!(text.lines().nth(2).unwrap().starts_with("mean pose"));
-}
-
-/// The report folder: report.md with every row name and the plots, table.json that parses,
-/// PNGs that decode, no temporary file left.
-#[test]
-fn write_report_writes_markdown_json_and_decodable_plots() {
-    let songs = songs();
-    let rows = [
-        row(
-            "jitter",
-            songs
-                .iter()
-                .map(|s| Some(irregular_figure(FPS, s.real.frames, 3)))
-                .collect(),
-        ),
-        row(
-            "mean pose",
-            songs.iter().map(|s| Some(still(&s.real))).collect(),
-        ),
-    ];
-    let reference = reference(&songs);
-    let input = EvalInput {
-        style: None,
-        songs: &songs,
-        rows: &rows,
-        reference: &reference,
-    };
-    let table = evaluate(&input);
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("report");
-    metrics::write_report(&out, &table, &input, None, "").unwrap();
-    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    for r in &table.rows {
-        assert!(md.contains(&r.name), "{}", r.name);
-    }
-    for png in ["beats.png", "speed.png"] {
-        assert!(md.contains(&format!("]({png})")), "{png}");
-        let bytes = std::fs::read(out.join(png)).unwrap();
-        let image = render::tiny_skia::Pixmap::decode_png(&bytes).expect("a PNG that decodes");
-        assert!(image.width() > 100 && image.height() > 100);
-    }
-    let json: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(out.join("table.json")).unwrap()).unwrap();
-    assert_eq!(json["rows"].as_array().unwrap().len(), 4);
-    let mut names: Vec<String> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    assert_eq!(names, ["beats.png", "report.md", "speed.png", "table.json"]);
-    // Writing again replaces the files.
-    metrics::write_report(&out, &table, &input, None, "").unwrap();
-}
-
-use common::bandai_namco as load_bandai;
-
-/// Two real captures as songs (with click beats; the music is not in the shared data), a
-/// mean-pose row and a row that dances the other song's capture: the table and the report
-/// are complete and plausible.
-#[test]
-fn real_captures_give_a_complete_table_and_report() {
-    let (Some(a), Some(b)) = (
-        load_bandai("dataset-1_dance-short_normal_001.bvh"),
-        load_bandai("dataset-1_guide_feminine_001.bvh"),
-    ) else {
-        return;
-    };
-    let song = |name: &str, bpm: f64, real: &PointMotion| EvalSong {
-        name: name.into(),
-        style: "bandai".into(),
-        music_beats: click(bpm, real.duration()),
-        real: real.clone(),
-    };
-    let songs = [song("dance-short", 120.0, &a), song("guide", 100.0, &b)];
-    let rows = [
-        row("mean pose", vec![Some(still(&a)), Some(still(&b))]),
-        row("other capture", vec![Some(b.clone()), Some(a.clone())]),
-    ];
-    let reference = [a.clone(), b.clone()];
-    let input = EvalInput {
-        style: None,
-        songs: &songs,
-        rows: &rows,
-        reference: &reference,
-    };
-    let table = evaluate(&input);
-    eprintln!("{}", table.to_text());
-    let truth = table.row(GROUND_TRUTH).unwrap();
-    assert_eq!(truth.mean.speed_ratio, Some(1.0));
-    assert!(truth.mean.bas_bailando.own.is_some());
-    assert!(truth.mean.bas_bailando.swapped.is_some());
-    assert!(truth.mean.pfc.is_some(), "{:?}", truth.per_song[0].warnings);
-    assert_eq!(table.row("mean pose").unwrap().mean.speed_ratio, Some(0.0));
-    let other = table.row("other capture").unwrap();
-    // Swapping the dances between the songs: the pair distance is the real one.
-    let s = other.music_sensitivity.unwrap();
-    assert!((s - 1.0).abs() < 1e-9, "{s}");
-    assert!(other.mean.speed_ratio.unwrap() > 0.0);
-    let dir = tempfile::tempdir().unwrap();
-    metrics::write_report(dir.path(), &table, &input, None, "").unwrap();
-    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
-    assert!(md.contains("other capture") && md.contains("beats.png"));
 }

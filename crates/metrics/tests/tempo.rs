@@ -1,10 +1,8 @@
 //! Tempo following and the slow/fast time scale on figures that follow a click track.
 
-mod common;
-
-use common::bouncing_figure;
 use metrics::beats::beat_period;
 use metrics::tempo::{dominant_period, tempo_following, time_scale};
+use test_support::figures::bouncing_figure;
 
 /// The beats of a click track at `bpm` for `seconds`, time-stretched to `rate` (rate 1.25 =
 /// 25 % faster, beats `1/1.25` as far apart), as the beat tracker would report them.

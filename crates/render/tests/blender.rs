@@ -4,11 +4,9 @@
 //! Runs only where `blender` is installed; elsewhere (CI included: .ci/run does not install
 //! Blender) it prints "skipped".
 
-mod common;
-
-use common::{figure_box, read_png};
 use std::path::Path;
 use std::process::Command;
+use test_support::drawing::{figure_box, read_png};
 use test_support::shared_data;
 
 const SCRIPT: &str = concat!(

@@ -2,8 +2,6 @@
 //! rigid skeleton; the length of its `OFFSET` where the joint has no position channels), so the
 //! pictures show the real body.
 
-mod common;
-
 use choreo_render::Figure;
 use test_support::shared_data;
 

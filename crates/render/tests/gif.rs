@@ -1,11 +1,9 @@
 //! GIF output: frame count and delays follow the motion's clock, and the fitted camera keeps
 //! every shared BVH file's figure inside the picture in every frame.
 
-mod common;
-
 use choreo_render::{Figure, RenderOptions, Scene, write_gif};
-use common::{dancer, figure_box};
 use std::path::Path;
+use test_support::drawing::{dancer, figure_box};
 use test_support::shared_data;
 
 /// Every frame of a GIF as the full RGBA picture shown (each frame drawn over the last, as

@@ -2,12 +2,11 @@
 //! it draws the figure, moves it with the time slider and while playing, logs no errors,
 //! fetches nothing, and plays the embedded song segment.
 
-mod common;
-
 use choreo_render::{AudioClip, RenderOptions, Scene, write_html_player};
-use common::{dancer, figure_box, have_program, read_png};
 use std::path::Path;
 use std::process::Command;
+use test_support::drawing::{dancer, figure_box, read_png};
+use test_support::have_program;
 use test_support::in_ci;
 
 const SCRIPTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/js");
@@ -111,7 +110,7 @@ fn player_follows_a_travelling_dance_as_the_gif_does() {
     let Some(data) = test_support::shared_data(test) else {
         return;
     };
-    let figure = common::dance_with_melody(&data, "DANCE_W_1");
+    let figure = test_support::drawing::dance_with_melody(&data, "DANCE_W_1");
     let scene = Scene::from(&figure);
     let options = RenderOptions {
         width: 480,
@@ -158,7 +157,7 @@ fn player_follows_a_travelling_dance_as_the_gif_does() {
             apart.iter().all(|&d| d <= 3),
             "{name}: page {in_page:?}, PNG {in_png:?}"
         );
-        if let Some(pictures) = common::picture_folder() {
+        if let Some(pictures) = test_support::drawing::picture_folder() {
             std::fs::copy(
                 folder.path().join(format!("{name}.png")),
                 pictures.join(format!("player-{name}.png")),
@@ -169,7 +168,7 @@ fn player_follows_a_travelling_dance_as_the_gif_does() {
                 .unwrap();
         }
     }
-    if let Some(pictures) = common::picture_folder() {
+    if let Some(pictures) = test_support::drawing::picture_folder() {
         std::fs::copy(&page, pictures.join("travel.html")).unwrap();
     }
 }

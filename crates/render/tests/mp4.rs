@@ -1,11 +1,10 @@
 //! MP4 output, checked with ffprobe: one video stream with one frame per motion frame, and the
 //! song as one audio stream as long as the motion.
 
-mod common;
-
 use choreo_render::{AudioClip, RenderOptions, Scene, write_mp4};
-use common::{dancer, have_program};
 use std::path::Path;
+use test_support::drawing::dancer;
+use test_support::have_program;
 
 /// `(codec_type, nb_read_frames, duration)` of each stream, from ffprobe.
 fn streams(path: &Path) -> Vec<(String, Option<u64>, f64)> {

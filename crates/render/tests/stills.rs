@@ -1,9 +1,7 @@
 //! PNG stills: contact sheets and overlays of two figures in different colours.
 
-mod common;
-
 use choreo_render::{ContactSheet, FIGURE_COLOURS, Figure, RenderOptions, Scene};
-use common::{dancer, figure_box, read_png};
+use test_support::drawing::{dancer, figure_box, read_png};
 
 fn options() -> RenderOptions {
     RenderOptions {

@@ -3,14 +3,12 @@
 //! its volume stays inside every frame at a good size, and the camera moves smoothly without
 //! turning.
 
-mod common;
-
 use choreo_render::{
     CameraMode, CameraPath, ContactSheet, Figure, FrameRenderer, Framing, RenderOptions, Scene,
     write_gif,
 };
-use common::{dance_with_melody, figure_box, picture_folder};
 use std::path::Path;
+use test_support::drawing::{dance_with_melody, figure_box, picture_folder};
 use test_support::shared_data;
 
 const SEQUENCE: &str = "DANCE_W_1";
@@ -233,7 +231,7 @@ fn the_following_camera_moves_smoothly_and_never_turns() {
 fn a_dance_in_place_keeps_one_camera() {
     // The test dancer walks a circle of radius 1 (2 units across) while 1.7 tall: that fits
     // one camera comfortably.
-    let figure = common::dancer(30.0, 4.0);
+    let figure = test_support::drawing::dancer(30.0, 4.0);
     let path = CameraPath::fit(
         Scene::from(&figure),
         Framing::Auto,
@@ -273,7 +271,7 @@ fn each_gif_frame(path: &Path, mut check: impl FnMut(usize, u32, u32, &[u8])) ->
 fn the_options_framing_decides_the_camera_of_every_output() {
     // The test dancer walks a circle 2 units across: Auto keeps one camera (see above), but
     // asked to follow, every output's camera follows.
-    let figure = common::dancer(30.0, 4.0);
+    let figure = test_support::drawing::dancer(30.0, 4.0);
     let scene = Scene::from(&figure);
     let options = |framing| RenderOptions {
         width: 160,

@@ -1,7 +1,7 @@
 //! The name table on real hierarchies of each scheme, the explicit map, and every bad input
 //! giving an error that names the problem.
 
-mod support;
+use test_support::skeletons as support;
 
 use bvh::rotations::{Axis, DVec3};
 use bvh::{Bvh, Channel, Joint, Skeleton};

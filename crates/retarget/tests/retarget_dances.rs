@@ -5,7 +5,7 @@
 //! bones, fingers and a prop: world limb directions, foot skating, the root's path, the floor
 //! and a round trip.
 
-mod support;
+use test_support::skeletons as support;
 
 use bvh::Bvh;
 use bvh::rotations::{DQuat, DVec3};

@@ -14,6 +14,24 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod bvh_files;
+pub mod cli;
+#[cfg(feature = "drawing")]
+pub mod drawing;
+#[cfg(feature = "figures")]
+pub mod figures;
+#[cfg(feature = "gltf")]
+pub mod gltf_checks;
+pub mod layers;
+#[cfg(feature = "skeletons")]
+pub mod skeletons;
+#[cfg(feature = "songs")]
+pub mod songs;
+#[cfg(feature = "thesis")]
+pub mod thesis;
+#[cfg(feature = "walkers")]
+pub mod walkers;
+
 use std::path::{Path, PathBuf};
 
 /// Whether this is a CI run (`CI=true`), where nothing may be skipped.
@@ -191,4 +209,34 @@ fn fuzz_inputs(dir: &Path) -> Vec<PathBuf> {
         .collect();
     files.sort();
     files
+}
+
+/// `true` when `program` runs (`program -version` or `--version`); otherwise prints
+/// "skipped: ..." and returns `false`, or fails under CI=true.
+pub fn have_program(program: &str, test: &str) -> bool {
+    let runs = ["-version", "--version"].iter().any(|flag| {
+        std::process::Command::new(program)
+            .arg(flag)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .status()
+            .is_ok_and(|status| status.success())
+    });
+    if !runs {
+        skip(test, &format!("`{program}` is not installed"));
+    }
+    runs
+}
+
+/// The names in `dir`, sorted: the check that no temporary file was left behind.
+///
+/// # Panics
+/// When `dir` cannot be read.
+pub fn entries(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
 }

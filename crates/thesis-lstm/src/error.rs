@@ -50,8 +50,8 @@ pub enum ThesisError {
     Plot {
         /// The picture or history file concerned.
         path: PathBuf,
-        /// What the renderer said.
-        source: render::RenderError,
+        /// What the caller's plot ([`crate::TrainOptions::loss_plot`]) said.
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// The files of a model directory do not belong together.
     #[error("{path}: {what} does not match: expected {expected}, found {found}")]

@@ -69,7 +69,8 @@ pub use error::{ConfigError, FileError, FormatError, Result, ThesisError, Weight
 pub use generate::{Dance, ThesisNetwork};
 pub use model::DanceModel;
 pub use normaliser::Normaliser;
-pub use pipeline::{EvalReport, evaluate_on_dataset, load_dataset, train_on_dataset};
+pub use pipeline::{load_dataset, train_on_dataset};
+pub use report::LossPlot;
 pub use skeleton::SkeletonHeader;
 pub use train::{TrainEvent, TrainOptions, TrainProgress, TrainSummary, TrainingData, train};
 

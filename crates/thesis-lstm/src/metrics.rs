@@ -1,37 +1,12 @@
-//! Evaluation as the thesis reports it: MSE and SSE of the quaternion features and the mean
-//! geodesic joint-angle error, plus two baselines that ignore or only look up the music.
+//! The two baselines of the thesis's evaluation, one that ignores and one that only looks up
+//! the music. The scores themselves (MSE and SSE of the quaternion features, the mean geodesic
+//! joint-angle error) are the metrics crate's ([`::metrics::rotation_error`]), re-exported.
 
 use burn::tensor::{Device, Tensor, TensorData};
-use rotations::{DQuat, geodesic_angle};
+
+pub use ::metrics::rotation_error::{mean_angle_error_degrees, mse, sse};
 
 use crate::data::Sequence;
-
-/// Sum of squared differences.
-pub fn sse(prediction: &[f32], target: &[f32]) -> f64 {
-    prediction
-        .iter()
-        .zip(target)
-        .map(|(&p, &t)| (f64::from(p) - f64::from(t)).powi(2))
-        .sum()
-}
-
-/// Mean squared difference per value.
-pub fn mse(prediction: &[f32], target: &[f32]) -> f64 {
-    sse(prediction, target) / prediction.len().max(1) as f64
-}
-
-/// Mean, over frames and joints, of the angle in degrees between predicted and target
-/// rotations (`(x, y, z, w)` quaternions; both are normalised first, signs do not matter).
-pub fn mean_angle_error_degrees(prediction: &[f32], target: &[f32]) -> f64 {
-    let quat = |c: &[f32]| DQuat::from_xyzw(c[0].into(), c[1].into(), c[2].into(), c[3].into());
-    let (total, count) = prediction
-        .chunks_exact(4)
-        .zip(target.chunks_exact(4))
-        .fold((0.0, 0usize), |(sum, n), (p, t)| {
-            (sum + geodesic_angle(quat(p), quat(t)).to_degrees(), n + 1)
-        });
-    total / count.max(1) as f64
-}
 
 /// The mean target frame of the training set `[4 * joints]`: the baseline that ignores music.
 pub fn mean_pose(train: &[Sequence], output_dim: usize) -> Vec<f32> {

@@ -7,7 +7,7 @@
 //!   snapshots/<name>/     config.toml, normaliser.json, skeleton.bvh, weights.bpk,
 //!                         optimizer.bpk, progress.json and manifest.json (fingerprints of the rest)
 //!   loss_history.csv      train and validation loss per step
-//!   loss_curve.png        the same as a plot
+//!   loss_curve.png        the same as a plot (drawn by the caller's `TrainOptions::loss_plot`)
 //! ```
 //!
 //! A snapshot is written into a temporary directory ([`atomic_file::AtomicDir`]: everything in

@@ -20,7 +20,7 @@ use crate::data::{Sequence, Shuffler, Window, make_batch, masked_mse, plan_windo
 use crate::error::{Result, ThesisError};
 use crate::model::DanceModel;
 use crate::normaliser::Normaliser;
-use crate::report::write_loss_history;
+use crate::report::{LossPlot, write_loss_history};
 use crate::skeleton::SkeletonHeader;
 use crate::store::{
     HistoryRow, Pointer, SnapshotParts, TrainState, load_optimizer, load_snapshot,
@@ -85,6 +85,10 @@ pub struct TrainOptions {
     pub resume: bool,
     /// Stop after this many optimizer steps in total (for tests and time-boxed runs).
     pub max_steps: Option<usize>,
+    /// Draws `loss_curve.png` beside `loss_history.csv` at every checkpoint (`None`: the CSV
+    /// only). This crate draws nothing itself: the CLI and the Python package pass
+    /// `choreo_evaluation::loss::loss_plot`.
+    pub loss_plot: Option<LossPlot>,
 }
 
 impl Default for TrainOptions {
@@ -93,6 +97,7 @@ impl Default for TrainOptions {
             device: crate::default_device(),
             resume: false,
             max_steps: None,
+            loss_plot: None,
         }
     }
 }
@@ -185,7 +190,7 @@ pub fn train(
             set_pointer(dir, pointer, &name)?;
         }
         remove_unreferenced(dir)?;
-        write_loss_history(dir, &state.history)
+        write_loss_history(dir, &state.history, options.loss_plot)
     };
     if !options.resume {
         save(

@@ -4,7 +4,7 @@
 //! The test re-runs its own binary as the training child (`child_trains_until_killed` does the
 //! work only when `CHOREO_MODEL_KILL_DIR` is set).
 
-mod common;
+use test_support::thesis as common;
 
 use std::path::Path;
 use std::process::Command;

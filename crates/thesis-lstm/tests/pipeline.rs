@@ -139,40 +139,6 @@ fn a_config_with_another_feature_dimension_is_refused() {
 }
 
 #[test]
-fn evaluating_a_data_set_without_training_pairs_is_an_error_not_a_panic() {
-    let dir = tempfile::tempdir().unwrap();
-    let skeleton = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../models/builtin/snapshots/builtin/skeleton.bvh"),
-    )
-    .unwrap();
-    // The built-in skeleton with 52 frames of its rest pose, and a 2 s song, in the validation
-    // split only: the baselines have no training frames to come from.
-    let mut motion =
-        Bvh::parse(&format!("{skeleton}MOTION\nFrames: 0\nFrame Time: 0.04\n")).unwrap();
-    let channels = motion.skeleton.channel_count();
-    motion.motion.frame_time = 1.0 / 26.0;
-    motion.motion.values = vec![0.0; 52 * channels];
-    motion
-        .save(dir.path().join("rest.bvh"), &WriteOptions::default())
-        .unwrap();
-    write_song(
-        &dir.path().join("rest.wav"),
-        2 * SAMPLE_RATE as usize,
-        440.0,
-    );
-    std::fs::write(
-        dir.path().join("dataset.toml"),
-        "[[pair]]\nmotion = \"rest.bvh\"\naudio = \"rest.wav\"\nsplit = \"val\"\n",
-    )
-    .unwrap();
-    let choreographer = builtin();
-    let error = thesis_lstm::evaluate_on_dataset(&choreographer, dir.path()).unwrap_err();
-    assert!(matches!(error, ThesisError::NoData(_)), "{error:?}");
-    assert!(error.to_string().contains("training split"), "{error}");
-}
-
-#[test]
 fn dancing_to_features_equals_dancing_to_the_song() {
     let dir = tempfile::tempdir().unwrap();
     let song = dir.path().join("tone.wav");

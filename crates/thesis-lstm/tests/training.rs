@@ -1,6 +1,6 @@
 //! Training, masking, saving and loading on a tiny synthetic data set.
 
-mod common;
+use test_support::thesis as common;
 
 use thesis_lstm::data::{Window, make_batch, masked_mse};
 use thesis_lstm::{
@@ -94,7 +94,14 @@ fn save_then_load_gives_identical_outputs_and_reports_progress() {
     let data = common::data();
     let config = common::config();
     let mut events = Vec::new();
-    let summary = train(&dir, &data, &config, &TrainOptions::default(), |p| {
+    // The loss curve is the caller's to draw (choreo-evaluation's `loss_plot`, whose PNG is
+    // tested there): this one writes the rows it is handed, so the file shows what training
+    // handed it at the last checkpoint.
+    let options = TrainOptions {
+        loss_plot: Some(|history| Ok(format!("{} rows", history.len()).into_bytes())),
+        ..TrainOptions::default()
+    };
+    let summary = train(&dir, &data, &config, &options, |p| {
         events.push(p.event);
         std::ops::ControlFlow::Continue(())
     })
@@ -102,8 +109,8 @@ fn save_then_load_gives_identical_outputs_and_reports_progress() {
     assert_eq!(summary.epochs, config.training.epochs);
     assert!(events.contains(&thesis_lstm::TrainEvent::EpochEnd));
     assert!(dir.join("loss_history.csv").exists());
-    let png = std::fs::read(dir.join("loss_curve.png")).unwrap();
-    assert_eq!(&png[1..4], b"PNG");
+    let curve = std::fs::read_to_string(dir.join("loss_curve.png")).unwrap();
+    assert_eq!(curve, format!("{} rows", summary.steps));
     let csv = std::fs::read_to_string(dir.join("loss_history.csv")).unwrap();
     assert_eq!(csv.lines().count(), summary.steps + 1);
 

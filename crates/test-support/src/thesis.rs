@@ -1,6 +1,6 @@
-//! Synthetic paired data for the tests: smooth "music" features and joint rotations that are a
-//! function of them, small enough to overfit in seconds.
-#![allow(dead_code)]
+//! Synthetic paired data for the thesis network's tests (feature `thesis`): smooth "music"
+//! features and joint rotations that are a function of them, small enough to overfit in
+//! seconds, a tiny config, and the lock that keeps burn's per-process seed to one test.
 
 use std::ops::ControlFlow;
 
@@ -9,9 +9,12 @@ use thesis_lstm::{
     TrainingConfig, TrainingData, WindowConfig,
 };
 
+/// Feature dimensions of the synthetic "music".
 pub const INPUT_DIM: usize = 6;
+/// Joints of the synthetic skeleton.
 pub const JOINTS: usize = 2;
 
+/// The synthetic skeleton's BVH header.
 pub const SKELETON: &str = "HIERARCHY
 ROOT Hips
 {
@@ -49,6 +52,7 @@ pub fn sequence(frames: usize, phase: f32) -> Sequence {
     Sequence::new(features, targets, frames).unwrap()
 }
 
+/// Two training sequences and one validation sequence of the synthetic data.
 pub fn data() -> TrainingData {
     TrainingData {
         train: vec![sequence(48, 0.0), sequence(40, 1.3)],
@@ -57,6 +61,7 @@ pub fn data() -> TrainingData {
     }
 }
 
+/// A tiny network and a short training, for tests that train.
 pub fn config() -> ChoreoConfig {
     let model = ModelConfig::new()
         .with_input_dim(INPUT_DIM)
@@ -92,6 +97,7 @@ pub fn train_to_end(
     thesis_lstm::train(dir, data, config, &TrainOptions::default(), keep_going)
 }
 
+/// A fresh folder `choreo-model-NAME-PID` in the temporary directory (removed if left over).
 pub fn temp_dir(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("choreo-model-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);

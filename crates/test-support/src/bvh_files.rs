@@ -1,7 +1,4 @@
-//! Finding the shared BVH files (`$CHOREO_DATA/bvh`) from integration tests.
-
-// Each test file uses the part it needs.
-#![allow(dead_code)]
+//! Finding the shared BVH files (`$CHOREO_DATA/bvh`) from the bvh crate's integration tests.
 
 use std::path::PathBuf;
 
@@ -10,7 +7,7 @@ use std::path::PathBuf;
 /// # Panics
 /// When the folder is missing and `CI=true`: CI must not skip these tests.
 pub fn bvh_dir() -> Option<PathBuf> {
-    test_support::shared_path("the shared BVH files", "bvh")
+    crate::shared_path("the shared BVH files", "bvh")
 }
 
 /// Every `.bvh` file under `$CHOREO_DATA/bvh`, sorted; empty when the folder is absent.

@@ -8,9 +8,7 @@
 //! `bpy`. Without any the check is skipped with a message, under `CI=true` too: Blender is not
 //! in requirements-dev.txt (a 370 MB wheel for one Python version).
 //!
-//! Shared by `crates/gltf-export/tests` and the CLI's tests (by `#[path]`).
-
-#![allow(dead_code)]
+//! Shared by `crates/gltf-export/tests` and the CLI's tests (test-support's feature `gltf`).
 
 use bvh::rotations::DVec3;
 use std::collections::HashMap;
@@ -19,7 +17,7 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 fn script() -> PathBuf {
-    test_support::workspace_root().join("crates/gltf-export/tests/blender/world_positions.py")
+    crate::workspace_root().join("crates/gltf-export/tests/blender/world_positions.py")
 }
 
 /// Whether `python` imports `bpy`.

@@ -1,28 +1,10 @@
-//! Helpers shared by the integration tests: a synthetic dancer, a Dance-with-Melody sequence of
-//! the shared data (found by `test_support`), and skipping when an outside program is missing.
-#![allow(dead_code)] // each test file uses a different part
+//! The drawing tests' figures (feature `drawing`): a synthetic stick dancer, a
+//! Dance-with-Melody sequence of the shared data, and reading back the pictures drawn.
 
-use choreo_render::Figure;
 use dataset::dance_with_melody::{DRAWING_NAMES, DRAWING_PARENTS, DRAWING_POINT_COUNT, FPS};
+use render::Figure;
+use render::tiny_skia::Pixmap;
 use std::path::PathBuf;
-use tiny_skia::Pixmap;
-
-/// `true` when `program` runs (`program -version` or `--version`); otherwise prints
-/// "skipped: ..." and returns `false`, or fails under CI=true.
-pub fn have_program(program: &str, test: &str) -> bool {
-    let runs = ["-version", "--version"].iter().any(|flag| {
-        std::process::Command::new(program)
-            .arg(flag)
-            .stdout(std::process::Stdio::null())
-            .stderr(std::process::Stdio::null())
-            .status()
-            .is_ok_and(|status| status.success())
-    });
-    if !runs {
-        test_support::skip(test, &format!("`{program}` is not installed"));
-    }
-    runs
-}
 
 /// A 15-point stick dancer, 1.7 units tall, that sways, waves its arms and walks a circle of
 /// radius 1 over `seconds`.

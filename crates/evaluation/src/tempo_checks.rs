@@ -16,18 +16,19 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use ::metrics::PointMotion;
 use audio_features::time_stretch;
-use choreography::DanceOptions;
+use choreography::{DanceOptions, Direction};
+use metrics::PointMotion;
 use render::{LinePlot, MarkerStyle, Markers, Series};
 
-use crate::error::{ModelError, Result};
-use crate::generator::Choreographer;
+use crate::Dancer;
+use crate::error::{EvalError, Result};
 
 /// Sample rate of the drum loop.
 const DRUM_SAMPLE_RATE: u32 = 22_050;
-/// The drum loop's tempo and length.
-const DRUM_BPM: f64 = 140.0;
+/// The drum loop's tempo.
+pub const DRUM_BPM: f64 = 140.0;
+/// The drum loop's length.
 const DRUM_SECONDS: f64 = 30.0;
 /// Where the tempo-change song changes, and how much of the song follows, before its stretch
 /// (the tempo tracker takes a change for one after 12 s at the new tempo).
@@ -74,11 +75,11 @@ pub type Song<'a> = (&'a str, &'a [f32], u32);
 
 /// Dances the songs with `generator` (the drum loop always; the tempo changes when `song`, a
 /// validation song, is longer than 20 s).
-pub fn tempo_checks(
-    generator: &Choreographer,
+pub fn tempo_checks<D: Dancer>(
+    generator: &D,
     song: Option<Song>,
     options: &DanceOptions,
-) -> Result<Vec<TempoCheck>> {
+) -> std::result::Result<Vec<TempoCheck>, D::Error> {
     let beat = 60.0 / DRUM_BPM;
     let drums = drum_loop(60.0 / beat, DRUM_SECONDS, DRUM_SAMPLE_RATE);
     let mut checks = vec![check(
@@ -103,7 +104,7 @@ pub fn tempo_checks(
             break;
         }
         let mut samples = song[..change].to_vec();
-        samples.extend(time_stretch(&song[change..end], rate)?);
+        samples.extend(time_stretch(&song[change..end], rate).map_err(EvalError::from)?);
         checks.push(check(
             generator,
             &samples,
@@ -121,7 +122,7 @@ pub fn tempo_checks(
 }
 
 /// A backbeat played by the drums alone (kick on 1 and 3, snare on 2 and 4, hi-hat eighths).
-fn drum_loop(bpm: f64, seconds: f64, sample_rate: u32) -> Vec<f32> {
+pub fn drum_loop(bpm: f64, seconds: f64, sample_rate: u32) -> Vec<f32> {
     use audio_features::synthetic::{Groove, SongSpec, synthesize};
     synthesize(
         &SongSpec::steady(Groove::Backbeat, bpm, seconds).drums_only(),
@@ -132,16 +133,16 @@ fn drum_loop(bpm: f64, seconds: f64, sample_rate: u32) -> Vec<f32> {
 
 /// Dances one song and measures how its beat was followed. `change`: when the tempo changes
 /// and by which rate (the song's beat is drawn from the beat danced before it).
-fn check(
-    generator: &Choreographer,
+fn check<D: Dancer>(
+    generator: &D,
     samples: &[f32],
     sample_rate: u32,
     change: Option<(f64, f64)>,
     title: String,
     file: &'static str,
     options: &DanceOptions,
-) -> Result<TempoCheck> {
-    let dance = generator.dance_to_samples(samples, sample_rate, options)?;
+) -> std::result::Result<TempoCheck, D::Error> {
+    let dance = generator.dance_samples(samples, sample_rate, options, &Direction::default())?;
     let duration = samples.len() as f64 / f64::from(sample_rate);
     let danced: Vec<(f64, f64)> = dance
         .steps
@@ -151,7 +152,7 @@ fn check(
         .collect();
     let mut warnings = Vec::new();
     let kinematic =
-        ::metrics::beats::kinematic_beats(&PointMotion::from_bvh(&dance.motion), &mut warnings)
+        metrics::beats::kinematic_beats(&PointMotion::from_bvh(&dance.motion), &mut warnings)
             .unwrap_or_default();
     let kinematic: Vec<(f64, f64)> = kinematic.windows(2).map(|w| (w[0], w[1] - w[0])).collect();
     let change_s = change.map(|c| c.0);
@@ -162,7 +163,7 @@ fn check(
             .filter(|(t, _)| *t < change_s.unwrap_or(duration))
             .map(|d| d.1),
     )
-    .ok_or_else(|| ModelError::NoData(format!("{title}: no beat was danced")))?;
+    .ok_or_else(|| EvalError::NoData(format!("{title}: no beat was danced")))?;
     let bar = dance.beats_per_bar.max(1) as f64;
     let (after_s, followed_after_bars, bars_kept) = match change_s {
         None => (None, None, 1.0),
@@ -274,7 +275,7 @@ pub fn write_tempo_checks(dir: &Path, checks: &[TempoCheck]) -> Result<String> {
             ));
         }
         let path = dir.join(check.file);
-        plot.write_png(&path).map_err(|source| ModelError::Plot {
+        plot.write_png(&path).map_err(|source| EvalError::Plot {
             path: path.clone(),
             source,
         })?;
@@ -307,50 +308,4 @@ pub fn write_tempo_checks(dir: &Path, checks: &[TempoCheck]) -> Result<String> {
         .unwrap();
     }
     Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::generator::Method;
-
-    #[test]
-    fn the_built_in_dance_follows_a_drum_loop_and_both_changes_of_tempo() {
-        // A drum pattern at 100 bpm as "the song": its tempo is known, so each check's
-        // figures have a reference outside the code under test.
-        let generator = Choreographer::builtin(Method::Choreography).unwrap();
-        let rate = 22_050;
-        let song = drum_loop(100.0, 55.0, rate);
-        let checks = tempo_checks(
-            &generator,
-            Some(("drums", &song, rate)),
-            &DanceOptions::default(),
-        )
-        .unwrap();
-        assert_eq!(checks.len(), 3);
-        let loop_beat = 60.0 / DRUM_BPM;
-        assert!(
-            (checks[0].before_s - loop_beat).abs() < 0.05 * loop_beat,
-            "{}",
-            checks[0].before_s
-        );
-        for (check, rate) in checks[1..].iter().zip(CHANGE_RATES) {
-            assert!((check.before_s - 0.6).abs() < 0.03, "{}", check.before_s);
-            let after = check.after_s.unwrap();
-            assert!(
-                (after - 0.6 / rate).abs() < 0.05 * 0.6 / rate,
-                "{rate}: {after} s a beat after the change"
-            );
-            let bars = check.followed_after_bars.unwrap();
-            assert!(bars <= 2.0, "{rate}: followed after {bars} bars");
-            assert!(check.bars_kept >= 0.8, "{rate}: {}", check.bars_kept);
-        }
-        let dir = tempfile::tempdir().unwrap();
-        let markdown = write_tempo_checks(dir.path(), &checks).unwrap();
-        for check in &checks {
-            assert!(markdown.contains(check.file));
-            let png = std::fs::read(dir.path().join(check.file)).unwrap();
-            assert!(png.starts_with(b"\x89PNG"), "{}", check.file);
-        }
-    }
 }

@@ -3,15 +3,15 @@
 //! nodes' own transforms and the animation's keyframes (glTF's linear interpolation, slerp
 //! for rotations), without the BVH crate's forward kinematics.
 //!
-//! Shared by `crates/gltf-export/tests` and the CLI's `tests/cli_gltf.rs` (by `#[path]`).
-
-#![allow(dead_code)]
+//! Shared by `crates/gltf-export/tests` and the CLI's `tests/cli_gltf.rs` (test-support's feature `gltf`).
 
 use bvh::rotations::{DQuat, DVec3};
 
 /// A parsed glTF file and the bytes of its one buffer.
 pub struct Loaded {
+    /// The glTF document.
     pub document: gltf::Document,
+    /// The bytes of its one buffer.
     pub buffer: Vec<u8>,
 }
 
@@ -240,10 +240,15 @@ fn sample<T>(
 
 /// The body mesh of a loaded file: positions, joints, weights and triangle indices.
 pub struct Mesh {
+    /// The vertex positions.
     pub positions: Vec<DVec3>,
+    /// The four joints of each vertex.
     pub joints: Vec<[u16; 4]>,
+    /// The four weights of each vertex.
     pub weights: Vec<[f32; 4]>,
+    /// The triangle indices.
     pub indices: Vec<u32>,
+    /// Whether the mesh has normals.
     pub has_normals: bool,
 }
 

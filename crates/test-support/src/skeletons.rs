@@ -1,7 +1,5 @@
-//! The test skeletons (see `tests/data/README.md` for where their names and proportions come
-//! from) and the measures the retargeting tests assert on.
-
-#![allow(dead_code)]
+//! The retargeting tests' skeletons (feature `skeletons`; see `crates/retarget/tests/data/README.md`
+//! for where their names and proportions come from) and the measures they assert on.
 
 use bvh::rotations::{Axis, DQuat, DVec3};
 use bvh::{Bvh, Channel, Joint, Skeleton};
@@ -12,6 +10,7 @@ use std::path::Path;
 /// left forearm, right upper arm, right forearm.
 pub type Segments = [(&'static str, &'static str); 10];
 
+/// The names of the ten measured segments of [`Segments`], in its order.
 pub const SEGMENT_NAMES: [&str; 10] = [
     "spine",
     "neck",
@@ -25,6 +24,7 @@ pub const SEGMENT_NAMES: [&str; 10] = [
     "right elbow-wrist",
 ];
 
+/// The measured segments of the Bandai-Namco source dance.
 pub const BANDAI: Segments = [
     ("Spine", "Chest"),
     ("Neck", "Head"),
@@ -38,6 +38,7 @@ pub const BANDAI: Segments = [
     ("LowerArm_R", "Hand_R"),
 ];
 
+/// The measured segments of skeleton (a), Mixamo names.
 pub const MIXAMO: Segments = [
     ("mixamorig:Spine", "mixamorig:Spine2"),
     ("mixamorig:Neck", "mixamorig:Head"),
@@ -51,6 +52,7 @@ pub const MIXAMO: Segments = [
     ("mixamorig:RightForeArm", "mixamorig:RightHand"),
 ];
 
+/// The measured segments of skeleton (b), the CMU hierarchy.
 pub const CMU: Segments = [
     ("LowerBack", "Spine1"),
     ("Neck", "Head"),
@@ -64,6 +66,7 @@ pub const CMU: Segments = [
     ("RightForeArm", "RightHand"),
 ];
 
+/// The measured segments of skeleton (c), Rigify-like names.
 pub const RIGIFY: Segments = [
     ("DEF-spine", "DEF-chest"),
     ("DEF-neck", "DEF-head"),
@@ -79,7 +82,7 @@ pub const RIGIFY: Segments = [
 
 /// The shared data's BVH `relative` (under `bvh/`), or `None` after a skip message.
 pub fn shared_bvh(test: &str, relative: &str) -> Option<Bvh> {
-    let path = test_support::shared_path(test, Path::new("bvh").join(relative))?;
+    let path = crate::shared_path(test, Path::new("bvh").join(relative))?;
     Some(Bvh::from_path(&path).unwrap_or_else(|error| panic!("{error}")))
 }
 

@@ -4,8 +4,6 @@
 //! sites), which the names check. The tolerance is a share of the figure's height: the
 //! vertical extent of its points in frame 0, in the file's units.
 
-#![allow(dead_code)]
-
 use bvh::Bvh;
 use bvh::rotations::DVec3;
 

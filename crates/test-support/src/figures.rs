@@ -1,18 +1,19 @@
-//! Shared helpers of the integration tests: synthetic figures, the reference Python, the
-//! shared data, and the skip-or-fail-in-CI rule.
-
-#![allow(dead_code)]
+//! Synthetic dancing figures in world positions (feature `figures`), for the metrics and
+//! evaluation tests: the Dance-with-Melody skeleton, a figure that bounces on given beats, an
+//! irregular one, a Bandai-Namco take of the shared data, and the reference Python of the
+//! metrics (`tests/python/` of the package whose test runs it).
 
 use metrics::PointMotion;
 use metrics::rotations::DVec3;
+use metrics::table::{EvalRow, EvalSong};
 use std::path::Path;
 use std::process::Command;
 
-/// Runs `tests/python/<script>` with the Python of `CHOREO_PYTHON` on `input` (written to a
+/// Runs `tests/python/<script>` (of the package under test) with the Python of `CHOREO_PYTHON` on `input` (written to a
 /// temporary JSON file) and returns the JSON it writes; `None` (skipped) without the Python.
 pub fn run_python(script: &str, input: &serde_json::Value) -> Option<serde_json::Value> {
     let Some(python) = std::env::var_os("CHOREO_PYTHON") else {
-        test_support::skip(
+        crate::skip(
             "the reference Python",
             "CHOREO_PYTHON is not set (a python with numpy and scipy, see requirements-dev.txt)",
         );
@@ -22,7 +23,10 @@ pub fn run_python(script: &str, input: &serde_json::Value) -> Option<serde_json:
     let input_path = dir.path().join("input.json");
     let output_path = dir.path().join("output.json");
     std::fs::write(&input_path, serde_json::to_vec(input).unwrap()).unwrap();
-    let script = Path::new(env!("CARGO_MANIFEST_DIR"))
+    // Cargo runs a test in its package's folder (see `workspace_root` for why not a path
+    // baked in at compile time).
+    let script = std::env::current_dir()
+        .expect("a current directory")
         .join("tests/python")
         .join(script);
     let status = Command::new(&python)
@@ -195,7 +199,7 @@ pub fn irregular_figure(fps: f64, frames: usize, seed: u64) -> PointMotion {
 /// channels, what `world_positions` does) one twice as large. Zeroing those offsets makes the
 /// two agree.
 pub fn bandai_namco(name: &str) -> Option<metrics::PointMotion> {
-    let path = test_support::shared_path(
+    let path = crate::shared_path(
         &format!("the Bandai-Namco take {name}"),
         Path::new("bvh/bandai-namco").join(name),
     )?;
@@ -210,4 +214,71 @@ pub fn bandai_namco(name: &str) -> Option<metrics::PointMotion> {
         }
     }
     Some(metrics::PointMotion::from_bvh(&bvh))
+}
+
+/// The frame rate of the evaluation table's synthetic songs ([`songs`]).
+pub const FPS: f64 = 25.0;
+
+/// Beats at a constant `bpm` from 0 over `seconds`.
+pub fn click(bpm: f64, seconds: f64) -> Vec<f64> {
+    let period = 60.0 / bpm;
+    (0..)
+        .map(|k| k as f64 * period)
+        .take_while(|t| *t <= seconds)
+        .collect()
+}
+
+/// Three 20 s songs of two styles: two bouncing figures that follow their own beats, and an
+/// irregular one.
+pub fn songs() -> Vec<EvalSong> {
+    let frames = 500;
+    let seconds = frames as f64 / FPS;
+    let song = |name: &str, style: &str, bpm: f64, real: Option<PointMotion>| {
+        let beats = click(bpm, seconds);
+        let real = real.unwrap_or_else(|| bouncing_figure(FPS, frames, &beats));
+        EvalSong {
+            name: name.into(),
+            style: style.into(),
+            music_beats: beats,
+            real,
+        }
+    };
+    vec![
+        song("waltz 1", "waltz", 86.0, None),
+        song("cha-cha 1", "cha-cha", 123.0, None),
+        song(
+            "cha-cha 2",
+            "cha-cha",
+            110.0,
+            Some(irregular_figure(FPS, frames, 7)),
+        ),
+    ]
+}
+
+/// The reference set: the songs' real dances and three more irregular dances.
+pub fn reference(songs: &[EvalSong]) -> Vec<PointMotion> {
+    songs
+        .iter()
+        .map(|s| s.real.clone())
+        .chain((11..14).map(|seed| irregular_figure(FPS, 500, seed)))
+        .collect()
+}
+
+/// A still figure: the first frame of `motion` held for all its frames.
+pub fn still(motion: &PointMotion) -> PointMotion {
+    let first = motion.frame(0).to_vec();
+    PointMotion {
+        positions: first.repeat(motion.frames),
+        root_yaw: vec![0.0; motion.frames],
+        ..motion.clone()
+    }
+}
+
+/// A row of the evaluation table named `name` with one motion per song.
+pub fn row(name: &str, motions: Vec<Option<PointMotion>>) -> EvalRow {
+    EvalRow {
+        name: name.into(),
+        motions,
+        ..EvalRow::default()
+    }
 }

@@ -1,7 +1,5 @@
-//! Shared helpers of the integration tests: where the shared songs are, the Python that
+//! The audio tests' songs (feature `songs`): where the shared songs are, the Python that
 //! computes librosa's reference values, and reading `.npy` files.
-
-#![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -12,30 +10,31 @@ pub const SONGS: [&str; 3] = ["DANCE_C_2", "DANCE_R_3", "DANCE_W_3"];
 
 /// `dance-with-melody/<song>/audio.mp3`, or `None` (skipped) without the shared data.
 pub fn song(name: &str) -> Option<PathBuf> {
-    test_support::shared_path(
+    crate::shared_path(
         &format!("the song {name}"),
         Path::new("dance-with-melody").join(name).join("audio.mp3"),
     )
 }
 
-/// The folder where `scripts/librosa_reference.py` wrote its values for [`SONGS`], running it
-/// once per test process (and not again while the script and songs are unchanged).
-pub fn librosa_reference() -> Option<PathBuf> {
+/// The folder below `tmp` (the test's `CARGO_TARGET_TMPDIR`) where
+/// `scripts/librosa_reference.py` wrote its values for [`SONGS`], running it once per test
+/// process (and not again while the script and songs are unchanged).
+pub fn librosa_reference(tmp: &Path) -> Option<PathBuf> {
     static REFERENCE: OnceLock<Option<PathBuf>> = OnceLock::new();
-    REFERENCE.get_or_init(compute_reference).clone()
+    REFERENCE.get_or_init(|| compute_reference(tmp)).clone()
 }
 
-fn compute_reference() -> Option<PathBuf> {
+fn compute_reference(tmp: &Path) -> Option<PathBuf> {
     let Some(python) = std::env::var_os("CHOREO_PYTHON") else {
-        test_support::skip(
+        crate::skip(
             "the librosa comparison",
             "CHOREO_PYTHON is not set (a python with librosa, see requirements-dev.txt)",
         );
         return None;
     };
     let songs: Vec<PathBuf> = SONGS.iter().map(|name| song(name)).collect::<Option<_>>()?;
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scripts/librosa_reference.py");
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("librosa-reference");
+    let script = crate::workspace_root().join("scripts/librosa_reference.py");
+    let out = tmp.join("librosa-reference");
     let script_text = std::fs::read(&script).expect("scripts/librosa_reference.py is readable");
     let stamp = out.join("script.py");
     let up_to_date = std::fs::read(&stamp).is_ok_and(|old| old == script_text)

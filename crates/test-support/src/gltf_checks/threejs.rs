@@ -4,9 +4,7 @@
 //! Needs `node` and `npm` (`npm ci` runs in `tests/js` when `node_modules` is missing);
 //! without them the check is skipped with a message, unless `CI=true`.
 //!
-//! Shared by `crates/gltf-export/tests` and the CLI's `tests/cli_gltf.rs` (by `#[path]`).
-
-#![allow(dead_code)]
+//! Shared by `crates/gltf-export/tests` and the CLI's `tests/cli_gltf.rs` (test-support's feature `gltf`).
 
 use bvh::rotations::DVec3;
 use std::path::{Path, PathBuf};
@@ -14,7 +12,7 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 fn js_dir() -> PathBuf {
-    test_support::workspace_root().join("crates/gltf-export/tests/js")
+    crate::workspace_root().join("crates/gltf-export/tests/js")
 }
 
 fn runs(program: &str) -> bool {
@@ -25,7 +23,7 @@ fn runs(program: &str) -> bool {
 }
 
 /// Whether Node and the `three` package are there (installing it once per test process:
-/// two installs into one folder at once break each other); `false` after [`test_support::skip`]
+/// two installs into one folder at once break each other); `false` after [`crate::skip`]
 /// says why.
 pub fn available() -> bool {
     static AVAILABLE: OnceLock<bool> = OnceLock::new();
@@ -34,7 +32,7 @@ pub fn available() -> bool {
 
 fn install() -> bool {
     if !runs("node") {
-        test_support::skip(
+        crate::skip(
             "three.js check",
             "node not found (it needs Node 20 and npm)",
         );
@@ -44,7 +42,7 @@ fn install() -> bool {
         return true;
     }
     if !runs("npm") {
-        test_support::skip("three.js check", "npm not found");
+        crate::skip("three.js check", "npm not found");
         return false;
     }
     let status = Command::new("npm")
