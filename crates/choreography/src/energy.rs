@@ -34,8 +34,8 @@ pub const TRAVEL_RANGE: f64 = 1.25;
 /// ([`COURSE_S`]) is scaled, the poses held and the course danced kept. 1.3 with the gain of
 /// 2.0 raised the mean joint speed of the 8 training songs from 0.5 to 0.8 by 19 % (1.15:
 /// 13 %, short of the 15 % asked), at a jerk of 0.92x the real dancers'. With only the swing
-/// below [`SWING_S`] scaled and the default's style kept, the same songs gained 21-23 % at
-/// 0.90-0.92x (seeds 0-2).
+/// below [`SWING_S`] scaled and the default's style kept, the same songs gained 19-22 % at
+/// 0.88-0.90x (seeds 0-2).
 pub const AMPLITUDE_RANGE: f64 = 1.3;
 
 /// The standard deviation, in seconds, of the Gaussian that gives a joint's slow course.

@@ -3,7 +3,6 @@
 
 use bvh::Bvh;
 use bvh::from_positions::{FitQuality, fit_quality};
-use bvh::rotations::DVec3;
 use dataset::dance_with_melody::{
     ImportOptions, SequenceQuality, import, list_sequences, point_skeleton, read_sequence,
 };
@@ -55,66 +54,10 @@ fn written_fits(imported: &Imported) -> Vec<(String, FitQuality)> {
                 .path()
                 .join(format!("{}.bvh", sequence.name));
             let bvh = Bvh::from_path(&path).unwrap();
-            // The file stands on the floor (see the test below): the source points moved by
-            // the height between them and the file, measured at the pelvis.
-            let drop = height_above(&sequence.points, &bvh) * DVec3::Y;
-            let lowered: Vec<DVec3> = sequence.points.iter().map(|p| *p - drop).collect();
-            let fit = fit_quality(&spec, &bvh, &lowered).unwrap();
+            let fit = fit_quality(&spec, &bvh, &sequence.points).unwrap();
             (sequence.name, fit)
         })
         .collect()
-}
-
-/// How far the source's pelvis points (point 2) lie above the file's `Spine` joint, which the
-/// solver places at them: the median over the frames.
-fn height_above(points: &[DVec3], bvh: &Bvh) -> f64 {
-    let world = bvh.world_positions();
-    let spine = bvh.skeleton.find("Spine").expect("a Spine joint");
-    let count = dataset::dance_with_melody::POINT_COUNT;
-    let mut heights: Vec<f64> = (0..world.frame_count)
-        .map(|frame| points[frame * count + 2].y - world.position(frame, spine).y)
-        .collect();
-    heights.sort_by(f64::total_cmp);
-    heights[heights.len() / 2]
-}
-
-/// The lowest height any point of the feet (the `...Foot` joints, the toes at their end sites)
-/// reaches in `bvh`.
-fn lowest_foot(bvh: &Bvh) -> f64 {
-    let world = bvh.world_positions();
-    let mut lowest = f64::INFINITY;
-    for (j, joint) in bvh.skeleton.joints.iter().enumerate() {
-        if !joint.name.ends_with("Foot") {
-            continue;
-        }
-        let toe = world.end_site_of(j).expect("a foot ends at its toe");
-        for frame in 0..world.frame_count {
-            lowest = lowest
-                .min(world.position(frame, j).y)
-                .min(world.position(frame, toe).y);
-        }
-    }
-    lowest
-}
-
-#[test]
-fn every_dance_stands_on_the_floor() {
-    // The recordings' own floors differ (their lowest ankles from -4 to 18 cm); the import stands
-    // each on one floor, as retargeting does.
-    let Some(imported) = imported() else { return };
-    for quality in &imported.qualities {
-        let path = imported
-            .destination
-            .path()
-            .join(format!("{}.bvh", quality.name));
-        let lowest = lowest_foot(&Bvh::from_path(&path).unwrap());
-        // The file's 4 decimals of a cm.
-        assert!(
-            lowest.abs() < 0.01,
-            "{}: lowest foot {lowest} cm",
-            quality.name
-        );
-    }
 }
 
 #[test]

@@ -7,8 +7,7 @@ use crate::source::{FileKind, check_file};
 use crate::{DatasetError, MANIFEST_FILE, Manifest, ManifestPair, Split, split_by_style};
 use audio_features::{AudioError, DecodeOptions, decode_mono_chunks};
 use bvh::from_positions::{BoneLengths, FitQuality, SolveReport, fit_quality, solve};
-use bvh::rotations::{Axis, DVec3};
-use bvh::{Bvh, Channel, WriteOptions};
+use bvh::{Bvh, WriteOptions};
 use std::path::{Path, PathBuf};
 
 /// Sequences held out for validation.
@@ -70,8 +69,7 @@ pub struct ImportedSequence<'a> {
 
 /// Imports every sequence of `source` into `destination` (created if missing): `<name>.bvh`
 /// for each, on one skeleton whose bone lengths are the means over all frames of all
-/// sequences, each standing on the floor (the lowest point its feet reach at height
-/// 0), and `dataset.toml` pointing at the original songs with
+/// sequences, and `dataset.toml` pointing at the original songs with
 /// `audio_offset_s = start_position / 25`.
 ///
 /// Every source is checked before anything is written: `config.json` and `skeletons.json` as
@@ -128,19 +126,8 @@ pub fn import(
             path: folder.clone(),
             source,
         };
-        let (mut bvh, report) =
+        let (bvh, report) =
             solve(&spec, &lengths, &sequence.points, 1.0 / FPS).map_err(solve_error)?;
-        let floor = lowest_foot(&bvh);
-        lower(&mut bvh, floor);
-        let lowered = Sequence {
-            points: sequence
-                .points
-                .iter()
-                .map(|p| *p - floor * DVec3::Y)
-                .collect(),
-            ..sequence.clone()
-        };
-        let sequence = &lowered;
         let fit = fit_quality(&spec, &bvh, &sequence.points).map_err(solve_error)?;
         let path = destination.join(format!("{}.bvh", sequence.name));
         bvh.save(&path, &write_options)?;
@@ -179,39 +166,6 @@ pub fn import(
     };
     manifest.write(&destination.join(MANIFEST_FILE))?;
     Ok(qualities)
-}
-
-/// The lowest height (cm) that the dancer's feet reach over the whole dance: the ankle joints
-/// (`...Foot`) and their end sites (the toes). Each recording has a floor of its own: the data
-/// centres every frame, and its dancers' lowest ankle lies anywhere from -4 to 18 cm. A library
-/// of dances at different heights steps up and down where it joins them, and a dance imported
-/// through `retarget` (which stands every dance it writes on the floor by this same rule) would
-/// not match its original.
-fn lowest_foot(bvh: &Bvh) -> f64 {
-    let world = bvh.world_positions();
-    let feet: Vec<usize> = (0..world.joint_count)
-        .filter(|&j| bvh.skeleton.joints[j].name.ends_with("Foot"))
-        .flat_map(|j| std::iter::once(j).chain(world.end_site_of(j)))
-        .collect();
-    let lowest = (0..world.frame_count)
-        .flat_map(|frame| feet.iter().map(move |&point| (frame, point)))
-        .map(|(frame, point)| world.position(frame, point).y)
-        .fold(f64::INFINITY, f64::min);
-    if lowest.is_finite() { lowest } else { 0.0 }
-}
-
-/// `bvh` moved down by `height` (cm): its root's `Yposition` in every frame.
-fn lower(bvh: &mut Bvh, height: f64) {
-    let Some(slot) = bvh.skeleton.joints[0]
-        .channels
-        .iter()
-        .position(|c| *c == Channel::Position(Axis::Y))
-    else {
-        return;
-    };
-    for frame in 0..bvh.motion.frame_count() {
-        bvh.motion.frame_mut(frame)[slot] -= height;
-    }
 }
 
 /// Checks the song of `sequence` (from `folder`): a non-empty regular file within
