@@ -7,9 +7,12 @@
 //! nothing (the default dance), 0 favours the calmest units, 1 the liveliest. The root's
 //! displacement is scaled by `TRAVEL_RANGE ^ (2 * energy - 1)`: a lively dance covers more
 //! floor, a calm one less. Without an asked style, the dance keeps the style the song's
-//! default dance takes ([`OTHER_STYLE_COST`]): on the training songs a lively DANCE_C_2 had
-//! turned from cha-cha into the one tango dance's units (0 % of its windows recognised as
-//! cha-cha, jerk 1.96x the real dancer's).
+//! default dance takes ([`OTHER_STYLE_COST`]), so that an energy changes how that dance is
+//! danced, not which dance it is. With the built-in library this changes little (energy 0.8 on
+//! 8 training songs: 0.85-0.87 of the windows in the song's style without it, 0.87 with it),
+//! but the liveliest units are mostly one style's: on a library rebuilt with each dance stood
+//! on the floor (issue 23), a lively DANCE_C_2 turned from cha-cha into the one tango dance's
+//! units (0 % of its windows recognised as cha-cha, jerk 1.96x the real dancer's).
 
 use rotations::DQuat;
 

@@ -244,7 +244,7 @@ pub fn dance_directed(
     };
     // Without an asked style, a calmer or livelier dance keeps the style the song's default
     // dance takes: the energy changes how that dance is danced, not which dance it is (the
-    // liveliest units are mostly one style's, and pulled a lively cha-cha into a tango).
+    // liveliest units are mostly one style's; see the `energy` module).
     let kept_style = match direction.energy {
         Some(energy) if styled.is_none() && energy != 0.5 => {
             let plain = search(library, &counted, metre, options, None, None);
