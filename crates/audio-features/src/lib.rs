@@ -66,7 +66,7 @@ pub use limits::{
     MAX_SAMPLE_MAGNITUDE, MAX_SAMPLE_RATE, MAX_STRETCH_RATE, MIN_N_FFT, MIN_SAMPLE_RATE,
     MIN_STRETCH_RATE, check_sample_rate, check_signal, sample_rate_argument,
 };
-pub use load::{Audio, features_from_file, load_mono};
+pub use load::{Audio, features_from_file, load_mono, load_mono_head};
 pub use onset::{Aggregate, ONSET_HOP, ONSET_MELS, ONSET_N_FFT, onset_strength};
 pub use resample::{StreamResampler, resample};
 pub use rhythm::{Rhythm, analyse_rhythm, beat_track};

@@ -5,7 +5,7 @@
 //! at a few chunks plus the output.
 
 use crate::decode::{
-    DecodeOptions, DecodeReport, StreamInfo, decode_mono_chunks, open_random_access,
+    DecodeOptions, DecodeReport, StreamInfo, decode_mono_head, open_random_access,
 };
 use crate::error::AudioError;
 use crate::features::{
@@ -72,18 +72,44 @@ pub fn load_mono(
         };
         return Ok((audio, source.report()));
     }
-    stream_mono(path, sample_rate, options, |_| {})
+    stream_mono(path, sample_rate, options, None, |_| {})
 }
 
-/// [`load_mono`], calling `on_progress` with the output signal so far after each chunk.
+/// [`load_mono`] of the song's first `seconds` at least: a compressed file is decoded only
+/// that far (plus the packet that crosses it), so that a pair whose dance covers a minute of
+/// a four-minute song costs a minute's decoding. The samples before `seconds` equal those of
+/// [`load_mono`] except the resampler's last few (its filter reaches ahead), so ask for a
+/// little more than is used (a tenth of a second is ample). A WAV, or a song shorter than
+/// `seconds`, is loaded whole; [`DecodeReport::source_frames`] counts what was decoded.
+///
+/// # Errors
+/// See [`load_mono`]; the part of a file after `seconds` is not checked.
+pub fn load_mono_head(
+    path: &Path,
+    sample_rate: Option<u32>,
+    options: &DecodeOptions,
+    seconds: f64,
+) -> Result<(Audio, DecodeReport), AudioError> {
+    if let Some(rate) = sample_rate {
+        check_sample_rate("sample_rate", rate)?;
+    }
+    if open_random_access(path)?.is_some() {
+        return load_mono(path, sample_rate, options);
+    }
+    stream_mono(path, sample_rate, options, Some(seconds), |_| {})
+}
+
+/// [`load_mono`] (of the head only when `until_seconds` is given, see [`load_mono_head`]),
+/// calling `on_progress` with the output signal so far after each chunk.
 fn stream_mono(
     path: &Path,
     sample_rate: Option<u32>,
     options: &DecodeOptions,
+    until_seconds: Option<f64>,
     mut on_progress: impl FnMut(&[f32]),
 ) -> Result<(Audio, DecodeReport), AudioError> {
     let mut samples = Vec::new();
-    let (report, rate) = stream_resampled(path, sample_rate, options, |chunk| {
+    let (report, rate) = stream_resampled(path, sample_rate, options, until_seconds, |chunk| {
         samples.extend_from_slice(chunk);
         on_progress(&samples);
     })?;
@@ -104,6 +130,7 @@ pub(crate) fn stream_resampled(
     path: &Path,
     sample_rate: Option<u32>,
     options: &DecodeOptions,
+    until_seconds: Option<f64>,
     mut on_samples: impl FnMut(&[f32]),
 ) -> Result<(DecodeReport, u32), AudioError> {
     if let Some(rate) = sample_rate {
@@ -111,7 +138,7 @@ pub(crate) fn stream_resampled(
     }
     let (sender, receiver) = mpsc::sync_channel::<Message>(CHANNEL_CHUNKS);
     std::thread::scope(|scope| {
-        let decoder = scope.spawn(move || decode_batches(path, options, &sender));
+        let decoder = scope.spawn(move || decode_batches(path, options, until_seconds, &sender));
         let mut resampler: Option<StreamResampler> = None;
         let mut resample_error = None;
         for message in receiver.iter() {
@@ -156,12 +183,14 @@ pub(crate) fn stream_resampled(
 fn decode_batches(
     path: &Path,
     options: &DecodeOptions,
+    until_seconds: Option<f64>,
     sender: &mpsc::SyncSender<Message>,
 ) -> Result<DecodeReport, AudioError> {
     let mut batch = Vec::with_capacity(BATCH_FRAMES);
-    let result = decode_mono_chunks(
+    let result = decode_mono_head(
         path,
         options,
+        until_seconds,
         |info| {
             let _ = sender.send(Message::Start(info));
         },
@@ -213,7 +242,7 @@ pub fn features_from_file(
     // Rows stop being computed once the matrix would outgrow its bound; the error comes after
     // the stream ends (the decoder's duration bound stops it).
     let mut too_many = false;
-    let (audio, report) = stream_mono(path, Some(config.sample_rate), options, |signal| {
+    let (audio, report) = stream_mono(path, Some(config.sample_rate), options, None, |signal| {
         while !too_many && config.slice_start(next_frame) + config.slice_len() <= signal.len() {
             if check_feature_count(next_frame + 1, dim).is_err() {
                 too_many = true;

@@ -3,7 +3,7 @@
 
 use audio_features::{
     AudioError, DecodeOptions, FeatureConfig, StreamResampler, decode_mono_chunks,
-    features_from_file, load_mono, stft_features,
+    features_from_file, load_mono, load_mono_head, stft_features,
 };
 use std::path::{Path, PathBuf};
 use test_support::write_wav;
@@ -428,4 +428,44 @@ fn features_written_as_npy_read_back_with_their_shape_and_values() {
     let (shape, values) = test_support::songs::read_npy(&path);
     assert_eq!(shape, [features.frames as u64, features.dim as u64]);
     assert_eq!(values, features.data);
+}
+
+/// The head of a song is the whole song's first samples: equal before the asked length less
+/// a resampler chunk, decoded only that far, and a file cut short after it is no error.
+#[test]
+fn the_head_of_an_mp3_is_the_start_of_the_whole_song() {
+    let Some(song) = test_support::songs::song("DANCE_C_2") else {
+        return;
+    };
+    let options = DecodeOptions::default();
+    let (whole, whole_report) = load_mono(&song, Some(22_050), &options).unwrap();
+    let (head, head_report) = load_mono_head(&song, Some(22_050), &options, 30.0).unwrap();
+    let used = 29 * 22_050;
+    assert!(head.samples.len() >= 30 * 22_050, "{}", head.samples.len());
+    assert!(head.samples.len() < 32 * 22_050, "{}", head.samples.len());
+    assert_eq!(head.samples[..used], whole.samples[..used]);
+    assert!(head_report.source_frames < whole_report.source_frames / 4);
+    // A head longer than the song is the whole song.
+    let (all, _) = load_mono_head(&song, Some(22_050), &options, 1.0e6).unwrap();
+    assert_eq!(all.samples, whole.samples);
+    // The end of a truncated file lies beyond the head: not decoded, not an error.
+    let dir = tempfile::tempdir().unwrap();
+    let cut = shared_song_copy(dir.path(), |bytes| bytes.truncate(bytes.len() / 2)).unwrap();
+    assert!(load_mono(&cut, Some(22_050), &options).is_err());
+    let (cut_head, _) = load_mono_head(&cut, Some(22_050), &options, 30.0).unwrap();
+    assert_eq!(cut_head.samples[..used], whole.samples[..used]);
+}
+
+/// A WAV's head is the whole file (it is read in parallel from any position).
+#[test]
+fn the_head_of_a_wav_is_the_whole_wav() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("tone.wav");
+    let samples: Vec<i16> = (0..44_100)
+        .map(|n| ((n as f32 * 0.01).sin() * 9000.0) as i16)
+        .collect();
+    test_support::write_wav_i16(&path, 44_100, 1, &samples);
+    let options = DecodeOptions::default();
+    let (head, _) = load_mono_head(&path, Some(22_050), &options, 0.1).unwrap();
+    assert_eq!(head, load_mono(&path, Some(22_050), &options).unwrap().0);
 }

@@ -4,10 +4,10 @@
 use std::ops::ControlFlow;
 use std::path::Path;
 
-use audio_features::{DecodeOptions, load_mono, resample, stft_features};
+use audio_features::{DecodeOptions, load_mono_head, resample, stft_features};
 use bvh::Bvh;
 use choreography::{
-    DanceOptions, Direction, GraphOptions, GraphStats, Library, Step, TrainingPair,
+    AnalysedPair, DanceOptions, Direction, GraphOptions, GraphStats, Library, Step, TrainingPair,
 };
 use dataset::{DataSet, Split};
 
@@ -261,6 +261,10 @@ impl Choreographer {
 /// The thesis network's pointer file in a model directory.
 const THESIS_POINTER: &str = "MODEL";
 
+/// Seconds of a training song decoded past the end of its dance: the resampler's filter
+/// reaches a chunk (80 ms) ahead, so the samples under the dance are those of the whole song.
+const HEAD_MARGIN_S: f64 = 0.5;
+
 /// The generators the model directory `dir` holds, the choreography library first: never
 /// empty. [`ModelError::NoModel`] naming `dir` when it does not exist, is not a folder, or
 /// holds neither a choreography library (`choreography/library.json`) nor a thesis network
@@ -314,70 +318,78 @@ pub fn load_choreography_pairs(
     data_dir: impl AsRef<Path>,
     split: Split,
 ) -> Result<Vec<TrainingPair>> {
-    let data_dir = data_dir.as_ref();
+    load_pairs_with(data_dir.as_ref(), split, Ok, |_, _| {})
+}
+
+/// [`load_choreography_pairs`], each pair analysed as soon as its song is decoded (on the
+/// loading thread), so that only the songs being analysed are in memory: a data set of hours
+/// of music needs its beats, not its samples. `on_progress(done, total)` after each pair.
+fn load_analysed_pairs(
+    data_dir: &Path,
+    split: Split,
+    on_progress: impl FnMut(usize, usize),
+) -> Result<Vec<AnalysedPair>> {
+    load_pairs_with(data_dir, split, |pair| Ok(pair.analyse()?), on_progress)
+}
+
+/// Loads the pairs of `split` on the machine's threads (decoding dominates) and hands each to
+/// `then` on the same thread; results in data-set order.
+fn load_pairs_with<R: Send>(
+    data_dir: &Path,
+    split: Split,
+    then: impl Fn(TrainingPair) -> Result<R> + Sync,
+    on_progress: impl FnMut(usize, usize),
+) -> Result<Vec<R>> {
     let set = DataSet::open(data_dir)?;
     let sources: Vec<_> = set
         .pairs
         .iter()
         .filter(|p| p.split.unwrap_or(Split::Train) == split)
         .collect();
-    let load = |source: &dataset::PairSource| -> Result<TrainingPair> {
-        // Through the data-set crate's checks, as the thesis network's loader does: a file the
-        // data set lists is a regular file of bounded size, and a missing one is the data set's
-        // error (naming the file), not a user's BVH or song.
-        let motion = dataset::read_motion(&source.motion)?;
-        dataset::check_file(&source.audio, dataset::FileKind::Audio)?;
-        let (song, _) = load_mono(
-            &source.audio,
-            Some(ANALYSIS_SAMPLE_RATE),
-            &DecodeOptions::default(),
-        )?;
-        let rate = f64::from(ANALYSIS_SAMPLE_RATE);
-        let start =
-            ((source.audio_offset_s * rate).round().max(0.0) as usize).min(song.samples.len());
-        let end =
-            (start + (motion.motion.duration() * rate).round() as usize).min(song.samples.len());
-        if end <= start {
-            return Err(ModelError::NoData(format!(
-                "{}: no audio under the motion (offset {} s)",
-                source.audio.display(),
-                source.audio_offset_s
-            )));
-        }
-        Ok(TrainingPair {
-            name: source.name.clone(),
-            motion,
-            samples: song.samples[start..end].to_vec(),
-            sample_rate: ANALYSIS_SAMPLE_RATE,
-            style: source.style.clone(),
-        })
-    };
-    // Decoding dominates: two threads, results in data-set order.
-    let mut results: Vec<Option<Result<TrainingPair>>> = (0..sources.len()).map(|_| None).collect();
-    let threads = std::thread::available_parallelism()
-        .map_or(2, |n| n.get())
-        .min(4);
-    std::thread::scope(|scope| {
-        let chunks: Vec<_> = results
-            .chunks_mut(sources.len().div_ceil(threads).max(1))
-            .collect();
-        let mut start = 0;
-        for chunk in chunks {
-            let begin = start;
-            start += chunk.len();
-            let sources = &sources;
-            let load = &load;
-            scope.spawn(move || {
-                for (offset, slot) in chunk.iter_mut().enumerate() {
-                    *slot = Some(load(sources[begin + offset]));
-                }
-            });
-        }
-    });
-    results
-        .into_iter()
-        .map(|r| r.expect("every pair loaded"))
-        .collect()
+    let threads = parallel::default_threads().min(4);
+    parallel::parallel_map_with_progress(
+        &sources,
+        threads,
+        |source| load_pair(source).and_then(&then),
+        on_progress,
+    )
+    .into_iter()
+    .collect()
+}
+
+/// One pair of a data set: its motion and the part of its song under it.
+fn load_pair(source: &dataset::PairSource) -> Result<TrainingPair> {
+    // Through the data-set crate's checks, as the thesis network's loader does: a file the
+    // data set lists is a regular file of bounded size, and a missing one is the data set's
+    // error (naming the file), not a user's BVH or song.
+    let motion = dataset::read_motion(&source.motion)?;
+    dataset::check_file(&source.audio, dataset::FileKind::Audio)?;
+    // Only the part under the dance is decoded (a dance often covers a minute of a
+    // four-minute song), with a margin past its end for the resampler's filter.
+    let needed_s = source.audio_offset_s.max(0.0) + motion.motion.duration() + HEAD_MARGIN_S;
+    let (song, _) = load_mono_head(
+        &source.audio,
+        Some(ANALYSIS_SAMPLE_RATE),
+        &DecodeOptions::default(),
+        needed_s,
+    )?;
+    let rate = f64::from(ANALYSIS_SAMPLE_RATE);
+    let start = ((source.audio_offset_s * rate).round().max(0.0) as usize).min(song.samples.len());
+    let end = (start + (motion.motion.duration() * rate).round() as usize).min(song.samples.len());
+    if end <= start {
+        return Err(ModelError::NoData(format!(
+            "{}: no audio under the motion (offset {} s)",
+            source.audio.display(),
+            source.audio_offset_s
+        )));
+    }
+    Ok(TrainingPair {
+        name: source.name.clone(),
+        motion,
+        samples: song.samples[start..end].to_vec(),
+        sample_rate: ANALYSIS_SAMPLE_RATE,
+        style: source.style.clone(),
+    })
 }
 
 /// Trains the choreography generator on the training split of the data set in `data_dir`
@@ -392,28 +404,23 @@ pub fn train_choreography(
     model_dir: impl AsRef<Path>,
     mut on_progress: impl FnMut(usize, usize) -> ControlFlow<()>,
 ) -> Result<Option<GraphStats>> {
-    let pairs = load_choreography_pairs(data_dir.as_ref(), Split::Train)?;
+    let mut go_on = true;
+    let pairs = load_analysed_pairs(data_dir.as_ref(), Split::Train, |done, total| {
+        go_on = go_on && on_progress(done, total).is_continue();
+    })?;
     if pairs.is_empty() {
         return Err(ModelError::NoData(format!(
             "{}: no pair in the training split",
             data_dir.as_ref().display()
         )));
     }
-    // Trained first, so that a data set it cannot read leaves the model directory alone.
+    // Before anything is written, so that a data set it cannot read leaves the model
+    // directory alone.
     let style_classifier = crate::style::train_style_classifier_if_styled(data_dir.as_ref())?;
-    let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
-    let mut go_on = true;
-    let library = Library::train(
-        &pairs,
-        &GraphOptions::default(),
-        threads,
-        &mut |done, total| {
-            go_on = go_on && on_progress(done, total).is_continue();
-        },
-    )?;
     if !go_on {
         return Ok(None);
     }
+    let library = Library::learn(&pairs, &GraphOptions::default())?;
     library.save(choreography::library_dir(model_dir.as_ref()))?;
     crate::style::write_style_classifier(model_dir.as_ref(), style_classifier.as_ref())?;
     Ok(Some(library.stats()))

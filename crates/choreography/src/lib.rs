@@ -56,12 +56,12 @@ pub use error::{ChoreographyError, Result};
 pub use feet::{Leg, find_legs, lock_feet, two_bone};
 pub use graph::{Edge, Graph, GraphOptions, GraphStats, build_graph};
 pub use keys::{KeyGuide, pose_of_frame};
-pub use library::{Floor, Library, TrainingPair, library_dir};
+pub use library::{AnalysedPair, Floor, Library, TrainingPair, library_dir};
 pub use matching::{MatchKind, Matcher, Standardiser};
 pub use music::{BANDS, MUSIC_DIM, SongAnalysis, analyse_song, song_from_rhythm};
 pub use style::{library_styles, metre_fits};
 pub use synth::{Dance, DanceOptions, ROTATION_ORDER, Step, dance, dance_directed};
 pub use units::{
-    Boundary, ClipUnits, MOTION_DIM, SNAP_FRACTION, Unit, boundary_distance, cut_units,
-    motion_beats, snap_to_motion_beats,
+    Boundary, ClipUnits, MOTION_DIM, SNAP_FRACTION, Unit, boundary_distance,
+    boundary_distance_within, cut_units, motion_beats, snap_to_motion_beats,
 };

@@ -45,6 +45,42 @@ pub struct TrainingPair {
     pub style: Option<String>,
 }
 
+impl TrainingPair {
+    /// Its clip and the analysis of its song: all the library needs of it, without the
+    /// samples (a minute of song is 5 MB; a data set's samples need not all be in memory).
+    ///
+    /// # Errors
+    /// A motion that is no clip, or a song that cannot be analysed, named by the pair.
+    pub fn analyse(&self) -> Result<AnalysedPair> {
+        let clip = Clip::from_bvh(&self.name, &self.motion)?;
+        let song = analyse_song(&self.samples, self.sample_rate, false)
+            .map_err(|e| ChoreographyError::clip(&self.name, e.to_string()))?;
+        Ok(AnalysedPair {
+            name: self.name.clone(),
+            motion: self.motion.clone(),
+            style: self.style.clone(),
+            clip,
+            song,
+        })
+    }
+}
+
+/// A training pair after [`TrainingPair::analyse`]: its dance, its clip and its song's beats
+/// and sound, without the song's samples.
+#[derive(Debug, Clone)]
+pub struct AnalysedPair {
+    /// Its name, e.g. `DANCE_W_3`.
+    pub name: String,
+    /// The dance with its root translation (not centred).
+    pub motion: Bvh,
+    /// The dance's style, if known.
+    pub style: Option<String>,
+    /// The dance as a clip (poses, heading, root path).
+    pub clip: Clip,
+    /// The song's beats, metre and per-beat sound, from the moment of motion frame 0.
+    pub song: crate::music::SongAnalysis,
+}
+
 /// The floor area the training dancers used: the bounding box of their roots' horizontal
 /// positions.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -139,6 +175,19 @@ impl Library {
         let first = pairs
             .first()
             .ok_or_else(|| ChoreographyError::NoData("no training pairs".into()))?;
+        check_skeletons(pairs.iter().map(|p| (&p.name, &p.motion)), &first.name)?;
+        let analysed = analyse_pairs(pairs, threads.max(1), on_progress)?;
+        Library::learn(&analysed, graph_options)
+    }
+
+    /// [`Library::train`] on pairs already analysed (see [`TrainingPair::analyse`], which a
+    /// caller can run as each song is decoded, so that no two songs' samples need be in
+    /// memory at once).
+    pub fn learn(pairs: &[AnalysedPair], graph_options: &GraphOptions) -> Result<Library> {
+        let first = pairs
+            .first()
+            .ok_or_else(|| ChoreographyError::NoData("no training pairs".into()))?;
+        check_skeletons(pairs.iter().map(|p| (&p.name, &p.motion)), &first.name)?;
         let skeleton = Bvh {
             skeleton: first.motion.skeleton.clone(),
             motion: bvh::Motion {
@@ -147,21 +196,13 @@ impl Library {
                 values: Vec::new(),
             },
         };
-        for pair in pairs {
-            if pair.motion.skeleton != skeleton.skeleton {
-                return Err(ChoreographyError::clip(
-                    &pair.name,
-                    format!("its skeleton differs from that of {}", first.name),
-                ));
-            }
-        }
-        let analysed = analyse_pairs(pairs, threads.max(1), on_progress)?;
         let mut clips = Vec::new();
         let mut units = Vec::new();
         let mut boundaries = Vec::new();
-        for (index, (pair, (mut clip, song))) in pairs.iter().zip(analysed).enumerate() {
+        for (index, pair) in pairs.iter().enumerate() {
+            let mut clip = pair.clip.clone();
             clip.style = pair.style.clone();
-            let cut = cut_units(index, &clip, &pair.motion, &song, units.len());
+            let cut = cut_units(index, &clip, &pair.motion, &pair.song, units.len());
             units.extend(cut.units);
             boundaries.extend(cut.boundaries);
             clips.push(clip);
@@ -541,46 +582,33 @@ fn floor_of(clips: &[Clip]) -> Floor {
     floor
 }
 
+/// Every pair's skeleton must be the first's (`first` names it in the error).
+fn check_skeletons<'a>(
+    mut pairs: impl Iterator<Item = (&'a String, &'a Bvh)>,
+    first: &str,
+) -> Result<()> {
+    let Some((_, reference)) = pairs.next() else {
+        return Ok(());
+    };
+    for (name, motion) in pairs {
+        if motion.skeleton != reference.skeleton {
+            return Err(ChoreographyError::clip(
+                name,
+                format!("its skeleton differs from that of {first}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Per pair, its clip and the analysis of its song; in parallel.
 fn analyse_pairs(
     pairs: &[TrainingPair],
     threads: usize,
     on_progress: TrainProgress,
-) -> Result<Vec<(Clip, crate::music::SongAnalysis)>> {
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let (sender, receiver) = std::sync::mpsc::channel();
-    let mut results: Vec<Option<Result<(Clip, crate::music::SongAnalysis)>>> =
-        (0..pairs.len()).map(|_| None).collect();
-    std::thread::scope(|scope| {
-        for _ in 0..threads.min(pairs.len()) {
-            let sender = sender.clone();
-            let next = &next;
-            scope.spawn(move || {
-                loop {
-                    let index = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(pair) = pairs.get(index) else { break };
-                    let result = Clip::from_bvh(&pair.name, &pair.motion).and_then(|clip| {
-                        let song = analyse_song(&pair.samples, pair.sample_rate, false)
-                            .map_err(|e| ChoreographyError::clip(&pair.name, e.to_string()))?;
-                        Ok((clip, song))
-                    });
-                    if sender.send((index, result)).is_err() {
-                        break;
-                    }
-                }
-            });
-        }
-        drop(sender);
-        for (done, (index, result)) in receiver.iter().enumerate() {
-            results[index] = Some(result);
-            on_progress(done + 1, pairs.len());
-        }
-    });
-    results
+) -> Result<Vec<AnalysedPair>> {
+    parallel::parallel_map_with_progress(pairs, threads, TrainingPair::analyse, on_progress)
         .into_iter()
-        .map(|r| {
-            r.unwrap_or_else(|| Err(ChoreographyError::NoData("a pair was not analysed".into())))
-        })
         .collect()
 }
 

@@ -287,6 +287,24 @@ pub fn boundary_distance(end: &Boundary, start: &Boundary) -> f64 {
     (pose + VELOCITY_HORIZON_S * velocity) / points
 }
 
+/// [`boundary_distance`] when it may be at most `bound`; `None` as soon as the points summed
+/// so far already exceed it (every point adds a non-negative term), which is most pairs of a
+/// library: the transition search compares every end with every start.
+pub fn boundary_distance_within(end: &Boundary, start: &Boundary, bound: f64) -> Option<f64> {
+    let points = end.positions.len().max(1) as f64;
+    let limit = bound * points;
+    let mut sum = 0.0;
+    let pairs = end.positions.iter().zip(&start.positions);
+    for ((a, b), (va, vb)) in pairs.zip(end.velocities.iter().zip(&start.velocities)) {
+        sum += (*a - *b).length() + VELOCITY_HORIZON_S * (*va - *vb).length();
+        if sum > limit {
+            return None;
+        }
+    }
+    // Summed as `boundary_distance` sums, so that the edges' distances are its own.
+    Some(boundary_distance(end, start))
+}
+
 /// Seconds of velocity difference counted by [`boundary_distance`].
 pub const VELOCITY_HORIZON_S: f64 = 0.25;
 

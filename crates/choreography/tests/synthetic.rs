@@ -309,3 +309,21 @@ fn a_drum_loop_outside_the_training_styles_is_danced_on_its_beat() {
         .sum();
     assert!(walked > 300.0, "the dancer travels: {walked} cm in 30 s");
 }
+
+/// Learning from pairs analysed one by one (as `choreo train` does while it decodes) gives the
+/// library that training on the pairs with their samples gives, file for file; progress is
+/// reported once per pair.
+#[test]
+fn a_library_learnt_from_analysed_pairs_is_the_trained_library() {
+    let pairs = [pair("slow", 0.6, 40.0), pair("fast", 0.5, 40.0)];
+    let mut calls = Vec::new();
+    let trained = Library::train(&pairs, &GraphOptions::default(), 2, &mut |done, total| {
+        calls.push((done, total))
+    })
+    .unwrap();
+    assert_eq!(calls, [(1, 2), (2, 2)]);
+    let analysed: Vec<_> = pairs.iter().map(|p| p.analyse().unwrap()).collect();
+    let learnt = Library::learn(&analysed, &GraphOptions::default()).unwrap();
+    assert_eq!(learnt.to_files().unwrap(), trained.to_files().unwrap());
+    assert!(Library::learn(&[], &GraphOptions::default()).is_err());
+}

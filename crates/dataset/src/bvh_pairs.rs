@@ -21,11 +21,11 @@
 //! Every pair is read, checked (the song decoded, the offset within it) and retargeted before
 //! anything is written; the BVH files are written atomically and the manifest last.
 
-use crate::parallel::{default_threads, parallel_map};
 use crate::source::{FileKind, check_file, read_motion, read_text, shortened};
 use crate::{DatasetError, MANIFEST_FILE, Manifest, ManifestPair, Split, split_by_style};
 use audio_features::{AudioError, DecodeOptions, decode_mono_chunks};
 use bvh::{Bvh, Skeleton, WriteOptions};
+use parallel::{default_threads, parallel_map};
 use retarget::RetargetOptions;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

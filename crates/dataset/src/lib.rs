@@ -35,7 +35,6 @@ pub mod dance_with_melody;
 mod error;
 mod loader;
 mod manifest;
-mod parallel;
 mod source;
 mod split;
 mod subset;

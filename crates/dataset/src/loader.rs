@@ -2,11 +2,11 @@
 //! features, and the `stft755` features of exactly the same moments of the song.
 
 use crate::cache::{CachedFeatures, content_hash, entry_path, read_entry, write_entry};
-use crate::parallel::{default_threads, parallel_map};
 use crate::source::{FileKind, check_file, check_if_present, read_motion};
 use crate::{DatasetError, MANIFEST_FILE, Manifest, Split};
 use audio_features::{DecodeOptions, FeatureConfig, Features, features_from, load_mono};
 use bvh::{Bvh, Quaternions};
+use parallel::{default_threads, parallel_map};
 use std::path::{Path, PathBuf};
 
 /// Audio extensions of the stem-pair layout, in order of preference.

@@ -12,7 +12,12 @@ use serde_json::Value;
 pub const LAYERS: &[(&str, &[&str])] = &[
     (
         "foundations: base",
-        &["rotations", "choreo-atomic-file", "choreo-thesis-files"],
+        &[
+            "rotations",
+            "choreo-atomic-file",
+            "choreo-thesis-files",
+            "choreo-parallel",
+        ],
     ),
     ("foundations: formats", &["choreo-bvh", "audio-features"]),
     (

@@ -21,9 +21,12 @@ use symphonia::core::meta::MetadataOptions;
 /// a valid header would otherwise produce one warning per byte.
 const MAX_CONSECUTIVE_BAD_PACKETS: usize = 64;
 
+/// Decodes `path`, stopping after the packet that reaches `until_seconds` when given (the
+/// song's head is all that is wanted: the rest is neither decoded nor checked).
 pub(super) fn decode_compressed(
     path: &Path,
     options: &DecodeOptions,
+    until_seconds: Option<f64>,
     on_start: impl FnOnce(StreamInfo),
     on_chunk: &mut impl FnMut(&[f32]),
 ) -> Result<DecodeReport, AudioError> {
@@ -91,6 +94,8 @@ pub(super) fn decode_compressed(
     let mut consecutive_bad = 0usize;
     let mut last_packet_frames = 0usize;
     let seconds = |frames: u64| frames as f64 / f64::from(sample_rate);
+    let until_frames = until_seconds.map(|s| (s.max(0.0) * f64::from(sample_rate)).ceil() as u64);
+    let mut stopped_early = false;
     loop {
         let packet = match format.next_packet() {
             Ok(Some(packet)) => packet,
@@ -178,13 +183,17 @@ pub(super) fn decode_compressed(
         report.source_frames += mono.len() as u64;
         check_duration(path, report.source_frames, sample_rate)?;
         on_chunk(&mono);
+        if until_frames.is_some_and(|until| report.source_frames >= until) {
+            stopped_early = true;
+            break;
+        }
     }
     if report.source_frames == 0 {
         return Err(AudioError::NoSamples {
             path: path.to_owned(),
         });
     }
-    if let Some(declared) = declared_frames {
+    if let Some(declared) = declared_frames.filter(|_| !stopped_early) {
         // Up to a few packets of decoder delay, plus the packets skipped as corrupt.
         let per_packet = params.max_frames_per_packet.unwrap_or(1152).max(1152);
         let tolerance = per_packet * (4 + report.warnings.len() as u64);

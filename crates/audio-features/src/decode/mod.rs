@@ -69,12 +69,24 @@ pub fn decode_mono_chunks(
     path: &Path,
     options: &DecodeOptions,
     on_start: impl FnOnce(StreamInfo),
+    on_chunk: impl FnMut(&[f32]),
+) -> Result<DecodeReport, AudioError> {
+    decode_mono_head(path, options, None, on_start, on_chunk)
+}
+
+/// [`decode_mono_chunks`], where a compressed stream may stop once `until_seconds` of it are
+/// decoded (a WAV is always read whole: it is cheap, and read in parallel elsewhere).
+pub(crate) fn decode_mono_head(
+    path: &Path,
+    options: &DecodeOptions,
+    until_seconds: Option<f64>,
+    on_start: impl FnOnce(StreamInfo),
     mut on_chunk: impl FnMut(&[f32]),
 ) -> Result<DecodeReport, AudioError> {
     if is_wav(path)? {
         wav::decode_wav(path, on_start, &mut on_chunk)
     } else {
-        compressed::decode_compressed(path, options, on_start, &mut on_chunk)
+        compressed::decode_compressed(path, options, until_seconds, on_start, &mut on_chunk)
     }
 }
 

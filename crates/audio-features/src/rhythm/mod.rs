@@ -215,7 +215,7 @@ pub fn analyse_file(
     let mut analyser = FrameAnalyser::new(ANALYSIS_SAMPLE_RATE);
     let mut samples = 0usize;
     let (report, _) =
-        crate::load::stream_resampled(path, Some(ANALYSIS_SAMPLE_RATE), options, |chunk| {
+        crate::load::stream_resampled(path, Some(ANALYSIS_SAMPLE_RATE), options, None, |chunk| {
             samples += chunk.len();
             analyser.push(chunk);
         })?;

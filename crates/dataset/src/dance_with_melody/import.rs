@@ -2,12 +2,12 @@
 //! plus a `dataset.toml` manifest with a fixed split.
 
 use super::{FPS, Sequence, list_sequences, point_skeleton, read_sequence};
-use crate::parallel::{default_threads, parallel_map};
 use crate::source::{FileKind, check_file};
 use crate::{DatasetError, MANIFEST_FILE, Manifest, ManifestPair, Split, split_by_style};
 use audio_features::{AudioError, DecodeOptions, decode_mono_chunks};
 use bvh::from_positions::{BoneLengths, FitQuality, SolveReport, fit_quality, solve};
 use bvh::{Bvh, WriteOptions};
+use parallel::{default_threads, parallel_map};
 use std::path::{Path, PathBuf};
 
 /// Sequences held out for validation.
