@@ -51,7 +51,7 @@ const GRID_STEP: f64 = 1.01;
 const TEMPO_CHANGE_COST: f64 = 4.0;
 /// Tightness of the tracker: the cost of an interval `d` against the period `p` is
 /// `TIGHTNESS * ln(d / p)^2`, against onset peaks of 1 (5 % off costs a quarter of a peak).
-const TIGHTNESS: f64 = 100.0;
+pub(crate) const TIGHTNESS: f64 = 100.0;
 /// Tightness of the trial tracks that choose the beat level: stricter, so that a track at a
 /// wrong period cannot bend onto the music's onsets.
 const LEVEL_TIGHTNESS: f64 = 400.0;
@@ -226,7 +226,7 @@ pub(crate) fn peak_near(row: &[f64], lag: f64) -> f64 {
 
 /// How strongly a row says "the beat repeats every `lag` frames": the autocorrelation at the
 /// lag and, less, at twice the lag (a beat also repeats two beats on).
-fn periodicity(row: &[f64], lag: f64) -> f64 {
+pub(crate) fn periodicity(row: &[f64], lag: f64) -> f64 {
     peak_near(row, lag) + 0.5 * peak_near(row, 2.0 * lag)
 }
 
@@ -556,11 +556,24 @@ fn per_frame_period(centres: &[usize], periods: &[f64], frames: usize) -> Vec<f6
         .collect()
 }
 
-/// Ellis's dynamic programme with a period per frame: the best sequence of beats, each
-/// scoring its onset value, each interval `d` costing `tightness * ln(d / period)^2`; weak
-/// beats at the ends (under half the mean onset at beats) trimmed.
+/// Ellis's dynamic programme with a period per frame ([`best_path`]), weak beats at the ends
+/// (under half the mean onset at beats) trimmed.
 fn dynamic_programme(onset: &[f32], period: &[f64], tightness: f64) -> Vec<usize> {
-    let n = onset.len();
+    let mut beats = best_path(onset, period, tightness);
+    trim_weak_ends(onset, &mut beats);
+    beats
+}
+
+/// Ellis's dynamic programme with a period per frame: the best sequence of beats (frames,
+/// increasing), each scoring its onset value, each interval `d` costing
+/// `tightness * ln(d / period)^2`. Through a quiet stretch it keeps counting at the period
+/// (the online tracker relies on it); nothing is trimmed. `period` has one value per frame of
+/// `onset`.
+pub(crate) fn best_path(onset: &[f32], period: &[f64], tightness: f64) -> Vec<usize> {
+    let n = onset.len().min(period.len());
+    if n == 0 {
+        return Vec::new();
+    }
     let mut cumulative = vec![0.0f64; n];
     let mut backlink = vec![usize::MAX; n];
     for t in 0..n {
@@ -605,7 +618,6 @@ fn dynamic_programme(onset: &[f32], period: &[f64], tightness: f64) -> Vec<usize
         beats.push(t);
     }
     beats.reverse();
-    trim_weak_ends(onset, &mut beats);
     beats
 }
 

@@ -96,6 +96,44 @@ impl FrameFeatures {
     pub fn heap_bytes(&self) -> usize {
         self.len() * (6 * 4 + 12 * 4 + TIMBRE_BANDS * 4)
     }
+
+    /// Appends frame `t` of `other` (of the same frame rate) after these.
+    pub(crate) fn push_frame_of(&mut self, other: &FrameFeatures, t: usize) {
+        self.low.push(other.low[t]);
+        self.mid.push(other.mid[t]);
+        self.high.push(other.high[t]);
+        self.mean.push(other.mean[t]);
+        self.mean_db.push(other.mean_db[t]);
+        self.bass.push(other.bass[t]);
+        self.chroma.push(other.chroma[t]);
+        self.timbre.push(other.timbre[t]);
+    }
+
+    /// Drops the first `n` frames (all of them when there are fewer).
+    pub(crate) fn drop_front(&mut self, n: usize) {
+        let n = n.min(self.len());
+        self.low.drain(..n);
+        self.mid.drain(..n);
+        self.high.drain(..n);
+        self.mean.drain(..n);
+        self.mean_db.drain(..n);
+        self.bass.drain(..n);
+        self.chroma.drain(..n);
+        self.timbre.drain(..n);
+    }
+
+    /// The three register fluxes of the last `n` frames (all when there are fewer), the other
+    /// features left empty: what [`super::beats::onset_function`] reads.
+    pub(crate) fn registers_tail(&self, n: usize) -> FrameFeatures {
+        let from = self.len().saturating_sub(n);
+        FrameFeatures {
+            frame_rate: self.frame_rate,
+            low: self.low[from..].to_vec(),
+            mid: self.mid[from..].to_vec(),
+            high: self.high[from..].to_vec(),
+            ..FrameFeatures::default()
+        }
+    }
 }
 
 /// Turns samples, given in any number of chunks, into [`FrameFeatures`]: centred frames of
@@ -115,6 +153,8 @@ pub struct FrameAnalyser {
     pending: Vec<f32>,
     /// Samples of the song before `pending`'s end (those before the first frame included).
     samples_seen: usize,
+    /// Frames handed out by [`FrameAnalyser::take_frames`] (no longer in `features`).
+    taken: usize,
     /// The index of the first frame this analyser makes (0 but for a part of a song).
     first_frame: usize,
     previous_mel: Option<Vec<f32>>,
@@ -185,6 +225,7 @@ impl FrameAnalyser {
             // Centred frames: the first one is centred on sample 0.
             pending: vec![0.0; n_fft / 2],
             samples_seen: 0,
+            taken: 0,
             first_frame: 0,
             previous_mel: None,
             compressed: vec![0.0; MELS],
@@ -210,9 +251,22 @@ impl FrameAnalyser {
         self.sample_rate
     }
 
-    /// Frames analysed so far.
+    /// Frames analysed so far (those taken by [`FrameAnalyser::take_frames`] included).
     pub fn frames(&self) -> usize {
-        self.features.len()
+        self.taken + self.features.len()
+    }
+
+    /// The frames analysed since the last call (all so far at the first): for a live analysis,
+    /// which keeps only the recent ones, so that the analyser's memory stays flat however long
+    /// the song. [`FrameAnalyser::finish`] then gives only the frames not taken.
+    pub fn take_frames(&mut self) -> FrameFeatures {
+        let empty = FrameFeatures {
+            frame_rate: self.features.frame_rate,
+            ..FrameFeatures::default()
+        };
+        let frames = std::mem::replace(&mut self.features, empty);
+        self.taken += frames.len();
+        frames
     }
 
     /// Takes the next samples of the song.
@@ -233,7 +287,7 @@ impl FrameAnalyser {
     /// zeros after it, up to `1 + len / hop` frames.
     pub fn finish(mut self) -> FrameFeatures {
         let total = (1 + self.samples_seen / self.hop).saturating_sub(self.first_frame);
-        while self.features.len() < total {
+        while self.taken + self.features.len() < total {
             let need = self.n_fft.saturating_sub(self.pending.len());
             self.pending.extend(std::iter::repeat_n(0.0, need));
             let pending = std::mem::take(&mut self.pending);

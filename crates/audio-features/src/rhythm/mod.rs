@@ -8,6 +8,9 @@
 //! 3. [`bars`]: metre (2, 3 or 4 beats a bar, simple or compound) and downbeats from the
 //!    beat-synchronous features.
 //!
+//! [`online`] runs the same parts on a sliding window, for live input: beats as they are
+//! decided, the tempo, and the next beat predicted.
+//!
 //! ```
 //! use audio_features::rhythm::analyse_rhythm;
 //! use audio_features::synthetic::{Groove, SongSpec, synthesize};
@@ -20,10 +23,12 @@
 pub mod bars;
 pub mod beats;
 pub mod frames;
+pub mod online;
 
 pub use bars::Bars;
 pub use beats::BeatTrack;
 pub use frames::{FrameAnalyser, FrameFeatures};
+pub use online::OnlineBeatTracker;
 
 /// Octave-related beat levels that score within this of the best one are tried with their
 /// bars (see [`analyse_frames`]).

@@ -1,0 +1,392 @@
+//! Beats while the music plays: a tracker fed audio blocks of any size that says which beats it
+//! has decided, the current tempo, how sure it is, and when the next beat will fall (what a
+//! live dancer needs to time the next motion unit).
+//!
+//! It is the offline analysis ([`super::analyse_rhythm`]) run on a sliding window, its parts
+//! shared rather than copied:
+//! - [`FrameAnalyser`] turns the samples into frame features as they come; only the last
+//!   [`HISTORY_S`] seconds of them are kept (the memory stays flat however long the input);
+//! - every [`LEVEL_EVERY_S`] the window is analysed by [`super::analyse_frames`]: the beat
+//!   level (which octave of the tempo a listener counts, judged with the bars as offline) and
+//!   how clearly the music pulses. A level an octave away from the one followed must win
+//!   [`OCTAVE_CONFIRMATIONS`] analyses in a row before the tracker switches to it;
+//! - every [`REFINE_EVERY_S`] the period is refined within [`REFINE_SPAN`] of the level, on the
+//!   autocorrelation of the last [`LOCAL_WINDOW_S`] seconds of the onset function, with a small
+//!   cost for moving: so a change of tempo is followed in a few seconds, not a window;
+//! - at every frame, Ellis's dynamic programme ([`super::beats`]) runs over the last
+//!   [`TRACK_WINDOW_S`] seconds with the period each frame had when it came, the beats already
+//!   given out weighted up (the phase stays locked unless the music clearly moves it); the
+//!   beats of its best path that lie [`DECISION_LAG_S`] or more in the past are decided and
+//!   given out, once each. Through a quiet bar the programme keeps counting at the period.
+//!
+//! ```
+//! use audio_features::rhythm::OnlineBeatTracker;
+//! use audio_features::synthetic::{Groove, SongSpec, synthesize};
+//! let song = synthesize(&SongSpec::steady(Groove::Backbeat, 120.0, 12.0), 22_050);
+//! let mut tracker = OnlineBeatTracker::new(song.sample_rate);
+//! let mut beats = Vec::new();
+//! // A live input: blocks of 256 samples (11.6 ms).
+//! for block in song.samples.chunks(256) {
+//!     beats.extend(tracker.push(block));
+//! }
+//! assert!((tracker.tempo_bpm() - 120.0).abs() < 3.0);
+//! // Every beat given out from 4 s on is within 70 ms of a true one.
+//! let near_a_true_beat = |t: f64| song.beats.iter().any(|b| (b - t).abs() <= 0.07);
+//! assert!(beats.iter().filter(|&&t| t >= 4.0).all(|&t| near_a_true_beat(t)));
+//! // The next beat is predicted after the audio heard, within a period of it.
+//! let next = tracker.next_beat().unwrap();
+//! assert!(next > tracker.time_s() && next <= tracker.time_s() + 0.5 + 1e-9);
+//! ```
+//!
+//! The constants were set on the synthetic cases `backbeat-100bpm`, `four-on-the-floor-124bpm`,
+//! `waltz-90bpm` (and their tempo change and quiet-bar forms) and on the shared songs
+//! `DANCE_C_2`, `DANCE_W_1`; `tests/online_beats.rs` checks them on other tempi and grooves and
+//! on every shared and real-music song.
+
+use super::analyse_frames;
+use super::beats::{self, Tempogram};
+use super::frames::{FrameAnalyser, FrameFeatures};
+use std::collections::VecDeque;
+
+/// Seconds of frame features kept: the window of the level analysis.
+pub const HISTORY_S: f64 = 8.0;
+/// No tempo is read from less than this, seconds.
+const MIN_HISTORY_S: f64 = 1.5;
+/// Seconds between analyses of the beat level.
+pub const LEVEL_EVERY_S: f64 = 1.0;
+/// Seconds between analyses of the beat level while the window fills (the first
+/// [`HISTORY_S`]): the first seconds decide when the tracker locks.
+const WARM_UP_LEVEL_EVERY_S: f64 = 0.5;
+/// Analyses in a row a level an octave (or more) away must win before the tracker counts it,
+/// but for the first level read (one is enough then: in two seconds a slow song has only
+/// three beats, and its double tempo is often read instead).
+pub const OCTAVE_CONFIRMATIONS: usize = 2;
+/// Analyses in a row that find no beat before the tracker stops counting.
+const MISSES_BEFORE_LOSING: usize = 3;
+/// Seconds between refinements of the period.
+pub const REFINE_EVERY_S: f64 = 0.25;
+/// The refined period stays within this factor of the level.
+pub const REFINE_SPAN: f64 = 1.3;
+/// Seconds of onset function the period is refined on.
+pub const LOCAL_WINDOW_S: f64 = 4.0;
+/// Cost of moving the period at a refinement, per unit of |ln ratio|, in units of
+/// autocorrelation (a 5 % move costs 0.03: a clearer periodicity wins it at once).
+const PERIOD_MOVE_COST: f64 = 0.6;
+/// Steps of the refinement grid, as a ratio.
+const GRID_STEP: f64 = 1.005;
+/// Seconds of onset function the beats are tracked on.
+pub const TRACK_WINDOW_S: f64 = 6.0;
+/// How far behind the newest frame a beat must lie to be decided, seconds. The frame itself
+/// comes 46 ms after its centre (half an FFT window), so a beat is given out about a quarter
+/// of a second after it sounded; [`OnlineBeatTracker::next_beat`] is the look ahead.
+pub const DECISION_LAG_S: f64 = 0.2;
+/// Onset added at the frames of the beats already given out, against onset peaks of 1.
+const ANCHOR: f32 = 0.5;
+
+/// A beat tracker fed the audio as it plays; see the [module](self).
+pub struct OnlineBeatTracker {
+    analyser: FrameAnalyser,
+    frame_rate: f64,
+    sample_rate: u32,
+    /// Samples pushed so far.
+    samples_seen: u64,
+    /// The last frames' features, at most [`HISTORY_S`] (and a second of slack) of them.
+    recent: FrameFeatures,
+    /// The period (frames) in force when each frame of `recent` came (0 before any).
+    recent_period: VecDeque<f64>,
+    /// The index, from the song's start, of `recent`'s first frame.
+    first_frame: usize,
+    /// The beat level followed, frames a beat.
+    level: Option<f64>,
+    /// Whether `level` is the first one read (since the start, or since the beat was lost).
+    provisional: bool,
+    /// The period followed, frames a beat (within [`REFINE_SPAN`] of `level`).
+    period: Option<f64>,
+    /// A level an octave away from `level` and the analyses in a row it has won.
+    challenger: Option<(f64, usize)>,
+    /// Level analyses in a row that found no beat.
+    misses: usize,
+    /// How clearly the window pulses at the level, in `[0, 1]`.
+    confidence: f64,
+    frames_to_level: usize,
+    frames_to_refine: usize,
+    /// Beats given out that are still in the window: `(frame, time s)`.
+    given: VecDeque<(usize, f64)>,
+    /// The newest beat of the tracker's best path (given out or not), frames.
+    path_end: Option<usize>,
+}
+
+impl OnlineBeatTracker {
+    /// A tracker for mono samples at `sample_rate` Hz (at least 1).
+    pub fn new(sample_rate: u32) -> OnlineBeatTracker {
+        let analyser = FrameAnalyser::new(sample_rate);
+        let frame_rate = f64::from(analyser.sample_rate()) / analyser.hop() as f64;
+        OnlineBeatTracker {
+            frame_rate,
+            sample_rate: analyser.sample_rate(),
+            analyser,
+            samples_seen: 0,
+            recent: FrameFeatures {
+                frame_rate,
+                ..FrameFeatures::default()
+            },
+            recent_period: VecDeque::new(),
+            first_frame: 0,
+            level: None,
+            provisional: true,
+            period: None,
+            challenger: None,
+            misses: 0,
+            confidence: 0.0,
+            frames_to_level: frames_in(MIN_HISTORY_S, frame_rate),
+            frames_to_refine: 0,
+            given: VecDeque::new(),
+            path_end: None,
+        }
+    }
+
+    /// Takes the next `samples` (any number, none included) and returns the beats decided on
+    /// the way, seconds from the start of the input, increasing (and later than any given out
+    /// before). Samples that are NaN or infinite count as silence. The beats of the first
+    /// seconds come together, once the tempo is known.
+    pub fn push(&mut self, samples: &[f32]) -> Vec<f64> {
+        self.samples_seen += samples.len() as u64;
+        if samples.iter().all(|s| s.is_finite()) {
+            self.analyser.push(samples);
+        } else {
+            let cleaned: Vec<f32> = samples
+                .iter()
+                .map(|&s| if s.is_finite() { s } else { 0.0 })
+                .collect();
+            self.analyser.push(&cleaned);
+        }
+        let frames = self.analyser.take_frames();
+        let mut decided = Vec::new();
+        // Frame by frame, so that the beats do not depend on how the input was cut in blocks.
+        for t in 0..frames.len() {
+            self.recent.push_frame_of(&frames, t);
+            self.recent_period.push_back(self.period.unwrap_or(0.0));
+            self.forget_the_oldest();
+            self.on_frame(&mut decided);
+        }
+        decided
+    }
+
+    /// The tempo followed, bpm; 0 while none is (at the start, in silence, in noise).
+    pub fn tempo_bpm(&self) -> f64 {
+        self.period.map_or(0.0, |p| 60.0 * self.frame_rate / p)
+    }
+
+    /// How clearly the last seconds pulse at the tempo followed, in `[0, 1]` (the pulse clarity
+    /// of the offline analysis on the window); 0 while no tempo is followed.
+    pub fn confidence(&self) -> f64 {
+        if self.period.is_some() {
+            self.confidence
+        } else {
+            0.0
+        }
+    }
+
+    /// Seconds of input pushed so far.
+    pub fn time_s(&self) -> f64 {
+        self.samples_seen as f64 / f64::from(self.sample_rate)
+    }
+
+    /// The predicted time of the next beat after [`OnlineBeatTracker::time_s`], seconds: the
+    /// newest beat of the tracker's path, a whole number of periods on. `None` while no tempo
+    /// is followed.
+    pub fn next_beat(&self) -> Option<f64> {
+        let period = self.period? / self.frame_rate;
+        let last = self.path_end? as f64 / self.frame_rate;
+        let now = self.time_s();
+        let periods = ((now - last) / period).floor().max(0.0) + 1.0;
+        let mut next = last + periods * period;
+        if next <= now {
+            next += period;
+        }
+        Some(next)
+    }
+
+    /// Frames seen so far (the index of the next one).
+    fn frames_seen(&self) -> usize {
+        self.first_frame + self.recent.len()
+    }
+
+    /// Whether the window is still filling.
+    fn warming_up(&self) -> bool {
+        self.frames_seen() < frames_in(HISTORY_S, self.frame_rate)
+    }
+
+    /// Keeps [`HISTORY_S`] of frames, dropping a second's worth at a time.
+    fn forget_the_oldest(&mut self) {
+        let keep = frames_in(HISTORY_S, self.frame_rate);
+        let slack = frames_in(1.0, self.frame_rate);
+        if self.recent.len() > keep + slack {
+            let drop = self.recent.len() - keep;
+            self.recent.drop_front(drop);
+            self.recent_period.drain(..drop);
+            self.first_frame += drop;
+            while self.given.front().is_some_and(|&(f, _)| f < self.first_frame) {
+                self.given.pop_front();
+            }
+        }
+    }
+
+    fn on_frame(&mut self, decided: &mut Vec<f64>) {
+        self.frames_to_level = self.frames_to_level.saturating_sub(1);
+        if self.frames_to_level == 0 {
+            let every = if self.warming_up() {
+                WARM_UP_LEVEL_EVERY_S
+            } else {
+                LEVEL_EVERY_S
+            };
+            self.frames_to_level = frames_in(every, self.frame_rate);
+            self.choose_level();
+        }
+        self.frames_to_refine = self.frames_to_refine.saturating_sub(1);
+        if self.frames_to_refine == 0 && self.level.is_some() {
+            self.frames_to_refine = frames_in(REFINE_EVERY_S, self.frame_rate);
+            self.refine_period();
+        }
+        if self.period.is_some() {
+            self.track(decided);
+        }
+    }
+
+    /// The beat level of the window, by the offline analysis; an octave jump only when it is
+    /// confirmed, the tempo dropped after analyses that find no beat.
+    fn choose_level(&mut self) {
+        let duration = self.recent.len() as f64 / self.frame_rate;
+        let analysis = analyse_frames(self.recent.clone(), duration);
+        let track = &analysis.track;
+        if analysis.rhythm.beats.is_empty() || track.tempo_bpm <= 0.0 {
+            self.misses += 1;
+            if self.misses >= MISSES_BEFORE_LOSING {
+                self.level = None;
+                self.period = None;
+                self.challenger = None;
+                self.confidence = 0.0;
+            }
+            return;
+        }
+        self.misses = 0;
+        self.confidence = track.pulse_clarity.clamp(0.0, 1.0);
+        let found = 60.0 * self.frame_rate / track.tempo_bpm;
+        let Some(current) = self.period else {
+            self.switch_to(found);
+            return;
+        };
+        if (found / current).ln().abs() <= REFINE_SPAN.ln() {
+            self.level = Some(found);
+            self.challenger = None;
+            return;
+        }
+        let wins = match self.challenger {
+            Some((level, wins)) if (found / level).ln().abs() < 0.05 => wins + 1,
+            _ => 1,
+        };
+        if wins >= OCTAVE_CONFIRMATIONS || self.provisional {
+            self.switch_to(found);
+        } else {
+            self.challenger = Some((found, wins));
+        }
+    }
+
+    /// Counts at `level` from now on: the frames in the window are tracked at it too (the
+    /// previous level's period would pull the programme back to it).
+    fn switch_to(&mut self, level: f64) {
+        self.provisional = self.level.is_none();
+        self.level = Some(level);
+        self.period = Some(level);
+        self.challenger = None;
+        self.recent_period.iter_mut().for_each(|p| *p = level);
+        self.frames_to_refine = 0;
+    }
+
+    /// The period within [`REFINE_SPAN`] of the level that the last [`LOCAL_WINDOW_S`] repeat
+    /// at most clearly, less the cost of moving from the current one.
+    fn refine_period(&mut self) {
+        let (Some(level), Some(current)) = (self.level, self.period) else {
+            return;
+        };
+        let window = frames_in(LOCAL_WINDOW_S, self.frame_rate);
+        let onset = beats::onset_function(&self.recent.registers_tail(window));
+        if onset.len() < 4 || onset.iter().all(|&v| v <= 0.0) {
+            return;
+        }
+        let max_lag_s = 2.0 * REFINE_SPAN * level / self.frame_rate + 0.1;
+        let tempogram = Tempogram::new(&onset, self.frame_rate, max_lag_s);
+        let Some(row) = tempogram.rows.last() else {
+            return;
+        };
+        if row.iter().all(|&v| v == 0.0) {
+            return;
+        }
+        let steps = (REFINE_SPAN.ln() / GRID_STEP.ln()).round() as i32;
+        let score = |p: f64| beats::periodicity(row, p) - PERIOD_MOVE_COST * (p / current).ln().abs();
+        let best = (-steps..=steps)
+            .map(|k| level * GRID_STEP.powi(k))
+            .max_by(|&a, &b| score(a).total_cmp(&score(b)))
+            .unwrap_or(current);
+        self.period = Some(best);
+        if let Some(newest) = self.recent_period.back_mut() {
+            *newest = best;
+        }
+    }
+
+    /// Runs the dynamic programme over the last [`TRACK_WINDOW_S`] and gives out the beats of
+    /// its path that are old enough.
+    fn track(&mut self, decided: &mut Vec<f64>) {
+        let window = frames_in(TRACK_WINDOW_S, self.frame_rate).min(self.recent.len());
+        let start = self.recent.len() - window;
+        let offset = self.first_frame + start;
+        let mut onset = beats::onset_function(&self.recent.registers_tail(window));
+        for &(frame, _) in &self.given {
+            if let Some(v) = frame.checked_sub(offset).and_then(|i| onset.get_mut(i)) {
+                *v += ANCHOR;
+            }
+        }
+        let periods: Vec<f64> = self
+            .recent_period
+            .range(start..)
+            .map(|&p| if p > 0.0 { p } else { self.period.unwrap_or(1.0) })
+            .collect();
+        let path = beats::best_path(&onset, &periods, beats::TIGHTNESS);
+        self.path_end = path.last().map(|&f| f + offset);
+        let newest = self.frames_seen().saturating_sub(1);
+        let lag = (DECISION_LAG_S * self.frame_rate).round() as usize;
+        for &f in &path {
+            let frame = f + offset;
+            if frame + lag > newest {
+                break;
+            }
+            let period = periods[f];
+            if let Some(&(last, last_time)) = self.given.back() {
+                if (frame as f64) <= last as f64 + 0.5 * period {
+                    continue;
+                }
+                // Off the frame grid: towards a period after the last beat, by at most half a
+                // frame (at 140 bpm the frames alone make intervals alternate by 2.7 %).
+                let time = frame as f64 / self.frame_rate;
+                let half_frame = 0.5 / self.frame_rate;
+                let expected = last_time + period / self.frame_rate;
+                let time = if (frame - last) as f64 <= 1.5 * period {
+                    time + (expected - time).clamp(-half_frame, half_frame)
+                } else {
+                    time
+                };
+                self.given.push_back((frame, time));
+                decided.push(time);
+            } else {
+                let time = frame as f64 / self.frame_rate;
+                self.given.push_back((frame, time));
+                decided.push(time);
+            }
+        }
+    }
+}
+
+/// Frames in `seconds` at `frame_rate` (at least 1).
+fn frames_in(seconds: f64, frame_rate: f64) -> usize {
+    ((seconds * frame_rate).round() as usize).max(1)
+}
