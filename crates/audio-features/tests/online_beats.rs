@@ -123,15 +123,436 @@ fn locks_on_a_steady_song_within_four_beats() {
     assert!(late.is_empty(), "not locked within 4 beats: {late:?}");
 }
 
+
+/// The beats of a song from `from_s` to a second before its end (the online tracker has not
+/// decided the last beats yet when the input stops).
+fn between(times: &[f64], from_s: f64, until_s: f64) -> Vec<f64> {
+    times
+        .iter()
+        .copied()
+        .filter(|&t| t >= from_s - WINDOW / 2.0 && t <= until_s)
+        .collect()
+}
+
+/// Songs whose tempo changes once, on a downbeat, by 1.25 or 0.8.
+fn change_cases() -> Vec<SongSpec> {
+    let change = |groove, from: f64, to: f64, seed| {
+        SongSpec::steady(groove, from, 36.0)
+            .with_seed(seed)
+            .with_tempo(TempoCurve::Change {
+                at_s: 16.0,
+                to_bpm: to,
+            })
+    };
+    vec![
+        change(Groove::Backbeat, 96.0, 120.0, 11),
+        change(Groove::Backbeat, 130.0, 104.0, 12),
+        change(Groove::FourOnTheFloor, 120.0, 150.0, 13),
+        change(Groove::Waltz, 88.0, 110.0, 14),
+    ]
+}
+
+/// The first true beat at the new tempo (where the interval changes).
+fn change_beat(song: &SyntheticSong) -> usize {
+    let first = song.beats[1] - song.beats[0];
+    song.beats
+        .windows(2)
+        .position(|w| ((w[1] - w[0]) / first - 1.0).abs() > 0.1)
+        .expect("a change")
+}
+
+/// Follows a change of tempo within 2 bars: from the second bar line after the change on,
+/// every true beat has a given beat within 70 ms and every given beat a true one (and before
+/// the change too, from the fifth beat on).
+#[test]
+fn follows_a_tempo_change_within_two_bars() {
+    let mut failures = Vec::new();
+    for spec in change_cases() {
+        let song = synthesize(&spec, SR);
+        let (beats, tracker) = track(&song.samples, BLOCK);
+        let change = change_beat(&song);
+        let until = spec.seconds - 1.0;
+        let after = change + 2 * song.beats_per_bar;
+        let (missed_before, extra_before) =
+            errors(&song.beats[..change], &beats, song.beats[4], song.beats[change - 1]);
+        let (missed, extra) = errors(&song.beats, &beats, song.beats[after], until);
+        // How many beats after the change the tracker was right again.
+        let relocked = (change..song.beats.len())
+            .find(|&i| {
+                let (m, e) = errors(&song.beats, &beats, song.beats[i], until);
+                m.is_empty() && e.is_empty()
+            })
+            .map(|i| i - change);
+        eprintln!(
+            "{:32} change at {:.2} s: right again {relocked:?} beats after it; before: {} missed, \
+             {} extra; from 2 bars after: {missed:?} missed, {extra:?} extra; tempo at the end \
+             {:.1} bpm",
+            spec.name(),
+            song.beats[change],
+            missed_before.len(),
+            extra_before.len(),
+            tracker.tempo_bpm()
+        );
+        if !(missed.is_empty() && extra.is_empty() && missed_before.is_empty()) {
+            failures.push(spec.name());
+        }
+    }
+    assert!(failures.is_empty(), "lost at the change: {failures:?}");
+}
+
+/// Keeps a steady pulse through a quiet bar: a bar of silence in a steady song; its beats are
+/// still given out, within 70 ms of the true ones and on time (within 0.3 s of their time,
+/// while the silence lasts), and the beats after it are right.
+#[test]
+fn keeps_the_pulse_through_a_quiet_bar() {
+    let cases = [
+        SongSpec::steady(Groove::Backbeat, 108.0, 30.0).with_seed(21),
+        SongSpec::steady(Groove::FourOnTheFloor, 136.0, 30.0).with_seed(22),
+        SongSpec::steady(Groove::Waltz, 96.0, 30.0).with_seed(23),
+    ];
+    let mut failures = Vec::new();
+    for spec in cases {
+        let mut song = synthesize(&spec, SR);
+        // The bar from the seventh downbeat on is silent.
+        let (from, to) = (song.downbeats[6], song.downbeats[7]);
+        let sample = |t: f64| (t * f64::from(SR)) as usize;
+        song.samples[sample(from)..sample(to)].fill(0.0);
+        let (beats, given_at, _) = track_timed(&song.samples, BLOCK);
+        let quiet: Vec<f64> = song
+            .beats
+            .iter()
+            .copied()
+            .filter(|&b| b > from + 0.01 && b < to - 0.01)
+            .collect();
+        let on_time = quiet.iter().all(|&q| {
+            beats
+                .iter()
+                .zip(&given_at)
+                .any(|(&b, &at)| (b - q).abs() <= WINDOW && at - b <= 0.3)
+        });
+        let (missed, extra) = errors(&song.beats, &beats, song.beats[4], spec.seconds - 1.0);
+        eprintln!(
+            "{:32} quiet {from:.2}-{to:.2} s: its beats given on time: {on_time}; from beat 4: \
+             {missed:?} missed, {extra:?} extra",
+            spec.name()
+        );
+        if !(on_time && missed.is_empty() && extra.is_empty()) {
+            failures.push(spec.name());
+        }
+    }
+    assert!(failures.is_empty(), "lost in the quiet bar: {failures:?}");
+}
+
+/// The F-measure (70 ms) of the online beats against the offline ones, both from `from_s` to a
+/// second before the end.
+fn agreement(samples: &[f32], from_s: impl Fn(&[f64]) -> f64) -> f64 {
+    let offline = analyse_rhythm(samples, SR).rhythm.beats;
+    let (online, _) = track(samples, BLOCK);
+    let from = from_s(&offline);
+    let until = samples.len() as f64 / f64::from(SR) - 1.0;
+    f_measure(
+        &between(&offline, from, until),
+        &between(&online, from, until),
+        WINDOW,
+    )
+}
+
+/// Online and offline beats of the synthetic songs (steady, tempo changes) agree: F-measure at
+/// least 0.8 after the first 4 true beats, on every song the offline tracker gets right (F 0.9
+/// against the true beats); and the online beats are right (F 0.9 against the true beats) on
+/// every song.
+#[test]
+fn online_and_offline_beats_agree_on_synthetic_songs() {
+    let mut worst = (f64::INFINITY, String::new());
+    let mut wrong_online = Vec::new();
+    for spec in steady_cases().into_iter().chain(change_cases()) {
+        let song = synthesize(&spec, SR);
+        let f = agreement(&song.samples, |_| song.beats[4]);
+        let (from, until) = (song.beats[4], spec.seconds - 1.0);
+        let truth = between(&song.beats, from, until);
+        let offline = analyse_rhythm(&song.samples, SR).rhythm.beats;
+        let (online, _) = track(&song.samples, BLOCK);
+        let offline_right = f_measure(&truth, &between(&offline, from, until), WINDOW);
+        let online_right = f_measure(&truth, &between(&online, from, until), WINDOW);
+        eprintln!(
+            "{:36} F {f:.3} (against the true beats: offline {offline_right:.3}, online \
+             {online_right:.3})",
+            spec.name(),
+        );
+        if offline_right >= 0.9 && f < worst.0 {
+            worst = (f, spec.name());
+        }
+        if online_right < 0.9 {
+            wrong_online.push(spec.name());
+        }
+    }
+    eprintln!("worst where the offline tracker is right: {} at F {:.3}", worst.1, worst.0);
+    assert!(worst.0 >= 0.8, "{} at F {:.3} < 0.8", worst.1, worst.0);
+    assert!(wrong_online.is_empty(), "online beats wrong: {wrong_online:?}");
+}
+
+/// Online against offline on a folder's songs: `(name, F)` per song, printed with the median
+/// and the worst; the songs the constants were set on marked.
+fn agreement_on(songs: &[(String, PathBuf)]) -> Vec<(String, f64)> {
+    let rows = in_two_threads(songs, |(name, path)| {
+        let (audio, _) = load_mono(path, Some(SR), &DecodeOptions::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        // After the offline tracker's fourth beat.
+        let f = agreement(&audio.samples, |offline| {
+            offline.get(4).copied().unwrap_or(0.0)
+        });
+        (name.clone(), f)
+    });
+    for (name, f) in &rows {
+        let tuned = if TUNED_ON.contains(&name.as_str()) {
+            "  (tuned on)"
+        } else {
+            ""
+        };
+        eprintln!("{name:34} F {f:.3}{tuned}");
+    }
+    let mut scores: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    scores.sort_by(f64::total_cmp);
+    eprintln!(
+        "{} songs: median F {:.3}, worst {:.3}",
+        scores.len(),
+        scores[scores.len() / 2],
+        scores[0]
+    );
+    rows
+}
+
+fn median(rows: &[(String, f64)]) -> f64 {
+    let mut scores: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    scores.sort_by(f64::total_cmp);
+    scores[scores.len() / 2]
+}
+
+/// The shared ballroom songs: online and offline beats agree at F 0.8 or more in the median
+/// (after the offline tracker's first 4 beats).
+#[test]
+fn online_and_offline_beats_agree_on_the_shared_songs() {
+    let test = "online_and_offline_beats_agree_on_the_shared_songs";
+    let Some(data) = test_support::shared_data(test) else {
+        return;
+    };
+    let folder = data.join("dance-with-melody");
+    let Ok(entries) = std::fs::read_dir(&folder) else {
+        test_support::skip(test, &format!("no {}", folder.display()));
+        return;
+    };
+    let mut songs: Vec<(String, PathBuf)> = entries
+        .filter_map(Result::ok)
+        .filter_map(|entry| {
+            let name = entry.file_name().into_string().ok()?;
+            let audio = entry.path().join("audio.mp3");
+            (name.starts_with("DANCE_") && audio.is_file()).then_some((name, audio))
+        })
+        .collect();
+    songs.sort();
+    assert!(!songs.is_empty(), "no songs in {}", folder.display());
+    let rows = agreement_on(&songs);
+    let held_out: Vec<(String, f64)> = rows
+        .iter()
+        .filter(|r| !TUNED_ON.contains(&r.0.as_str()))
+        .cloned()
+        .collect();
+    eprintln!("held out: median F {:.3}", median(&held_out));
+    assert!(median(&rows) >= 0.8, "median F {:.3} < 0.8", median(&rows));
+}
+
+/// Real music (`CHOREO_REAL_MUSIC`, `scripts/real-music.sh`): online and offline beats agree
+/// at F 0.8 or more in the median. None of these songs was tuned on.
+#[test]
+fn online_and_offline_beats_agree_on_real_music() {
+    let test = "online_and_offline_beats_agree_on_real_music";
+    let Some(folder) = std::env::var_os("CHOREO_REAL_MUSIC").map(PathBuf::from) else {
+        test_support::skip(test, "CHOREO_REAL_MUSIC is not set (scripts/real-music.sh)");
+        return;
+    };
+    let Ok(entries) = std::fs::read_dir(&folder) else {
+        test_support::skip(test, &format!("no {}", folder.display()));
+        return;
+    };
+    let mut songs: Vec<(String, PathBuf)> = entries
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "wav"))
+        .map(|p| (p.file_stem().unwrap().to_string_lossy().into_owned(), p))
+        .collect();
+    songs.sort();
+    assert!(!songs.is_empty(), "no songs in {}", folder.display());
+    let rows = agreement_on(&songs);
+    assert!(median(&rows) >= 0.8, "median F {:.3} < 0.8", median(&rows));
+}
+
+fn in_two_threads<T: Sync, R: Send>(items: &[T], work: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let mut indexed: Vec<(usize, R)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..2)
+            .map(|worker| {
+                let work = &work;
+                scope.spawn(move || {
+                    items
+                        .iter()
+                        .enumerate()
+                        .skip(worker)
+                        .step_by(2)
+                        .map(|(i, item)| (i, work(item)))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("a worker"))
+            .collect()
+    });
+    indexed.sort_by_key(|(i, _)| *i);
+    indexed.into_iter().map(|(_, r)| r).collect()
+}
+
+/// Silence gives no beat, no tempo, no prediction and no confidence; nor does an empty input.
+#[test]
+fn silence_and_nothing_give_no_beat() {
+    let mut tracker = OnlineBeatTracker::new(SR);
+    assert!(tracker.push(&[]).is_empty());
+    assert_eq!(tracker.next_beat(), None);
+    let silence = vec![0.0f32; SR as usize * 20];
+    let (beats, tracker) = track(&silence, BLOCK);
+    assert!(beats.is_empty(), "{beats:?}");
+    assert_eq!(tracker.tempo_bpm(), 0.0);
+    assert_eq!(tracker.confidence(), 0.0);
+    assert_eq!(tracker.next_beat(), None);
+    assert!((tracker.time_s() - 20.0).abs() < 1e-9);
+}
+
+/// NaN and infinite samples count as silence: the beats are those of the song with them
+/// zeroed, and all-NaN input gives none.
+#[test]
+fn nan_and_infinite_samples_count_as_silence() {
+    let song = synthesize(&SongSpec::steady(Groove::Backbeat, 116.0, 20.0).with_seed(31), SR);
+    let mut poisoned = song.samples.clone();
+    let mut zeroed = song.samples.clone();
+    for (i, s) in poisoned.iter_mut().enumerate().skip(5 * SR as usize).take(SR as usize) {
+        *s = if i % 2 == 0 { f32::NAN } else { f32::INFINITY };
+        zeroed[i] = 0.0;
+    }
+    let (from_poisoned, tracker) = track(&poisoned, BLOCK);
+    let (from_zeroed, _) = track(&zeroed, BLOCK);
+    assert_eq!(from_poisoned, from_zeroed);
+    assert!(from_poisoned.iter().all(|t| t.is_finite()));
+    assert!(tracker.tempo_bpm().is_finite() && tracker.confidence().is_finite());
+    let (from_nan, _) = track(&vec![f32::NAN; SR as usize * 10], BLOCK);
+    assert!(from_nan.is_empty());
+}
+
+/// The beats do not depend on how the input is cut: one sample at a time, blocks of odd and
+/// varying sizes, empty blocks between, and the whole song at once give the same beats.
+#[test]
+fn any_block_size_gives_the_same_beats() {
+    let song = synthesize(&SongSpec::steady(Groove::Shuffle, 104.0, 16.0).with_seed(41), SR);
+    let (whole, _) = track(&song.samples, song.samples.len());
+    assert!(whole.len() > 20, "{}", whole.len());
+    let (single, _) = track(&song.samples, 1);
+    assert_eq!(single, whole);
+    let (odd, _) = track(&song.samples, 777);
+    assert_eq!(odd, whole);
+    // Sizes from 0 to 3000 samples, empty blocks included.
+    let mut tracker = OnlineBeatTracker::new(SR);
+    let (mut varied, mut at, mut state) = (Vec::new(), 0, 7u64);
+    while at < song.samples.len() {
+        state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        let size = ((state >> 33) % 3000) as usize;
+        let end = (at + size).min(song.samples.len());
+        varied.extend(tracker.push(&song.samples[at..end]));
+        varied.extend(tracker.push(&[]));
+        at = end;
+    }
+    assert_eq!(varied, whole);
+}
+
+/// The memory stays flat: after ten minutes the tracker holds what it held after one.
+#[test]
+fn memory_stays_flat_over_long_input() {
+    let song = synthesize(&SongSpec::steady(Groove::Backbeat, 100.0, 30.0).with_seed(51), SR);
+    let mut tracker = OnlineBeatTracker::new(SR);
+    let mut held = Vec::new();
+    let mut beats = 0;
+    for round in 0..20 {
+        for block in song.samples.chunks(4096) {
+            beats += tracker.push(block).len();
+        }
+        if round == 1 || round == 19 {
+            held.push(tracker.heap_bytes());
+        }
+    }
+    eprintln!("held {held:?} bytes, {beats} beats in 10 minutes");
+    assert!(held[1] <= held[0] + 4096, "{held:?}");
+    assert!(held[1] < 200_000, "{held:?}");
+    // 100 bpm for ten minutes, the joins between the repeats included.
+    assert!(beats > 950, "{beats}");
+}
+
+/// Any sample rate, even absurd ones, gives an answer without a panic.
+#[test]
+fn odd_sample_rates_do_not_panic() {
+    for rate in [0, 1, 100, 8_000, 192_000] {
+        let mut tracker = OnlineBeatTracker::new(rate);
+        let noise: Vec<f32> = (0..20_000).map(|n| ((n * 7919) % 101) as f32 / 101.0 - 0.5).collect();
+        let beats = tracker.push(&noise);
+        assert!(beats.iter().all(|t| t.is_finite()), "{rate}");
+        assert!(tracker.tempo_bpm().is_finite());
+    }
+}
+
+/// The prediction of the next beat comes true: while locked on a steady song, the predicted
+/// next beat is within 70 ms of the true beat that follows.
+#[test]
+fn the_next_beat_is_predicted() {
+    let song = synthesize(&SongSpec::steady(Groove::FourOnTheFloor, 122.0, 30.0).with_seed(61), SR);
+    let mut tracker = OnlineBeatTracker::new(SR);
+    let (mut right, mut total) = (0, 0);
+    for block in song.samples.chunks(BLOCK) {
+        tracker.push(block);
+        let now = tracker.time_s();
+        if now < 5.0 || now > 29.0 {
+            continue;
+        }
+        let next_true = song.beats[song.beats.partition_point(|&b| b <= now)];
+        let predicted = tracker.next_beat().expect("a prediction while locked");
+        assert!(predicted > now);
+        total += 1;
+        right += usize::from((predicted - next_true).abs() <= WINDOW);
+    }
+    let share = right as f64 / total as f64;
+    eprintln!("next beat predicted within 70 ms at {:.1} % of {total} blocks", 100.0 * share);
+    assert!(share >= 0.95, "{share}");
+}
+
 #[test]
 fn zz_debug() {
-    for spec in [SongSpec::steady(Groove::Waltz, 84.0, 12.0).with_seed(8)] {
-        let song = synthesize(&spec, SR);
+    let Some(names) = std::env::var("ZZ_SONGS").ok() else { return };
+    for name in names.split(',') {
+        let path = PathBuf::from(format!("/work/shared/data/dance-with-melody/{name}/audio.mp3"));
+        let (audio, _) = load_mono(&path, Some(SR), &DecodeOptions::default()).unwrap();
+        let offline = analyse_rhythm(&audio.samples, SR).rhythm;
         let mut tracker = OnlineBeatTracker::new(SR);
-        for (i, chunk) in song.samples.chunks(SR as usize / 4).enumerate() {
-            let d = tracker.push(chunk);
-            eprintln!("{:5.2}s tempo {:6.1} next {:?} decided {:?}", (i + 1) as f64 * 0.25, tracker.tempo_bpm(), tracker.next_beat(), d);
+        let mut online = Vec::new();
+        let mut line = String::new();
+        for (i, chunk) in audio.samples.chunks(SR as usize).enumerate() {
+            online.extend(tracker.push(chunk));
+            if i % 5 == 4 { line += &format!(" {}s:{:.0}/{:.2}", i + 1, tracker.tempo_bpm(), tracker.confidence()); }
         }
-        eprintln!("truth {:?}", &song.beats[..12]);
+        // Phase of each online beat within the offline beat interval.
+        let mut phases = [0usize; 10];
+        for &b in &online {
+            let i = offline.beats.partition_point(|&o| o <= b);
+            if i == 0 || i >= offline.beats.len() { continue; }
+            let (a, c) = (offline.beats[i - 1], offline.beats[i]);
+            let ph = ((b - a) / (c - a) * 10.0).round() as usize % 10;
+            phases[ph] += 1;
+        }
+        let f = f_measure(&offline.beats, &online, WINDOW);
+        eprintln!("{name}: offline {:.1} bpm, {} beats; online {} beats, F {f:.3}; phases {phases:?}\n {line}", offline.tempo_bpm, offline.beats.len(), online.len());
     }
 }

@@ -61,6 +61,9 @@ const WARM_UP_LEVEL_EVERY_S: f64 = 0.5;
 /// but for the first level read (one is enough then: in two seconds a slow song has only
 /// three beats, and its double tempo is often read instead).
 pub const OCTAVE_CONFIRMATIONS: usize = 2;
+/// A level an octave away from the one followed challenges it only when the window's analysis
+/// scores it this much better (in the units of the offline level score).
+const KEEP_MARGIN: f64 = 0.3;
 /// Analyses in a row that find no beat before the tracker stops counting.
 const MISSES_BEFORE_LOSING: usize = 3;
 /// Seconds between refinements of the period.
@@ -68,10 +71,22 @@ pub const REFINE_EVERY_S: f64 = 0.25;
 /// The refined period stays within this factor of the level.
 pub const REFINE_SPAN: f64 = 1.3;
 /// Seconds of onset function the period is refined on.
-pub const LOCAL_WINDOW_S: f64 = 4.0;
+pub const LOCAL_WINDOW_S: f64 = 3.0;
 /// Cost of moving the period at a refinement, per unit of |ln ratio|, in units of
 /// autocorrelation (a 5 % move costs 0.03: a clearer periodicity wins it at once).
-const PERIOD_MOVE_COST: f64 = 0.6;
+const PERIOD_MOVE_COST: f64 = 1.5;
+/// Cost of a period away from the level, per unit of |ln ratio|: the level analysis of the
+/// whole window vouches for it, the last seconds alone can mislead (a rumba's 3 + 3 + 2 repeats
+/// after 4/3 of a beat).
+const LEVEL_PULL: f64 = 1.0;
+/// A refined period this far from the last one is a change of tempo, not a drift ...
+const JUMP: f64 = 1.08;
+/// ... heard over this many seconds already, seconds.
+const JUMP_HEARD_S: f64 = 2.0;
+/// Frames whose onset is under this (against onset peaks of 1) are quiet.
+const QUIET_ONSET: f32 = 0.02;
+/// A quiet run longer than this many periods is a break: the period is not refined over it.
+const QUIET_PERIODS: f64 = 1.5;
 /// Steps of the refinement grid, as a ratio.
 const GRID_STEP: f64 = 1.005;
 /// Seconds of onset function the beats are tracked on.
@@ -187,6 +202,15 @@ impl OnlineBeatTracker {
         }
     }
 
+    /// Bytes the tracker holds for its history (the frame features and periods of the last
+    /// [`HISTORY_S`] and a second, the beats given out within it): bounded, however long the
+    /// input.
+    pub fn heap_bytes(&self) -> usize {
+        self.recent.heap_bytes()
+            + self.recent_period.len() * std::mem::size_of::<f64>()
+            + self.given.len() * std::mem::size_of::<(usize, f64)>()
+    }
+
     /// Seconds of input pushed so far.
     pub fn time_s(&self) -> f64 {
         self.samples_seen as f64 / f64::from(self.sample_rate)
@@ -276,8 +300,24 @@ impl OnlineBeatTracker {
             self.switch_to(found);
             return;
         };
-        if (found / current).ln().abs() <= REFINE_SPAN.ln() {
+        let level = self.level.unwrap_or(current);
+        if (found / level).ln().abs() <= REFINE_SPAN.ln() {
             self.level = Some(found);
+            self.challenger = None;
+            return;
+        }
+        // The level followed stays while the window's analysis scores it nearly as well as
+        // the one it chose (a window of 8 s can tip either way where a song has two plausible
+        // levels; the whole song would not).
+        let score_near = |period_frames: f64| {
+            track
+                .candidates
+                .iter()
+                .filter(|c| (c.0 * self.frame_rate / period_frames).ln().abs() < 0.05)
+                .map(|c| c.1)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        if score_near(current) >= score_near(found) - KEEP_MARGIN {
             self.challenger = None;
             return;
         }
@@ -314,6 +354,11 @@ impl OnlineBeatTracker {
         if onset.len() < 4 || onset.iter().all(|&v| v <= 0.0) {
             return;
         }
+        // A stretch without onsets (a quiet bar, a break) says nothing of the period, and its
+        // edges make the autocorrelation peak where no beat is: the period is kept.
+        if longest_run(&onset, |v| v < QUIET_ONSET) as f64 > QUIET_PERIODS * current {
+            return;
+        }
         let max_lag_s = 2.0 * REFINE_SPAN * level / self.frame_rate + 0.1;
         let tempogram = Tempogram::new(&onset, self.frame_rate, max_lag_s);
         let Some(row) = tempogram.rows.last() else {
@@ -323,15 +368,28 @@ impl OnlineBeatTracker {
             return;
         }
         let steps = (REFINE_SPAN.ln() / GRID_STEP.ln()).round() as i32;
-        let score = |p: f64| beats::periodicity(row, p) - PERIOD_MOVE_COST * (p / current).ln().abs();
+        let score = |p: f64| {
+            beats::periodicity(row, p)
+                - PERIOD_MOVE_COST * (p / current).ln().abs()
+                - LEVEL_PULL * (p / level).ln().abs()
+        };
         let best = (-steps..=steps)
             .map(|k| level * GRID_STEP.powi(k))
             .max_by(|&a, &b| score(a).total_cmp(&score(b)))
             .unwrap_or(current);
         self.period = Some(best);
-        if let Some(newest) = self.recent_period.back_mut() {
-            *newest = best;
-        }
+        // A jump (a change of tempo, not a drift) was heard over the last seconds already:
+        // those frames are tracked at the new period too, so that the beats since the change
+        // find their phase at once rather than bend to it over several beats.
+        let since = if (best / current).ln().abs() > JUMP.ln() {
+            frames_in(JUMP_HEARD_S, self.frame_rate)
+        } else {
+            1
+        };
+        let n = self.recent_period.len();
+        self.recent_period
+            .range_mut(n.saturating_sub(since)..)
+            .for_each(|p| *p = best);
     }
 
     /// Runs the dynamic programme over the last [`TRACK_WINDOW_S`] and gives out the beats of
@@ -389,4 +447,14 @@ impl OnlineBeatTracker {
 /// Frames in `seconds` at `frame_rate` (at least 1).
 fn frames_in(seconds: f64, frame_rate: f64) -> usize {
     ((seconds * frame_rate).round() as usize).max(1)
+}
+
+/// The length of the longest run of consecutive `values` that are `quiet`.
+fn longest_run(values: &[f32], quiet: impl Fn(f32) -> bool) -> usize {
+    let (mut longest, mut run) = (0, 0);
+    for &v in values {
+        run = if quiet(v) { run + 1 } else { 0 };
+        longest = longest.max(run);
+    }
+    longest
 }
