@@ -2,10 +2,12 @@
 //! bound is 0.3 s on the 2-core CI machine), stage by stage, on a synthetic pop-like song (a
 //! backbeat at 104 bpm with bass and chords) and, when the shared data is there, on
 //! `DANCE_W_3` (204 s, decoded once before timing); with the librosa-style tracker
-//! (`beat_track_librosa`) beside it as the baseline.
+//! (`beat_track_librosa`) beside it as the baseline. `online_tracker` is the live tracker
+//! ([`OnlineBeatTracker`]) fed the song in blocks of 512 samples (23 ms, an audio callback's):
+//! its time over the song's length is its share of real time.
 
 use audio_features::rhythm::frames::frame_features;
-use audio_features::rhythm::{analyse_frames, analyse_rhythm};
+use audio_features::rhythm::{OnlineBeatTracker, analyse_frames, analyse_rhythm};
 use audio_features::synthetic::{Groove, SongSpec, synthesize};
 use audio_features::{DecodeOptions, beat_track_librosa, load_mono};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -50,6 +52,16 @@ fn rhythm(c: &mut Criterion) {
         let duration = samples.len() as f64 / f64::from(SR);
         group.bench_function("beats_and_bars", |b| {
             b.iter(|| analyse_frames(black_box(frames.clone()), duration))
+        });
+        group.bench_function("online_tracker", |b| {
+            b.iter(|| {
+                let mut tracker = OnlineBeatTracker::new(SR);
+                let mut beats = 0;
+                for block in black_box(&samples).chunks(512) {
+                    beats += tracker.push(block).len();
+                }
+                beats
+            })
         });
         group.bench_function("baseline_librosa_beat_track", |b| {
             b.iter(|| beat_track_librosa(black_box(&samples), SR))

@@ -444,6 +444,39 @@ mod tests {
     }
 
     #[test]
+    fn frames_taken_as_they_come_are_those_of_one_pass() {
+        let sr = 22_050;
+        let signal: Vec<f32> = (0..sr * 3)
+            .map(|n| (n as f32 * 0.017).sin() * (n % 3_000) as f32 / 3_000.0)
+            .collect();
+        let whole = frame_features(&signal, sr);
+        let mut analyser = FrameAnalyser::new(sr);
+        let mut taken = FrameFeatures {
+            frame_rate: whole.frame_rate,
+            ..FrameFeatures::default()
+        };
+        for chunk in signal.chunks(1_000) {
+            analyser.push(chunk);
+            let frames = analyser.take_frames();
+            for t in 0..frames.len() {
+                taken.push_frame_of(&frames, t);
+            }
+            assert_eq!(analyser.frames(), taken.len());
+        }
+        // `finish` gives the frames past the end that were not taken.
+        let rest = analyser.finish();
+        for t in 0..rest.len() {
+            taken.push_frame_of(&rest, t);
+        }
+        assert_eq!(taken, whole);
+        let tail = taken.registers_tail(10);
+        assert_eq!(tail.low, whole.low[whole.len() - 10..]);
+        assert!(tail.chroma.is_empty());
+        taken.drop_front(taken.len() - 5);
+        assert_eq!(taken.mid, whole.mid[whole.len() - 5..]);
+    }
+
+    #[test]
     fn two_threads_give_the_frames_of_one_pass() {
         let sr = 22_050;
         // Long enough for two parts, loudest late (the second part's peak comes from the first

@@ -38,10 +38,10 @@
 //! assert!(next > tracker.time_s() && next <= tracker.time_s() + 0.5 + 1e-9);
 //! ```
 //!
-//! The constants were set on the synthetic cases `backbeat-100bpm`, `four-on-the-floor-124bpm`,
-//! `waltz-90bpm` (and their tempo change and quiet-bar forms) and on the shared songs
-//! `DANCE_C_2`, `DANCE_W_1`; `tests/online_beats.rs` checks them on other tempi and grooves and
-//! on every shared and real-music song.
+//! The constants were set on synthetic cases (backbeat, four-on-the-floor and waltz at 80 to
+//! 160 bpm, their tempo-change and quiet-bar forms) and on the shared songs `DANCE_C_2`,
+//! `DANCE_R_4` and `DANCE_W_1`; `tests/online_beats.rs` checks them on other tempi, grooves
+//! and seeds, on the other shared songs and on real music that was not looked at before.
 
 use super::analyse_frames;
 use super::beats::{self, Tempogram};
@@ -250,7 +250,11 @@ impl OnlineBeatTracker {
             self.recent.drop_front(drop);
             self.recent_period.drain(..drop);
             self.first_frame += drop;
-            while self.given.front().is_some_and(|&(f, _)| f < self.first_frame) {
+            while self
+                .given
+                .front()
+                .is_some_and(|&(f, _)| f < self.first_frame)
+            {
                 self.given.pop_front();
             }
         }
@@ -407,7 +411,13 @@ impl OnlineBeatTracker {
         let periods: Vec<f64> = self
             .recent_period
             .range(start..)
-            .map(|&p| if p > 0.0 { p } else { self.period.unwrap_or(1.0) })
+            .map(|&p| {
+                if p > 0.0 {
+                    p
+                } else {
+                    self.period.unwrap_or(1.0)
+                }
+            })
             .collect();
         let path = beats::best_path(&onset, &periods, beats::TIGHTNESS);
         self.path_end = path.last().map(|&f| f + offset);
