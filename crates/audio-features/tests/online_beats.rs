@@ -135,12 +135,21 @@ fn locks_on_a_steady_song_within_four_beats() {
             .map(|(b, _)| *b)
             .collect();
         let live_lock = locked_from(&song, &live);
+        let mut delays: Vec<f64> = beats
+            .iter()
+            .zip(&given_at)
+            .filter(|(b, _)| **b >= 5.0)
+            .map(|(b, at)| at - b)
+            .collect();
+        delays.sort_by(f64::total_cmp);
+        let delay = delays.get(delays.len() / 2).copied().unwrap_or(f64::NAN);
         eprintln!(
-            "{:32} locked from beat {:?}, live from beat {:?}, tempo {:.1} bpm, confidence \
-             {:.2}{}",
+            "{:32} locked from beat {:?}, live from beat {:?}, given out {:.0} ms after they \
+             sound, tempo {:.1} bpm, confidence {:.2}{}",
             spec.name(),
             locked.map(|l| l.0),
             live_lock.map(|l| l.0),
+            1000.0 * delay,
             tracker.tempo_bpm(),
             tracker.confidence(),
             tuned_mark(&spec)
