@@ -61,6 +61,8 @@ const WARM_UP_LEVEL_EVERY_S: f64 = 0.5;
 /// but for the first level read (one is enough then: in two seconds a slow song has only
 /// three beats, and its double tempo is often read instead).
 pub const OCTAVE_CONFIRMATIONS: usize = 2;
+/// Analyses in a row that a level in another relation (3:2, 4:3) to the one followed must win.
+pub const OTHER_CONFIRMATIONS: usize = 4;
 /// A level an octave away from the one followed challenges it only when the window's analysis
 /// scores it this much better (in the units of the offline level score).
 const KEEP_MARGIN: f64 = 0.3;
@@ -300,12 +302,14 @@ impl OnlineBeatTracker {
         self.misses = 0;
         self.confidence = track.pulse_clarity.clamp(0.0, 1.0);
         let found = 60.0 * self.frame_rate / track.tempo_bpm;
-        let Some(current) = self.period else {
+        let Some(level) = self.level else {
             self.switch_to(found);
             return;
         };
-        let level = self.level.unwrap_or(current);
-        if (found / level).ln().abs() <= REFINE_SPAN.ln() {
+        // A drift: the level follows at once. Anything more is measured against the level, not
+        // the period: the period can wander, a few per cent at a time, onto a rhythm's figure
+        // that the window's analysis then confirms.
+        if (found / level).ln().abs() <= JUMP.ln() {
             self.level = Some(found);
             self.challenger = None;
             return;
@@ -321,15 +325,24 @@ impl OnlineBeatTracker {
                 .map(|c| c.1)
                 .fold(f64::NEG_INFINITY, f64::max)
         };
-        if score_near(current) >= score_near(found) - KEEP_MARGIN {
+        if score_near(level) >= score_near(found) - KEEP_MARGIN {
             self.challenger = None;
             return;
         }
         let wins = match self.challenger {
-            Some((level, wins)) if (found / level).ln().abs() < 0.05 => wins + 1,
+            Some((challenger, wins)) if (found / challenger).ln().abs() < 0.05 => wins + 1,
             _ => 1,
         };
-        if wins >= OCTAVE_CONFIRMATIONS || self.provisional {
+        // Octaves (2:1, 4:1) are the usual ambiguity of a beat level, settled by the bars; a
+        // 3:2 or 4:3 reading is usually a rhythm's figure (a rumba's 3 + 3 + 2) and needs more,
+        // and so does a change of tempo (the period follows it meanwhile).
+        let octaves = (found / level).log2();
+        let needed = if (octaves - octaves.round()).abs() < 0.07 {
+            OCTAVE_CONFIRMATIONS
+        } else {
+            OTHER_CONFIRMATIONS
+        };
+        if wins >= needed || self.provisional {
             self.switch_to(found);
         } else {
             self.challenger = Some((found, wins));
@@ -381,11 +394,12 @@ impl OnlineBeatTracker {
             .map(|k| level * GRID_STEP.powi(k))
             .max_by(|&a, &b| score(a).total_cmp(&score(b)))
             .unwrap_or(current);
+        let jump = (best / current).ln().abs() > JUMP.ln();
         self.period = Some(best);
         // A jump (a change of tempo, not a drift) was heard over the last seconds already:
         // those frames are tracked at the new period too, so that the beats since the change
         // find their phase at once rather than bend to it over several beats.
-        let since = if (best / current).ln().abs() > JUMP.ln() {
+        let since = if jump {
             frames_in(JUMP_HEARD_S, self.frame_rate)
         } else {
             1
