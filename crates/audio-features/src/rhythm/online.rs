@@ -9,10 +9,12 @@
 //! - every [`LEVEL_EVERY_S`] the window is analysed by [`super::analyse_frames`]: the beat
 //!   level (which octave of the tempo a listener counts, judged with the bars as offline) and
 //!   how clearly the music pulses. A level an octave away from the one followed must win
-//!   [`OCTAVE_CONFIRMATIONS`] analyses in a row before the tracker switches to it;
+//!   [`OCTAVE_CONFIRMATIONS`] analyses in a row, and clearly, before the tracker switches to
+//!   it; one in another relation (3:2, 4:3: often a rhythm's figure) [`OTHER_CONFIRMATIONS`];
 //! - every [`REFINE_EVERY_S`] the period is refined within [`REFINE_SPAN`] of the level, on the
-//!   autocorrelation of the last [`LOCAL_WINDOW_S`] seconds of the onset function, with a small
-//!   cost for moving: so a change of tempo is followed in a few seconds, not a window;
+//!   autocorrelation of the last [`LOCAL_WINDOW_S`] seconds of the onset function, with small
+//!   costs for moving and for leaving the level: so a change of tempo is followed in a few
+//!   beats, not a window (a jump also re-times the frames since the change);
 //! - at every frame, Ellis's dynamic programme ([`super::beats`]) runs over the last
 //!   [`TRACK_WINDOW_S`] seconds with the period each frame had when it came, the beats already
 //!   given out weighted up (the phase stays locked unless the music clearly moves it); the
