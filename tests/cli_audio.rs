@@ -190,6 +190,50 @@ fn beats_of_a_click_track_give_its_tempo_and_clicks() {
     }
 }
 
+/// `choreo beats --online`: a synthetic backbeat whose tempo is known, fed block by block. The
+/// beats are the song's (70 ms), agree with the offline ones, and none is given out before it
+/// sounded (a live tracker cannot hear ahead).
+#[test]
+fn online_beats_of_a_backbeat_are_its_beats_decided_after_they_sound() {
+    use audio_features::synthetic::{Groove, SongSpec, synthesize};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("backbeat.wav");
+    let song = synthesize(&SongSpec::steady(Groove::Backbeat, 112.0, 20.0), 22_050);
+    write_wav(&path, song.sample_rate, 1, &song.samples);
+    let output = choreo(&["beats", path.to_str().unwrap(), "--online", "--json"]);
+    assert_success(&output);
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let times = |key: &str| -> Vec<f64> {
+        json[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t.as_f64().unwrap())
+            .collect()
+    };
+    let (beats, decided_at) = (times("beat_times"), times("decided_at"));
+    assert_eq!(beats.len(), decided_at.len());
+    assert!(beats.len() >= 30, "{} beats", beats.len());
+    for (beat, at) in beats.iter().zip(&decided_at) {
+        assert!(at >= beat, "the beat at {beat} s was given out at {at} s");
+    }
+    let from_fifth = &beats[4..];
+    let true_beats = &song.beats;
+    for beat in from_fifth {
+        let nearest = true_beats
+            .iter()
+            .map(|t| (t - beat).abs())
+            .fold(f64::MAX, f64::min);
+        assert!(
+            nearest <= 0.07,
+            "beat at {beat} s is {nearest} s from a true one"
+        );
+    }
+    let tempo = json["tempo_bpm"].as_f64().unwrap();
+    assert!((tempo - 112.0).abs() < 4.0, "tempo {tempo}");
+    assert!(json["agreement_f"].as_f64().unwrap() >= 0.8, "{json}");
+}
+
 #[test]
 fn features_of_a_missing_file_exit_1_naming_the_file() {
     let dir = tempfile::tempdir().unwrap();

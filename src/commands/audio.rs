@@ -1,7 +1,9 @@
 //! `choreo features`, `choreo stretch`, `choreo beats`: the music side (crate `audio-features`).
 
 use anyhow::{Context, Result, bail};
-use choreo_model::audio_features::rhythm::analyse_file;
+use choreo_model::audio_features::rhythm::{
+    ANALYSIS_SAMPLE_RATE, OnlineBeatTracker, analyse_file, analyse_rhythm,
+};
 use choreo_model::audio_features::scores::{f_measure, trimmed};
 use choreo_model::audio_features::{
     Audio, DecodeOptions, DecodeReport, FeatureConfig, MAX_DURATION_SECONDS, MAX_HOP_LENGTH,
@@ -96,6 +98,13 @@ pub struct BeatsArgs {
     /// How many seconds the plot shows (0: the whole song).
     #[arg(long, default_value_t = 20.0, requires = "plot")]
     duration: f64,
+    /// Track the beats as a live input would give them: the song fed to the online tracker in
+    /// blocks of 512 samples (at 22.05 kHz, faster than real time), each beat printed with
+    /// the time it was decided at and the tempo then, and their agreement with the offline
+    /// beats (F-measure, 70 ms, after the first 4 beats). With --json: {"beat_times",
+    /// "decided_at", "tempo_bpm", "offline_beat_times", "agreement_f"}.
+    #[arg(long, conflicts_with_all = ["plot", "reference"])]
+    online: bool,
     #[command(flatten)]
     decode: DecodeArgs,
 }
@@ -234,6 +243,9 @@ pub fn beats(args: BeatsArgs) -> Result<()> {
             args.duration
         );
     }
+    if args.online {
+        return online_beats(&args);
+    }
     let reference = args.reference.as_deref().map(read_reference).transpose()?;
     let bar = spinner(format!("listening to {}", args.audio.display()));
     let result = analyse_file(&args.audio, &args.decode.options());
@@ -308,6 +320,67 @@ pub fn beats(args: BeatsArgs) -> Result<()> {
                 "{time:.3}{}",
                 if is_downbeat { " downbeat" } else { "" }
             )?;
+        }
+    }
+    Ok(())
+}
+
+/// Samples per block fed to the online tracker by `beats --online` (23 ms at 22.05 kHz, a
+/// sound card's usual period).
+const ONLINE_BLOCK: usize = 512;
+
+/// `choreo beats --online`: the song through [`OnlineBeatTracker`] block by block, beside the
+/// offline analysis of the same samples.
+fn online_beats(args: &BeatsArgs) -> Result<()> {
+    let bar = spinner(format!("listening to {}", args.audio.display()));
+    let loaded = load_mono(
+        &args.audio,
+        Some(ANALYSIS_SAMPLE_RATE),
+        &args.decode.options(),
+    );
+    bar.finish_and_clear();
+    let (audio, report) = loaded?;
+    print_warnings(&report);
+    let mut tracker = OnlineBeatTracker::new(audio.sample_rate);
+    let mut beats = Vec::new();
+    let mut decided_at = Vec::new();
+    let mut tempo_at = Vec::new();
+    for block in audio.samples.chunks(ONLINE_BLOCK) {
+        for beat in tracker.push(block) {
+            beats.push(beat);
+            decided_at.push(tracker.time_s());
+            tempo_at.push(tracker.tempo_bpm());
+        }
+    }
+    let offline = analyse_rhythm(&audio.samples, audio.sample_rate).rhythm;
+    // The tracker needs a few beats to lock: those are not scored (issue 25's measure).
+    let from_s = offline.beats.get(4).copied().unwrap_or(0.0);
+    let agreement = f_measure(
+        &trimmed(&offline.beats, from_s),
+        &trimmed(&beats, from_s),
+        0.07,
+    );
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let json = serde_json::json!({
+            "beat_times": beats,
+            "decided_at": decided_at,
+            "tempo_bpm": tracker.tempo_bpm(),
+            "offline_beat_times": offline.beats,
+            "agreement_f": agreement,
+        });
+        writeln!(out, "{json}")?;
+    } else {
+        writeln!(
+            out,
+            "online: {} beats, tempo {:.2} BPM at the end; against the offline beats F {:.3} \
+             (70 ms, from the 5th beat)",
+            beats.len(),
+            tracker.tempo_bpm(),
+            agreement
+        )?;
+        for ((beat, at), tempo) in beats.iter().zip(&decided_at).zip(&tempo_at) {
+            writeln!(out, "{beat:.3} (decided at {at:.3} s, {tempo:.1} BPM)")?;
         }
     }
     Ok(())
