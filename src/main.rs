@@ -33,6 +33,9 @@ enum Command {
     Train(commands::model::TrainArgs),
     /// Dance to a song: write a BVH file (with the built-in model unless --model is given).
     Dance(commands::model::DanceArgs),
+    /// Dance to music as it comes: the online beat tracker and the live dancer, frames given
+    /// out as they are made (today from a file fed as if it played: --simulate).
+    Live(commands::live::LiveArgs),
     /// Put a BVH dance on another skeleton (a Mixamo, CMU, Rigify, SMPL or any rig).
     Retarget(commands::retarget::RetargetArgs),
     /// Score both generators and the controls on a data set with the field's dance metrics
@@ -56,6 +59,7 @@ fn main() -> ExitCode {
         Command::Dataset(command) => commands::dataset::run(command),
         Command::Train(args) => commands::model::train(args),
         Command::Dance(args) => commands::model::dance(args),
+        Command::Live(args) => commands::live::run(args),
         Command::Retarget(args) => commands::retarget::run(args),
         Command::Eval(args) => commands::model::eval(args),
     };

@@ -4,6 +4,7 @@ pub mod audio;
 pub mod bvh;
 pub mod dataset;
 pub mod direct;
+pub mod live;
 pub mod model;
 pub mod render;
 pub mod retarget;

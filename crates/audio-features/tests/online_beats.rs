@@ -479,29 +479,9 @@ fn online_and_offline_beats_agree_on_real_music() {
     assert!(median(&rows) >= 0.8, "median F {:.3} < 0.8", median(&rows));
 }
 
+/// `items.map(work)` on both cores, results in item order (the workspace's one parallel map).
 fn in_two_threads<T: Sync, R: Send>(items: &[T], work: impl Fn(&T) -> R + Sync) -> Vec<R> {
-    let mut indexed: Vec<(usize, R)> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..2)
-            .map(|worker| {
-                let work = &work;
-                scope.spawn(move || {
-                    items
-                        .iter()
-                        .enumerate()
-                        .skip(worker)
-                        .step_by(2)
-                        .map(|(i, item)| (i, work(item)))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|w| w.join().expect("a worker"))
-            .collect()
-    });
-    indexed.sort_by_key(|(i, _)| *i);
-    indexed.into_iter().map(|(_, r)| r).collect()
+    parallel::parallel_map(items, 2, work)
 }
 
 /// Silence gives no beat, no tempo, no prediction and no confidence; nor does an empty input.

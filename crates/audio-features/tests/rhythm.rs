@@ -345,29 +345,9 @@ fn reference_folder(test: &str, folder: &Path) -> Option<PathBuf> {
     Some(references)
 }
 
+/// `items.map(work)` on both cores, results in item order (the workspace's one parallel map).
 fn in_two_threads<T: Sync, R: Send>(items: &[T], work: impl Fn(&T) -> R + Sync) -> Vec<R> {
-    let mut indexed: Vec<(usize, R)> = std::thread::scope(|scope| {
-        let workers: Vec<_> = (0..2)
-            .map(|worker| {
-                let work = &work;
-                scope.spawn(move || {
-                    items
-                        .iter()
-                        .enumerate()
-                        .skip(worker)
-                        .step_by(2)
-                        .map(|(i, item)| (i, work(item)))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|w| w.join().expect("a worker"))
-            .collect()
-    });
-    indexed.sort_by_key(|(i, _)| *i);
-    indexed.into_iter().map(|(_, r)| r).collect()
+    parallel::parallel_map(items, 2, work)
 }
 
 /// Silence, one click, white noise, half a second of music: no beats (or the few there are)

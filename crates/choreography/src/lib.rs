@@ -41,6 +41,7 @@ mod feet;
 mod graph;
 mod keys;
 mod library;
+pub mod live;
 mod matching;
 mod music;
 mod npy;

@@ -734,7 +734,7 @@ fn best(mut states: Vec<State>, width: usize) -> Vec<State> {
 }
 
 /// A uniform number in `[0, 1)` from a seed and two indices (SplitMix64 of their mix).
-fn uniform(seed: u64, a: u64, b: u64) -> f64 {
+pub(crate) fn uniform(seed: u64, a: u64, b: u64) -> f64 {
     let mut x =
         seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
     x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -746,14 +746,14 @@ fn uniform(seed: u64, a: u64, b: u64) -> f64 {
 
 /// Where a unit is placed on the floor: its rotation about +Y and its start.
 #[derive(Clone, Copy)]
-struct Placement {
-    align: DQuat,
-    source_start: DVec3,
-    world_start: DVec3,
+pub(crate) struct Placement {
+    pub(crate) align: DQuat,
+    pub(crate) source_start: DVec3,
+    pub(crate) world_start: DVec3,
 }
 
 impl Placement {
-    fn apply(&self, pose: &Pose) -> (Vec<DQuat>, DVec3) {
+    pub(crate) fn apply(&self, pose: &Pose) -> (Vec<DQuat>, DVec3) {
         let mut rotations = pose.rotations.clone();
         rotations[0] = self.align * rotations[0];
         let offset = self.align
@@ -944,12 +944,33 @@ fn lock_feet_of(library: &Library, rotations: &mut [Vec<DQuat>], roots: &[DVec3]
 
 /// How much of a join's offset remains `elapsed` seconds after it: 1 at the join, 0 after
 /// `duration`, smooth (zero slope) at both ends.
-fn fade_weight(elapsed: f64, duration: f64) -> f64 {
+pub(crate) fn fade_weight(elapsed: f64, duration: f64) -> f64 {
     if duration <= 0.0 || elapsed >= duration || !elapsed.is_finite() {
         return 0.0;
     }
     let x = (elapsed / duration).clamp(0.0, 1.0);
     1.0 - x * x * (3.0 - 2.0 * x)
+}
+
+/// One frame's BVH channel values (as [`to_bvh`] writes them): for a dance given out frame by
+/// frame.
+pub(crate) fn frame_values(
+    library: &Library,
+    rotations: Vec<DQuat>,
+    root: DVec3,
+    fps: f64,
+) -> Result<Vec<f64>> {
+    Ok(frame_bvh(library, rotations, root, fps)?.motion.values)
+}
+
+/// A BVH of one frame, as [`to_bvh`] writes a dance.
+pub(crate) fn frame_bvh(
+    library: &Library,
+    rotations: Vec<DQuat>,
+    root: DVec3,
+    fps: f64,
+) -> Result<Bvh> {
+    to_bvh(library, vec![rotations], &[root], fps)
 }
 
 /// The BVH of the frames: the library's skeleton, rotations in [`ROTATION_ORDER`], the root's

@@ -61,17 +61,7 @@ fn the_dance_nods_on_the_new_songs_beats_and_travels() {
     // The head is upright on the beats: kinematic beats (speed minima of the nod are at its
     // extremes, so look at the nod angle itself) sit on the song's beats.
     let world = motion.world_positions();
-    let head_end = world.point_count() - 1;
-    let lean: Vec<f64> = (0..world.frame_count)
-        .map(|f| {
-            let d = world.position(f, head_end) - world.position(f, 1);
-            d.z.hypot(d.x).atan2(d.y)
-        })
-        .collect();
-    let upright: Vec<f64> = (1..lean.len() - 1)
-        .filter(|&f| lean[f] < lean[f - 1] && lean[f] <= lean[f + 1] && lean[f] < UPRIGHT)
-        .map(|f| f as f64 / 26.0)
-        .collect();
+    let upright = upright_times(motion);
     let beats: Vec<f64> = song
         .beats
         .iter()
@@ -326,4 +316,84 @@ fn a_library_learnt_from_analysed_pairs_is_the_trained_library() {
     let learnt = Library::learn(&analysed, &GraphOptions::default()).unwrap();
     assert_eq!(learnt.to_files().unwrap(), trained.to_files().unwrap());
     assert!(Library::learn(&[], &GraphOptions::default()).is_err());
+}
+
+/// The live dancer fed a beat grid as a tracker would give it (after each 23-ms block, the
+/// next beat and the period): it nods on the given beats, also after the tempo changes from
+/// 0.55 to 0.45 s a beat, and a prediction that moves mid-beat is followed. Its frames are
+/// whole BVH frames of its skeleton, one per 1/26 s heard.
+#[test]
+fn the_live_dance_nods_on_the_beats_it_is_given() {
+    use choreography::live::LiveDance;
+    let library = library();
+    let metre = library.units[0].beats_per_bar;
+    let mut live = LiveDance::new(&library, metre, 3, 26.0).unwrap();
+    // Beats every 0.55 s until 15.4 s, then every 0.45 s; until 1 s no tempo is known.
+    let mut beats = vec![0.0];
+    while *beats.last().unwrap() < 30.0 {
+        let last = *beats.last().unwrap();
+        beats.push(last + if last < 15.3 { 0.55 } else { 0.45 });
+    }
+    let block = 512.0 / 22_050.0;
+    let mut values = Vec::new();
+    let mut heard: f64 = 0.0;
+    while heard < 30.0 {
+        heard += block;
+        let next = beats.iter().copied().find(|&b| b > heard);
+        let period = if heard < 15.4 { 0.55 } else { 0.45 };
+        let known = heard >= 1.0;
+        // Between 20 and 20.2 s the tracker wavers: its prediction is 60 ms late.
+        let next = next.map(|b| {
+            if (20.0..20.2).contains(&heard) {
+                b + 0.06
+            } else {
+                b
+            }
+        });
+        for frame in live
+            .frames_until(heard, next.filter(|_| known), known.then_some(period))
+            .unwrap()
+        {
+            values.extend(frame);
+        }
+    }
+    let mut motion = live.skeleton().unwrap();
+    assert_eq!(live.frame_count(), (heard * 26.0).floor() as usize + 1);
+    motion.motion.values = values;
+    assert_eq!(motion.motion.frame_count(), live.frame_count());
+    assert!(motion.motion.values.iter().all(|v| v.is_finite()));
+    let upright = upright_times(&motion);
+    let scored: Vec<f64> = beats
+        .iter()
+        .copied()
+        .filter(|&b| b > 2.0 && b < 29.5)
+        .collect();
+    let near = scored
+        .iter()
+        .filter(|&&b| upright.iter().any(|&u| (u - b).abs() < 0.06))
+        .count();
+    assert!(
+        near as f64 >= 0.85 * scored.len() as f64,
+        "{near} of {} beats have the head upright within 60 ms",
+        scored.len()
+    );
+    // After the change too: the faster beats are nodded on within two bars.
+    let after: Vec<f64> = scored
+        .iter()
+        .copied()
+        .filter(|&b| b > 15.4 + 8.0 * 0.45)
+        .collect();
+    let near_after = after
+        .iter()
+        .filter(|&&b| upright.iter().any(|&u| (u - b).abs() < 0.06))
+        .count();
+    assert!(
+        near_after as f64 >= 0.85 * after.len() as f64,
+        "{near_after} of {}",
+        after.len()
+    );
+    // It travels, as the walkers do.
+    let world = motion.world_positions();
+    let walked = (world.position(world.frame_count - 1, 0) - world.position(0, 0)).length();
+    assert!(walked > 100.0, "walked {walked}");
 }

@@ -1,0 +1,476 @@
+//! Dancing while the music plays (issue 25): the next motion unit is chosen while the current
+//! one plays, time-warped onto the beat the tracker predicts, and re-timed in flight when the
+//! prediction moves. The same library, transitions, placement on the floor and blends as the
+//! offline dance; what the offline dance has and this has not (yet): the beam search over the
+//! whole song with the music match, the smoothing, the foot lock, and bars that start on the
+//! music's downbeats (the online tracker gives beats, not bars).
+//!
+//! The caller owns the clock: after each block of audio it calls [`LiveDance::frames_until`]
+//! with the time heard so far and the tracker's prediction of the next beat, and gets the
+//! frames up to that time.
+//!
+//! ```no_run
+//! use choreography::live::LiveDance;
+//! # fn library() -> choreography::Library { unimplemented!() }
+//! # fn run() -> choreography::Result<()> {
+//! # let library = library();
+//! let mut dance = LiveDance::new(&library, 4, 0, 26.0)?;
+//! // 2 s heard, the tracker says 120 bpm and the next beat at 2.2 s:
+//! let frames = dance.frames_until(2.0, Some(2.2), Some(0.5))?;
+//! # Ok(()) }
+//! ```
+
+use rotations::{DQuat, DVec3, slerp};
+
+use crate::clip::yaw_rotation;
+use crate::error::{ChoreographyError, Result};
+use crate::library::Library;
+use crate::synth::{Placement, fade_weight, frame_values, uniform};
+
+/// Seconds over which a jump's pose difference fades out (the offline default).
+const BLEND_S: f64 = 0.3;
+/// Most bars of one training dance copied in a row (the offline default).
+const MAX_COPY_BARS: usize = 4;
+/// Chance of continuing the current dance where the graph allows it: about half the beats
+/// continue, as in the offline dances of the built-in model.
+const CONTINUE_CHANCE: f64 = 0.5;
+/// Of a unit's jumps, the nearest this many are the candidates.
+const NEAREST_JUMPS: usize = 6;
+/// A jump goes to a unit whose own length is within this factor of the beat it is danced on,
+/// where the graph offers one.
+const TEMPO_REACH: f64 = 1.2;
+/// Recent units not danced again (a repeated unit reads as a stutter).
+const RECENT: usize = 16;
+/// A unit is re-timed only when the prediction of its end moved by this much, seconds: the
+/// tracker's prediction wobbles by a frame or two from block to block, and following every
+/// wobble changes the motion's speed every block (the dance shakes).
+const RETIME_AT_LEAST_S: f64 = 0.04;
+/// A predicted beat is the current unit's end when it lies within this share of a period of
+/// it; farther, it is another beat.
+const RETIME_REACH: f64 = 0.5;
+
+/// The unit being danced, and when.
+struct Current {
+    unit: usize,
+    placement: Placement,
+    /// World heading at its start, radians about +Y.
+    heading: f64,
+    /// Song time it started at.
+    start_s: f64,
+    /// Song time it ends at: the predicted beat.
+    end_s: f64,
+    /// Where it was last re-timed: from `(anchor_s, anchor_phase)` the phase runs linearly to
+    /// 1 at `end_s`.
+    anchor_s: f64,
+    anchor_phase: f64,
+}
+
+impl Current {
+    fn phase(&self, t: f64) -> f64 {
+        let span = (self.end_s - self.anchor_s).max(1e-6);
+        (self.anchor_phase + (1.0 - self.anchor_phase) * (t - self.anchor_s) / span).clamp(0.0, 1.0)
+    }
+}
+
+/// A dance made as the music comes: see the module documentation.
+pub struct LiveDance<'a> {
+    library: &'a Library,
+    metre: usize,
+    seed: u64,
+    fps: f64,
+    /// Frames given out so far.
+    frames: usize,
+    current: Option<Current>,
+    /// Steps danced so far (each unit is one).
+    steps: u64,
+    /// Natural-successor steps in a row.
+    run: usize,
+    recent: std::collections::VecDeque<usize>,
+    /// The blend of the last jump: per-joint offsets and the root height's, from `blend_start`.
+    offsets: Vec<DQuat>,
+    height_offset: f64,
+    blend_start: f64,
+    /// The median length of the library's units of the metre, seconds: the beat the dancers
+    /// danced to.
+    unit_period_s: f64,
+    /// The median speed (motion descriptor 0) of the library's units of the metre: the dance
+    /// starts on a unit at least this lively.
+    median_speed: f32,
+    /// The 75th percentile of the units' travel (root displacement) of the metre, per second:
+    /// jumps go to units that travel no more where the graph offers one. Without it a dance
+    /// that travels keeps travelling (a travelling end is nearest to travelling starts) and
+    /// crosses the floor at twice the dancers' speed.
+    travel_cap: f64,
+    /// Song seconds a unit is danced in now (the heard beat times `beats_per_unit`).
+    period_s: f64,
+    /// Song beats per unit (½, 1 or 2): the octave of the heard beat nearest the units' own,
+    /// as the offline dance counts a song at its dance tempo.
+    beats_per_unit: f64,
+}
+
+impl<'a> LiveDance<'a> {
+    /// A live dance in `metre` beats a bar (the library's units of that metre), `seed` for its
+    /// choices, at `fps` frames a second.
+    ///
+    /// # Errors
+    /// A library without units of that metre, or an `fps` that is not positive.
+    pub fn new(library: &'a Library, metre: usize, seed: u64, fps: f64) -> Result<LiveDance<'a>> {
+        if !(fps.is_finite() && fps > 0.0) {
+            return Err(ChoreographyError::Option {
+                name: "fps",
+                value: fps.to_string(),
+                expected: "a positive number",
+            });
+        }
+        if !library.units.iter().any(|u| u.beats_per_bar == metre)
+            || library.graph.edges.len() != library.units.len()
+        {
+            return Err(ChoreographyError::NoData(format!(
+                "the library has no units in {metre} beats a bar"
+            )));
+        }
+        let mut periods: Vec<f64> = library
+            .units
+            .iter()
+            .filter(|u| u.beats_per_bar == metre)
+            .map(|u| u.end_s - u.start_s)
+            .collect();
+        periods.sort_by(f64::total_cmp);
+        let unit_period_s = periods[periods.len() / 2];
+        let mut speeds: Vec<f32> = library
+            .units
+            .iter()
+            .filter(|u| u.beats_per_bar == metre)
+            .map(|u| u.motion[0])
+            .collect();
+        speeds.sort_by(f32::total_cmp);
+        let median_speed = speeds[speeds.len() / 2];
+        let mut travels: Vec<f64> = library
+            .units
+            .iter()
+            .filter(|u| u.beats_per_bar == metre)
+            .map(travel_rate)
+            .collect();
+        travels.sort_by(f64::total_cmp);
+        let travel_cap = travels[travels.len() * 3 / 4];
+        Ok(LiveDance {
+            unit_period_s,
+            median_speed,
+            travel_cap,
+            period_s: unit_period_s,
+            beats_per_unit: 1.0,
+            library,
+            metre,
+            seed,
+            fps,
+            frames: 0,
+            current: None,
+            steps: 0,
+            run: 0,
+            recent: std::collections::VecDeque::new(),
+            offsets: vec![DQuat::IDENTITY; library.clips[0].joints],
+            height_offset: 0.0,
+            blend_start: f64::NEG_INFINITY,
+        })
+    }
+
+    /// Frames per second.
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+
+    /// The skeleton the frames are written for (the library's, rotations in
+    /// [`crate::ROTATION_ORDER`]), with no frames: the header of a BVH stream.
+    ///
+    /// # Errors
+    /// A library whose skeleton cannot carry its rotations.
+    pub fn skeleton(&self) -> Result<bvh::Bvh> {
+        let rest = vec![DQuat::IDENTITY; self.library.clips[0].joints];
+        let mut bvh = crate::synth::frame_bvh(self.library, rest, DVec3::ZERO, self.fps)?;
+        bvh.motion.values.clear();
+        Ok(bvh)
+    }
+
+    /// Units danced so far, the first included (0 before the first frame).
+    pub fn units_danced(&self) -> u64 {
+        self.steps + u64::from(self.current.is_some())
+    }
+
+    /// Frames given out so far.
+    pub fn frame_count(&self) -> usize {
+        self.frames
+    }
+
+    /// The frames (BVH channel values of the library's skeleton, root position included) from
+    /// the last one given out up to song time `heard_s`. `next_beat_s` and `period_s` are the
+    /// tracker's prediction of the next beat and its beat period; without them (no tempo
+    /// heard yet) the dancer holds its first pose.
+    ///
+    /// # Errors
+    /// A pose that cannot be written as BVH channels (a library that does not fit its
+    /// skeleton).
+    pub fn frames_until(
+        &mut self,
+        heard_s: f64,
+        next_beat_s: Option<f64>,
+        period_s: Option<f64>,
+    ) -> Result<Vec<Vec<f64>>> {
+        let heard_period = period_s.filter(|p| p.is_finite() && *p > 0.05);
+        if let Some(heard) = heard_period {
+            self.beats_per_unit = octave(heard, self.unit_period_s, self.beats_per_unit);
+        }
+        // The grid the units land on: every beat, every other one, or every half.
+        let period = heard_period.map(|p| p * self.beats_per_unit);
+        if let Some(period) = period {
+            self.period_s = period;
+        }
+        let next_beat = next_beat_s.filter(|b| b.is_finite());
+        if let (Some(current), Some(beat), Some(period)) =
+            (self.current.as_mut(), next_beat, period)
+        {
+            retime(current, heard_s, beat, period);
+        }
+        let mut out = Vec::new();
+        while (self.frames as f64) / self.fps <= heard_s {
+            let t = self.frames as f64 / self.fps;
+            if self.current.is_none() {
+                self.start(t, next_beat, period);
+            }
+            while let (Some(current), Some(period)) = (&self.current, period) {
+                if t < current.end_s {
+                    break;
+                }
+                let start = current.end_s;
+                // The grid point a period on, where the tracker's prediction puts it.
+                let end = next_beat
+                    .map(|b| b + ((start + period - b) / period).round() * period)
+                    .filter(|e| (e - (start + period)).abs() < RETIME_REACH * period)
+                    .unwrap_or(start + period);
+                self.step(start, end);
+            }
+            out.push(self.render(t)?);
+            self.frames += 1;
+        }
+        Ok(out)
+    }
+
+    /// Starts the dance at `t` on a downbeat unit chosen by the seed: a lively one with ways
+    /// on where there is one, else any unit of the metre (`new` checked there is one).
+    fn start(&mut self, t: f64, next_beat: Option<f64>, period: Option<f64>) {
+        let of_metre = |u: &usize| self.library.units[*u].beats_per_bar == self.metre;
+        let mut candidates: Vec<usize> = (0..self.library.units.len())
+            .filter(of_metre)
+            .filter(|&u| {
+                let unit = &self.library.units[u];
+                unit.bar_position == 0
+                    && unit.motion[0] >= self.median_speed
+                    && travel_rate(unit) <= self.travel_cap
+                    && self.library.graph.edges[u].len() > 1
+            })
+            .collect();
+        if candidates.is_empty() {
+            candidates = (0..self.library.units.len()).filter(of_metre).collect();
+        }
+        let pick = (uniform(self.seed, 0, 0) * candidates.len() as f64) as usize;
+        let unit = candidates[pick.min(candidates.len() - 1)];
+        let u = &self.library.units[unit];
+        let clip = &self.library.clips[u.clip];
+        let first = clip.sample(u.start_s);
+        let placement = Placement {
+            align: DQuat::IDENTITY,
+            source_start: first.root,
+            world_start: DVec3::new(first.root.x, 0.0, first.root.z),
+        };
+        // Until a tempo is heard the unit does not move on: its end lies far ahead.
+        let end = match (next_beat, period) {
+            (Some(beat), Some(period)) if beat > t + RETIME_REACH * period => beat,
+            (_, Some(period)) => t + period,
+            _ => f64::INFINITY,
+        };
+        self.current = Some(Current {
+            unit,
+            placement,
+            heading: first.yaw,
+            start_s: t,
+            end_s: end,
+            anchor_s: t,
+            anchor_phase: 0.0,
+        });
+        self.recent.push_back(unit);
+    }
+
+    /// Moves on to the next unit, danced from `start` to `end`.
+    fn step(&mut self, start: f64, end: f64) {
+        let Some(current) = self.current.take() else {
+            return;
+        };
+        let library = self.library;
+        let before = &library.units[current.unit];
+        let next = self.choose(current.unit);
+        self.steps += 1;
+        let unit = &library.units[next];
+        let clip = &library.clips[unit.clip];
+        // Placed where the previous unit ended, facing where it faced.
+        let previous_end = library.clips[before.clip].sample(before.end_s);
+        let (_, end_root) = current.placement.apply(&previous_end);
+        let previous_start = library.clips[before.clip].sample(before.start_s);
+        let heading = current.heading + (previous_end.yaw - previous_start.yaw);
+        let first = clip.sample(unit.start_s);
+        let placement = Placement {
+            align: yaw_rotation(heading - first.yaw),
+            source_start: first.root,
+            world_start: end_root,
+        };
+        if before.next == Some(next) {
+            self.run += 1;
+        } else {
+            self.run = 0;
+            // The jump: the previous unit's last pose as shown against the new first pose,
+            // faded out over BLEND_S (as the offline render does).
+            let (end_rotations, end_root) = current.placement.apply(&previous_end);
+            let fade = fade_weight(start - self.blend_start, BLEND_S);
+            let shown: Vec<DQuat> = end_rotations
+                .iter()
+                .zip(&self.offsets)
+                .map(|(q, o)| slerp(DQuat::IDENTITY, *o, fade) * *q)
+                .collect();
+            let shown_height = end_root.y + self.height_offset * fade;
+            let (start_rotations, start_root) = placement.apply(&first);
+            self.offsets = shown
+                .iter()
+                .zip(&start_rotations)
+                .map(|(a, b)| (*a * b.inverse()).normalize())
+                .collect();
+            self.height_offset = shown_height - start_root.y;
+            self.blend_start = start;
+        }
+        self.recent.push_back(next);
+        if self.recent.len() > RECENT {
+            self.recent.pop_front();
+        }
+        self.current = Some(Current {
+            unit: next,
+            placement,
+            heading,
+            start_s: start,
+            end_s: end,
+            anchor_s: start,
+            anchor_phase: 0.0,
+        });
+    }
+
+    /// The unit after `unit`: its natural successor about half the time (never more than
+    /// [`MAX_COPY_BARS`] bars in a row), else one of its nearest jumps not danced recently,
+    /// among the lively ones where there are any. Nearest alone is a trap: a still unit is near
+    /// every other still unit, and a dance of nearest jumps comes to a standstill (the offline
+    /// search avoids it by the music match and its variation terms).
+    fn choose(&self, unit: usize) -> usize {
+        let library = self.library;
+        let edges = &library.graph.edges[unit];
+        let in_tempo = |to: usize| {
+            let u = &library.units[to];
+            ((u.end_s - u.start_s) / self.period_s).ln().abs() < TEMPO_REACH.ln()
+        };
+        let natural = library.units[unit].next;
+        let may_continue =
+            natural.is_some_and(in_tempo) && self.run + 1 < MAX_COPY_BARS * self.metre;
+        let roll = uniform(self.seed, self.steps, 1);
+        if may_continue && roll < CONTINUE_CHANCE {
+            return natural.expect("checked");
+        }
+        let fresh: Vec<usize> = edges
+            .iter()
+            .map(|e| e.to)
+            .filter(|&to| Some(to) != natural && !self.recent.contains(&to))
+            .collect();
+        // Units of about the beat they are danced on: a unit of a slower dance warped onto a
+        // fast beat moves unnaturally fast (the offline search weighs the same by tempo).
+        let fitting: Vec<usize> = fresh
+            .iter()
+            .copied()
+            .filter(|&to| in_tempo(to) && travel_rate(&library.units[to]) <= self.travel_cap)
+            .collect();
+        let jumps: Vec<usize> = if fitting.is_empty() { fresh } else { fitting }
+            .into_iter()
+            .take(NEAREST_JUMPS)
+            .collect();
+        if jumps.is_empty() {
+            // Every jump was danced lately (a corner of the graph with few ways out): continue
+            // if the dance goes on, else the jump danced longest ago, so that the dance does
+            // not circle among the same few units.
+            if let Some(natural) = natural.filter(|n| !self.recent.contains(n)) {
+                return natural;
+            }
+            let last_danced = |to: usize| self.recent.iter().rposition(|&r| r == to);
+            return edges
+                .iter()
+                .map(|e| e.to)
+                .min_by_key(|&to| last_danced(to))
+                .unwrap_or(unit);
+        }
+        let pick = (uniform(self.seed, self.steps, 2) * jumps.len() as f64) as usize;
+        jumps[pick.min(jumps.len() - 1)]
+    }
+
+    /// The frame at song time `t`: the current unit at its phase, placed and blended.
+    fn render(&self, t: f64) -> Result<Vec<f64>> {
+        let current = self.current.as_ref().expect("started before rendering");
+        let unit = &self.library.units[current.unit];
+        let clip = &self.library.clips[unit.clip];
+        let source_time = unit.start_s + current.phase(t) * (unit.end_s - unit.start_s);
+        let (mut pose, mut root) = current.placement.apply(&clip.sample(source_time));
+        let fade = fade_weight(t - self.blend_start, BLEND_S);
+        if fade > 0.0 {
+            for (q, o) in pose.iter_mut().zip(&self.offsets) {
+                *q = slerp(DQuat::IDENTITY, *o, fade) * *q;
+            }
+            root.y += self.height_offset * fade;
+        }
+        frame_values(self.library, pose, root, self.fps)
+    }
+}
+
+/// How fast a unit's root travels over the floor, units a second.
+fn travel_rate(unit: &crate::units::Unit) -> f64 {
+    let [x, z] = unit.displacement;
+    (x * x + z * z).sqrt() / (unit.end_s - unit.start_s).max(1e-6)
+}
+
+/// Song beats per unit: of ½, 1 and 2, the one whose grid (`heard` seconds a beat times it)
+/// is nearest the units' own period, `unit_period` (in ratio); the current choice `now` is
+/// kept unless another is clearly nearer (a third of an octave), so that a tempo near the
+/// middle does not flap between two.
+fn octave(heard: f64, unit_period: f64, now: f64) -> f64 {
+    let distance = |m: f64| (heard * m / unit_period).ln().abs();
+    let best = [0.5, 1.0, 2.0]
+        .into_iter()
+        .min_by(|a, b| distance(*a).total_cmp(&distance(*b)))
+        .expect("three choices");
+    if distance(best) + std::f64::consts::LN_2 / 3.0 < distance(now) {
+        best
+    } else {
+        now
+    }
+}
+
+/// Moves the end of `current` to the point of the beat grid (the predicted `beat` plus whole
+/// `period`s) nearest it, when that lies within [`RETIME_REACH`] of a period and still ahead of
+/// `now`: the phase reached at `now` is kept, and the rest of the unit runs faster or slower to
+/// land on the grid.
+fn retime(current: &mut Current, now: f64, beat: f64, period: f64) {
+    if !current.end_s.is_finite() {
+        // The first unit, started before any tempo: from now on it keeps time.
+        current.end_s = if beat > now { beat } else { now + period };
+        current.anchor_s = now.max(current.start_s);
+        return;
+    }
+    let beat = beat + ((current.end_s - beat) / period).round() * period;
+    let moved = (beat - current.end_s).abs();
+    if beat <= now || moved > RETIME_REACH * period || moved < RETIME_AT_LEAST_S {
+        return;
+    }
+    let phase = current.phase(now.max(current.anchor_s));
+    current.anchor_s = now.max(current.anchor_s);
+    current.anchor_phase = phase;
+    current.end_s = beat;
+}
