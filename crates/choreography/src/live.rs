@@ -1,9 +1,10 @@
 //! Dancing while the music plays (issue 25): the next motion unit is chosen while the current
 //! one plays, time-warped onto the beat the tracker predicts, and re-timed in flight when the
 //! prediction moves. The same library, transitions, placement on the floor and blends as the
-//! offline dance; what the offline dance has and this has not (yet): the beam search over the
-//! whole song with the music match, the smoothing, the foot lock, and bars that start on the
-//! music's downbeats (the online tracker gives beats, not bars).
+//! offline dance, and a causal smoothing in place of its centred one ([`SMOOTHING`]); what the
+//! offline dance has and this has not (yet): the beam search over the whole song with the music
+//! match, the foot lock, and bars that start on the music's downbeats (the online tracker gives
+//! beats, not bars).
 //!
 //! The caller owns the clock: after each block of audio it calls [`LiveDance::frames_until`]
 //! with the time heard so far and the tracker's prediction of the next beat, and gets the
@@ -36,6 +37,11 @@ const MAX_COPY_BARS: usize = 4;
 const CONTINUE_CHANCE: f64 = 0.5;
 /// Of a unit's jumps, the nearest this many are the candidates.
 const NEAREST_JUMPS: usize = 6;
+/// How far each frame moves from the last one shown toward its pose (1: no smoothing). It
+/// lags the motion by `(1 - SMOOTHING) / SMOOTHING` frames (1.5, 58 ms; see
+/// [`LiveDance::smoothing_lag_s`]). Timing the units that much before the beats, to make it
+/// up, made the validation dances worse (tried: speed 0.78x, spread 0.66x).
+pub const SMOOTHING: f64 = 0.4;
 /// A jump goes to a unit whose own length is within this factor of the beat it is danced on,
 /// where the graph offers one.
 const TEMPO_REACH: f64 = 1.2;
@@ -101,6 +107,8 @@ pub struct LiveDance<'a> {
     /// that travels keeps travelling (a travelling end is nearest to travelling starts) and
     /// crosses the floor at twice the dancers' speed.
     travel_cap: f64,
+    /// The last frame given out, as rotations and root: what the next one is smoothed from.
+    shown: Option<(Vec<DQuat>, DVec3)>,
     /// Song seconds a unit is danced in now (the heard beat times `beats_per_unit`).
     period_s: f64,
     /// Song beats per unit (½, 1 or 2): the octave of the heard beat nearest the units' own,
@@ -158,6 +166,7 @@ impl<'a> LiveDance<'a> {
             median_speed,
             travel_cap,
             period_s: unit_period_s,
+            shown: None,
             beats_per_unit: 1.0,
             library,
             metre,
@@ -177,6 +186,11 @@ impl<'a> LiveDance<'a> {
     /// Frames per second.
     pub fn fps(&self) -> f64 {
         self.fps
+    }
+
+    /// Seconds the shown motion lags the computed one (the causal smoothing's delay).
+    pub fn smoothing_lag_s(&self) -> f64 {
+        (1.0 - SMOOTHING) / SMOOTHING / self.fps
     }
 
     /// The skeleton the frames are written for (the library's, rotations in
@@ -413,7 +427,7 @@ impl<'a> LiveDance<'a> {
     }
 
     /// The frame at song time `t`: the current unit at its phase, placed and blended.
-    fn render(&self, t: f64) -> Result<Vec<f64>> {
+    fn render(&mut self, t: f64) -> Result<Vec<f64>> {
         let current = self.current.as_ref().expect("started before rendering");
         let unit = &self.library.units[current.unit];
         let clip = &self.library.clips[unit.clip];
@@ -426,6 +440,16 @@ impl<'a> LiveDance<'a> {
             }
             root.y += self.height_offset * fade;
         }
+        // Smoothed causally (each frame a step of SMOOTHING from the last one shown toward the
+        // new pose): the offline dance's Gaussian smoothing looks a frame ahead, which a live
+        // dance cannot without a frame's latency.
+        if let Some((last_pose, last_root)) = &self.shown {
+            for (q, last) in pose.iter_mut().zip(last_pose) {
+                *q = slerp(*last, *q, SMOOTHING);
+            }
+            root = *last_root + (root - *last_root) * SMOOTHING;
+        }
+        self.shown = Some((pose.clone(), root));
         frame_values(self.library, pose, root, self.fps)
     }
 }

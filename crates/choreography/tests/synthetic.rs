@@ -201,6 +201,11 @@ fn bad_options_and_songs_are_refused() {
 
 /// Times at which the nodding head is upright (its lean has a local minimum near 0).
 fn upright_times(motion: &Bvh) -> Vec<f64> {
+    upright_times_below(motion, UPRIGHT)
+}
+
+/// [`upright_times`] with another threshold of the lean, radians.
+fn upright_times_below(motion: &Bvh, upright: f64) -> Vec<f64> {
     let world = motion.world_positions();
     let head_end = world.point_count() - 1;
     let lean: Vec<f64> = (0..world.frame_count)
@@ -210,7 +215,7 @@ fn upright_times(motion: &Bvh) -> Vec<f64> {
         })
         .collect();
     (1..lean.len() - 1)
-        .filter(|&f| lean[f] < lean[f - 1] && lean[f] <= lean[f + 1] && lean[f] < UPRIGHT)
+        .filter(|&f| lean[f] < lean[f - 1] && lean[f] <= lean[f + 1] && lean[f] < upright)
         .map(|f| f as f64 / motion.motion.fps())
         .collect()
 }
@@ -362,7 +367,15 @@ fn the_live_dance_nods_on_the_beats_it_is_given() {
     motion.motion.values = values;
     assert_eq!(motion.motion.frame_count(), live.frame_count());
     assert!(motion.motion.values.iter().all(|v| v.is_finite()));
-    let upright = upright_times(&motion);
+    // The shown motion lags the computed one by the smoothing's delay (documented, 58 ms),
+    // and the smoothing rounds the nod's sharp turn at upright (a looser upright than the
+    // offline dance's).
+    let lag = live.smoothing_lag_s();
+    assert!(lag > 0.0 && lag < 0.07, "{lag}");
+    let upright: Vec<f64> = upright_times_below(&motion, 1.5 * UPRIGHT)
+        .iter()
+        .map(|u| u - lag)
+        .collect();
     let scored: Vec<f64> = beats
         .iter()
         .copied()
