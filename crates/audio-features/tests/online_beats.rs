@@ -426,24 +426,9 @@ fn median(rows: &[(String, f64)]) -> f64 {
 #[test]
 fn online_and_offline_beats_agree_on_the_shared_songs() {
     let test = "online_and_offline_beats_agree_on_the_shared_songs";
-    let Some(data) = test_support::shared_data(test) else {
+    let Some(songs) = test_support::songs::all_songs(test) else {
         return;
     };
-    let folder = data.join("dance-with-melody");
-    let Ok(entries) = std::fs::read_dir(&folder) else {
-        test_support::skip(test, &format!("no {}", folder.display()));
-        return;
-    };
-    let mut songs: Vec<(String, PathBuf)> = entries
-        .filter_map(Result::ok)
-        .filter_map(|entry| {
-            let name = entry.file_name().into_string().ok()?;
-            let audio = entry.path().join("audio.mp3");
-            (name.starts_with("DANCE_") && audio.is_file()).then_some((name, audio))
-        })
-        .collect();
-    songs.sort();
-    assert!(!songs.is_empty(), "no songs in {}", folder.display());
     let rows = agreement_on(&songs);
     let held_out: Vec<(String, f64)> = rows
         .iter()

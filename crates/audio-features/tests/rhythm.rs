@@ -157,24 +157,9 @@ fn the_synthetic_set_is_counted_as_it_was_made() {
 #[test]
 fn shared_songs_waltzes_are_triple_and_the_others_are_in_four() {
     let test = "shared_songs_waltzes_are_triple_and_the_others_are_in_four";
-    let Some(data) = test_support::shared_data(test) else {
+    let Some(songs) = test_support::songs::all_songs(test) else {
         return;
     };
-    let folder = data.join("dance-with-melody");
-    let Ok(entries) = std::fs::read_dir(&folder) else {
-        test_support::skip(test, &format!("no {}", folder.display()));
-        return;
-    };
-    let mut songs: Vec<(String, PathBuf)> = entries
-        .filter_map(Result::ok)
-        .filter_map(|entry| {
-            let name = entry.file_name().into_string().ok()?;
-            let audio = entry.path().join("audio.mp3");
-            (name.starts_with("DANCE_") && audio.is_file()).then_some((name, audio))
-        })
-        .collect();
-    songs.sort();
-    assert!(!songs.is_empty(), "no songs in {}", folder.display());
     let rows = in_two_threads(&songs, |(name, path)| {
         let (audio, _) = load_mono(path, Some(SR), &DecodeOptions::default())
             .unwrap_or_else(|e| panic!("{name}: {e}"));

@@ -16,6 +16,28 @@ pub fn song(name: &str) -> Option<PathBuf> {
     )
 }
 
+/// Every song of the shared Dance-with-Melody folder, `(DANCE_*, audio.mp3)` sorted by name,
+/// or `None` (skipped, a failure under `CI=true`) without the shared data.
+///
+/// # Panics
+/// When the folder is there but holds no song.
+pub fn all_songs(test: &str) -> Option<Vec<(String, PathBuf)>> {
+    let folder = crate::shared_path(test, "dance-with-melody")?;
+    let entries =
+        std::fs::read_dir(&folder).unwrap_or_else(|error| panic!("{}: {error}", folder.display()));
+    let mut songs: Vec<(String, PathBuf)> = entries
+        .filter_map(Result::ok)
+        .filter_map(|entry| {
+            let name = entry.file_name().into_string().ok()?;
+            let audio = entry.path().join("audio.mp3");
+            (name.starts_with("DANCE_") && audio.is_file()).then_some((name, audio))
+        })
+        .collect();
+    songs.sort();
+    assert!(!songs.is_empty(), "no songs in {}", folder.display());
+    Some(songs)
+}
+
 /// The folder below `tmp` (the test's `CARGO_TARGET_TMPDIR`) where
 /// `scripts/librosa_reference.py` wrote its values for [`SONGS`], running it once per test
 /// process (and not again while the script and songs are unchanged).
