@@ -67,10 +67,28 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
             // One line: the error and its causes, never a backtrace or a panic message.
-            eprintln!("error: {error:#}");
+            eprintln!("error: {}", one_line(error.as_ref()));
             ExitCode::FAILURE
         }
     }
+}
+
+/// `error` and its causes on one line, `: ` between them. Most errors name their cause in their
+/// own message as well as returning it as their `source` (a wrapping error shows the wrapped
+/// one's message, `path: cause` shows the cause), so a cause whose message is already in the
+/// line is not repeated.
+fn one_line(error: &(dyn std::error::Error + 'static)) -> String {
+    let mut line = error.to_string();
+    let mut cause = error.source();
+    while let Some(error) = cause {
+        let message = error.to_string();
+        if !line.contains(&message) {
+            line.push_str(": ");
+            line.push_str(&message);
+        }
+        cause = error.source();
+    }
+    line
 }
 
 /// `choreo bvh info f.bvh | head` should end quietly, as other Unix tools do, instead of

@@ -1,7 +1,18 @@
-//! The facade's one error type: the thesis network's errors, mapped variant by variant so that
-//! a caller matches one enum whichever generator failed, and the choreography and metric errors.
+//! The facade's one error type. The errors of the crates below are wrapped, not copied: each is
+//! the [`source`](std::error::Error::source) of its `ModelError`, with its own causes below it,
+//! so a caller can walk from the facade down to the file and line that failed, and [`kind`]
+//! answers from the wrapped error itself.
+//!
+//! [`kind`]: ModelError::kind
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use audio_features::AudioError;
+use choreo_evaluation::EvalError;
+use choreography::ChoreographyError;
+use dataset::DatasetError;
+use render::RenderError;
+use thesis_lstm::ThesisError;
 
 /// Everything that can go wrong while building, training, saving, loading or running a model.
 #[derive(Debug, thiserror::Error)]
@@ -15,43 +26,6 @@ pub enum ModelError {
         /// The operating-system error.
         source: std::io::Error,
     },
-    /// A text file of a model directory (TOML or JSON) is malformed.
-    #[error("{path}: {source}")]
-    Format {
-        /// The file concerned.
-        path: PathBuf,
-        /// The parser's error (with line and column) or the rule the file broke.
-        source: thesis_lstm::FormatError,
-    },
-    /// A burnpack weights or optimizer file could not be saved or applied.
-    #[error("{path}: {source}")]
-    Weights {
-        /// The file concerned.
-        path: PathBuf,
-        /// What burn said (missing tensors, shape mismatch, ...), or what the weights hold.
-        source: thesis_lstm::error::WeightsError,
-    },
-    /// A plot (the loss curve of a model directory, a plot of the evaluation report) could
-    /// not be drawn.
-    #[error("{path}: {source}")]
-    Plot {
-        /// The picture concerned.
-        path: PathBuf,
-        /// What the plot said (the renderer's error, for the plots drawn through it).
-        source: Box<dyn std::error::Error + Send + Sync>,
-    },
-    /// The files of a model directory do not belong together.
-    #[error("{path}: {what} does not match: expected {expected}, found {found}")]
-    Mismatch {
-        /// The model directory or file concerned.
-        path: PathBuf,
-        /// What was compared, e.g. "feature dimension of normaliser.json".
-        what: String,
-        /// The value the configuration requires.
-        expected: String,
-        /// The value found.
-        found: String,
-    },
     /// A model directory holds no trained model yet.
     #[error("{path}: no model here ({reason})")]
     NoModel {
@@ -60,38 +34,27 @@ pub enum ModelError {
         /// Why it holds none.
         reason: String,
     },
-    /// `choreo eval --generated`: the folder holds no dance that could be scored.
-    #[error("{path}: no generated dance could be scored ({reasons})")]
-    NothingScored {
-        /// The folder of generated dances.
-        path: PathBuf,
-        /// Why, for the first songs.
-        reasons: String,
-    },
-    /// An array handed to the crate has the wrong length or shape.
-    #[error("{what}: expected {expected}, found {found}")]
-    Shape {
-        /// The argument concerned.
-        what: String,
-        /// The shape or length expected.
-        expected: String,
-        /// The shape or length found.
-        found: String,
-    },
     /// A configuration value is out of its range.
     #[error("invalid configuration: {0}")]
     InvalidConfig(String),
     /// Training needs at least one sequence.
     #[error("no training data: {0}")]
     NoData(String),
+    /// The thesis network's (its model directory's files, its training, its skeleton): the
+    /// error names the file.
+    #[error("{0}")]
+    Thesis(#[from] thesis_lstm::ThesisError),
+    /// The evaluation's (`choreo eval`, the report, the loss curve).
+    #[error("{0}")]
+    Evaluation(#[from] choreo_evaluation::EvalError),
     /// A data set could not be opened or loaded (the error names the file).
-    #[error(transparent)]
+    #[error("{0}")]
     Dataset(#[from] dataset::DatasetError),
     /// A song could not be decoded or its features computed (the error names the file).
-    #[error(transparent)]
+    #[error("{0}")]
     Audio(#[from] audio_features::AudioError),
     /// The choreography generator failed (the error names the file or option).
-    #[error(transparent)]
+    #[error("{0}")]
     Choreography(#[from] choreography::ChoreographyError),
     /// The song `path` could not be danced to by the choreography generator.
     #[error("{path}: {source}")]
@@ -102,37 +65,25 @@ pub enum ModelError {
         source: choreography::ChoreographyError,
     },
     /// A dance metric could not be computed (a joint it needs is missing, ...).
-    #[error(transparent)]
+    #[error("{0}")]
     Metrics(#[from] ::metrics::MetricsError),
     /// A BVH skeleton or motion file could not be read or written (the error names the file
     /// and, for its text, the line).
-    #[error(transparent)]
+    #[error("{0}")]
     Bvh(#[from] bvh::BvhError),
-    /// The skeleton of a model directory (its `skeleton.bvh`) could not be read or written:
-    /// a model file, not the caller's BVH (the error names the file and the line).
-    #[error(transparent)]
-    Skeleton(bvh::BvhError),
-    /// Motion built in memory (a generated dance, the mean pose) is not a valid BVH.
-    #[error("building {what}: {source}")]
-    BuildMotion {
-        /// What was being built, e.g. "the dance for song.mp3".
-        what: String,
-        /// What the `bvh` crate said.
-        source: bvh::EditError,
-    },
     /// Motion handed to the `bvh` crate's editing functions (re-exported here) was refused.
-    #[error(transparent)]
+    #[error("{0}")]
     Edit(#[from] bvh::EditError),
     /// A dance could not be put on a character's skeleton (the error names the skeleton, the
     /// joint and the problem).
-    #[error(transparent)]
+    #[error("{0}")]
     Retarget(#[from] retarget::RetargetError),
     /// A picture, GIF, video or player page could not be made (the `render` crate, re-exported
     /// here).
-    #[error(transparent)]
+    #[error("{0}")]
     Render(#[from] render::RenderError),
     /// Motion could not be written as glTF (the `gltf` module; the error names the file).
-    #[error(transparent)]
+    #[error("{0}")]
     Gltf(#[from] gltf_export::GltfError),
 }
 
@@ -161,55 +112,26 @@ pub enum ErrorKind {
     Render,
 }
 
-/// A glTF export's error: a scale out of range or a file name that is not glTF is the
-/// caller's argument; anything else is about the motion or its file, like a BVH write's.
-fn gltf_kind(error: &gltf_export::GltfError) -> ErrorKind {
-    use gltf_export::GltfError as G;
-    match error {
-        G::File { error, .. } => gltf_kind(error),
-        G::Scale(_) | G::Extension { .. } => ErrorKind::InvalidArgument,
-        _ => ErrorKind::Bvh,
-    }
-}
-
 impl ModelError {
     /// What the error is about; with [`missing_path`](Self::missing_path), all a binding needs
     /// to choose its exception.
     pub fn kind(&self) -> ErrorKind {
-        use dataset::DatasetError as D;
-        use render::RenderError as R;
         match self {
-            ModelError::Bvh(_) | ModelError::Dataset(D::Bvh(_)) => ErrorKind::Bvh,
-            ModelError::Audio(error)
-            | ModelError::Dataset(D::Audio { source: error, .. })
-            | ModelError::Render(R::Decode(error)) => audio_kind(error),
-            ModelError::Dataset(_) => ErrorKind::Dataset,
-            ModelError::Shape { .. } | ModelError::Mismatch { .. } => ErrorKind::ModelInput,
+            ModelError::Io { .. } | ModelError::NoModel { .. } | ModelError::NoData(_) => {
+                ErrorKind::Model
+            }
             ModelError::InvalidConfig(_) | ModelError::Edit(_) | ModelError::Retarget(_) => {
                 ErrorKind::InvalidArgument
             }
-            // A direction the generator cannot dance (an unknown style, an energy out of
-            // range, a floor area or key pose that cannot be danced) is the caller's argument.
-            ModelError::Choreography(source) | ModelError::Song { source, .. }
-                if matches!(
-                    source,
-                    choreography::ChoreographyError::Style(_)
-                        | choreography::ChoreographyError::StyleMetre { .. }
-                        | choreography::ChoreographyError::Option { .. }
-                        | choreography::ChoreographyError::Direction { .. }
-                ) =>
-            {
-                ErrorKind::InvalidArgument
+            ModelError::Thesis(error) => thesis_kind(error),
+            ModelError::Evaluation(error) => evaluation_kind(error),
+            ModelError::Dataset(error) => dataset_kind(error),
+            ModelError::Audio(error) => audio_kind(error),
+            ModelError::Choreography(error) | ModelError::Song { source: error, .. } => {
+                choreography_kind(error)
             }
-            ModelError::Render(
-                R::ImageSize { .. }
-                | R::FrameRate(_)
-                | R::SheetSize { .. }
-                | R::SegmentRange { .. },
-            ) => ErrorKind::InvalidArgument,
-            // The song a video or player page is made with.
-            ModelError::Render(R::Audio(_) | R::Io { .. }) => ErrorKind::Audio,
-            ModelError::Render(_) => ErrorKind::Render,
+            ModelError::Bvh(_) => ErrorKind::Bvh,
+            ModelError::Render(error) => render_kind(error),
             ModelError::Gltf(error) => gltf_kind(error),
             _ => ErrorKind::Model,
         }
@@ -217,41 +139,30 @@ impl ModelError {
 
     /// The file or directory that does not exist, when that is the error: what a binding
     /// reports as "file not found".
-    pub fn missing_path(&self) -> Option<&std::path::Path> {
-        use audio_features::AudioError as A;
-        use dataset::DatasetError as D;
-        use render::RenderError as R;
-        let not_found = |source: &std::io::Error| source.kind() == std::io::ErrorKind::NotFound;
+    pub fn missing_path(&self) -> Option<&Path> {
         match self {
-            ModelError::Io { path, source }
-            | ModelError::Dataset(D::Io { path, source })
-            | ModelError::Render(R::Io { path, source })
-                if not_found(source) =>
-            {
-                Some(path)
-            }
+            ModelError::Io { path, source } => not_found(path, source),
             ModelError::NoModel { path, .. } => Some(path),
-            ModelError::Gltf(gltf_export::GltfError::Io { path, error }) if not_found(error) => {
-                Some(path)
-            }
-            ModelError::Audio(A::NotFound { path })
-            | ModelError::Dataset(D::Audio {
-                source: A::NotFound { path },
-                ..
-            })
-            | ModelError::Render(R::Decode(A::NotFound { path })) => Some(path),
-            _ => self
-                .bvh_error()
-                .filter(|error| matches!(error.kind(), bvh::BvhErrorKind::Io(io) if not_found(io)))
-                .and_then(bvh::BvhError::path),
+            ModelError::Thesis(error) => thesis_missing(error),
+            ModelError::Evaluation(error) => evaluation_missing(error),
+            ModelError::Dataset(error) => dataset_missing(error),
+            ModelError::Audio(error) => audio_missing(error),
+            ModelError::Render(error) => render_missing(error),
+            ModelError::Gltf(gltf_export::GltfError::Io { path, error }) => not_found(path, error),
+            ModelError::Bvh(error) => bvh_missing(error),
+            _ => None,
         }
     }
 
-    /// The BVH error inside, with its file and line, when the error is about a BVH file.
+    /// The BVH error inside, with its file and line, when the error is about a BVH file (the
+    /// caller's, a data set's or a model directory's skeleton).
     pub fn bvh_error(&self) -> Option<&bvh::BvhError> {
         match self {
-            ModelError::Bvh(error) | ModelError::Skeleton(error) => Some(error),
-            ModelError::Dataset(dataset::DatasetError::Bvh(error)) => Some(error),
+            ModelError::Bvh(error) => Some(error),
+            ModelError::Thesis(error) => thesis_bvh(error),
+            ModelError::Evaluation(EvalError::Thesis(error)) => thesis_bvh(error),
+            ModelError::Dataset(DatasetError::Bvh(error))
+            | ModelError::Evaluation(EvalError::Dataset(DatasetError::Bvh(error))) => Some(error),
             _ => None,
         }
     }
@@ -264,80 +175,153 @@ impl ModelError {
     }
 }
 
-impl From<thesis_lstm::ThesisError> for ModelError {
-    fn from(error: thesis_lstm::ThesisError) -> Self {
-        use thesis_lstm::ThesisError as T;
-        match error {
-            T::Io { path, source } => ModelError::Io { path, source },
-            T::Format { path, source } => ModelError::Format { path, source },
-            T::Weights { path, source } => ModelError::Weights { path, source },
-            T::Plot { path, source } => ModelError::Plot { path, source },
-            T::Mismatch {
-                path,
-                what,
-                expected,
-                found,
-            } => ModelError::Mismatch {
-                path,
-                what,
-                expected,
-                found,
-            },
-            T::NoModel { path, reason } => ModelError::NoModel { path, reason },
-            T::Shape {
-                what,
-                expected,
-                found,
-            } => ModelError::Shape {
-                what,
-                expected,
-                found,
-            },
-            T::InvalidConfig(message) => ModelError::InvalidConfig(message),
-            T::NoData(message) => ModelError::NoData(message),
-            T::Dataset(error) => ModelError::Dataset(error),
-            T::Audio(error) => ModelError::Audio(error),
-            // The thesis network's only BVH file is its model directory's skeleton.
-            T::Bvh(error) => ModelError::Skeleton(error),
-            T::BuildMotion { what, source } => ModelError::BuildMotion { what, source },
-            // The thesis error is non-exhaustive: a variant added there without a mapping here
-            // still keeps its message.
-            other => ModelError::InvalidConfig(other.to_string()),
-        }
+/// The crate's result type.
+pub type Result<T> = std::result::Result<T, ModelError>;
+
+// What each wrapped crate's error is about. Each answers from its own variants; an error that
+// wraps another's asks that one.
+
+/// The thesis network's: its model directory's files and training are the model's (its
+/// skeleton too: a model file, not the caller's BVH); arrays or data of another shape are input
+/// that does not fit it.
+fn thesis_kind(error: &ThesisError) -> ErrorKind {
+    match error {
+        ThesisError::Mismatch { .. } | ThesisError::Shape { .. } => ErrorKind::ModelInput,
+        ThesisError::InvalidConfig(_) => ErrorKind::InvalidArgument,
+        ThesisError::Dataset(error) => dataset_kind(error),
+        ThesisError::Audio(error) => audio_kind(error),
+        _ => ErrorKind::Model,
+    }
+}
+
+fn evaluation_kind(error: &EvalError) -> ErrorKind {
+    match error {
+        EvalError::InvalidConfig(_) => ErrorKind::InvalidArgument,
+        EvalError::Thesis(error) => thesis_kind(error),
+        EvalError::Dataset(error) => dataset_kind(error),
+        EvalError::Audio(error) => audio_kind(error),
+        _ => ErrorKind::Model,
+    }
+}
+
+/// A data set's: its BVH files are BVH errors, its songs audio errors.
+fn dataset_kind(error: &DatasetError) -> ErrorKind {
+    match error {
+        DatasetError::Bvh(_) => ErrorKind::Bvh,
+        DatasetError::Audio { source, .. } => audio_kind(source),
+        _ => ErrorKind::Dataset,
     }
 }
 
 /// An audio parameter out of range is the caller's argument; anything else is the song's.
-fn audio_kind(error: &audio_features::AudioError) -> ErrorKind {
+fn audio_kind(error: &AudioError) -> ErrorKind {
     match error {
-        audio_features::AudioError::InvalidParameter { .. } => ErrorKind::InvalidArgument,
+        AudioError::InvalidParameter { .. } => ErrorKind::InvalidArgument,
         _ => ErrorKind::Audio,
     }
 }
 
-/// The crate's result type.
-pub type Result<T> = std::result::Result<T, ModelError>;
+/// A direction the generator cannot dance (an unknown style, an energy out of range, a floor
+/// area or key pose that cannot be danced) is the caller's argument.
+fn choreography_kind(error: &ChoreographyError) -> ErrorKind {
+    match error {
+        ChoreographyError::Style(_)
+        | ChoreographyError::StyleMetre { .. }
+        | ChoreographyError::Option { .. }
+        | ChoreographyError::Direction { .. } => ErrorKind::InvalidArgument,
+        _ => ErrorKind::Model,
+    }
+}
 
-impl From<choreo_evaluation::EvalError> for ModelError {
-    fn from(error: choreo_evaluation::EvalError) -> Self {
-        use choreo_evaluation::EvalError as E;
-        match error {
-            E::Io { path, source } => ModelError::Io { path, source },
-            E::Plot { path, source } => ModelError::Plot {
-                path,
-                source: Box::new(source),
-            },
-            E::NothingScored { path, reasons } => ModelError::NothingScored { path, reasons },
-            E::InvalidConfig(message) => ModelError::InvalidConfig(message),
-            E::NoData(message) => ModelError::NoData(message),
-            E::BuildMotion { what, source } => ModelError::BuildMotion { what, source },
-            E::Thesis(error) => error.into(),
-            E::Dataset(error) => ModelError::Dataset(error),
-            E::Audio(error) => ModelError::Audio(error),
-            E::Metrics(error) => ModelError::Metrics(error),
-            // The evaluation error is non-exhaustive: a variant added there without a mapping
-            // here still keeps its message.
-            other => ModelError::InvalidConfig(other.to_string()),
+/// A size or rate out of range is the caller's argument; the song a video or player page is
+/// made with is audio.
+fn render_kind(error: &RenderError) -> ErrorKind {
+    match error {
+        RenderError::Decode(error) => audio_kind(error),
+        RenderError::ImageSize { .. }
+        | RenderError::FrameRate(_)
+        | RenderError::SheetSize { .. }
+        | RenderError::SegmentRange { .. } => ErrorKind::InvalidArgument,
+        RenderError::Audio(_) | RenderError::WavEncode(_) | RenderError::Io { .. } => {
+            ErrorKind::Audio
         }
+        _ => ErrorKind::Render,
+    }
+}
+
+/// A glTF export's error: a scale out of range or a file name that is not glTF is the
+/// caller's argument; anything else is about the motion or its file, like a BVH write's.
+fn gltf_kind(error: &gltf_export::GltfError) -> ErrorKind {
+    use gltf_export::GltfError as G;
+    match error {
+        G::File { error, .. } => gltf_kind(error),
+        G::Scale(_) | G::Extension { .. } => ErrorKind::InvalidArgument,
+        _ => ErrorKind::Bvh,
+    }
+}
+
+// The file that does not exist, asked of each wrapped crate's error.
+
+fn not_found<'a>(path: &'a Path, source: &std::io::Error) -> Option<&'a Path> {
+    (source.kind() == std::io::ErrorKind::NotFound).then_some(path)
+}
+
+fn thesis_missing(error: &ThesisError) -> Option<&Path> {
+    match error {
+        ThesisError::Io { path, source } => not_found(path, source),
+        ThesisError::NoModel { path, .. } => Some(path),
+        ThesisError::Dataset(error) => dataset_missing(error),
+        ThesisError::Audio(error) => audio_missing(error),
+        ThesisError::Bvh(error) => bvh_missing(error),
+        _ => None,
+    }
+}
+
+fn evaluation_missing(error: &EvalError) -> Option<&Path> {
+    match error {
+        EvalError::Io { path, source } => not_found(path, source),
+        EvalError::Thesis(error) => thesis_missing(error),
+        EvalError::Dataset(error) => dataset_missing(error),
+        EvalError::Audio(error) => audio_missing(error),
+        _ => None,
+    }
+}
+
+fn dataset_missing(error: &DatasetError) -> Option<&Path> {
+    match error {
+        DatasetError::Io { path, source } => not_found(path, source),
+        DatasetError::Audio { source, .. } => audio_missing(source),
+        DatasetError::Bvh(error) => bvh_missing(error),
+        _ => None,
+    }
+}
+
+fn audio_missing(error: &AudioError) -> Option<&Path> {
+    match error {
+        AudioError::NotFound { path } => Some(path),
+        _ => None,
+    }
+}
+
+fn render_missing(error: &RenderError) -> Option<&Path> {
+    match error {
+        RenderError::Io { path, source } => not_found(path, source),
+        RenderError::Decode(error) => audio_missing(error),
+        _ => None,
+    }
+}
+
+fn bvh_missing(error: &bvh::BvhError) -> Option<&Path> {
+    match error.kind() {
+        bvh::BvhErrorKind::Io(io) if io.kind() == std::io::ErrorKind::NotFound => error.path(),
+        _ => None,
+    }
+}
+
+/// The BVH error of the thesis network's: its skeleton, or a data set's BVH file.
+fn thesis_bvh(error: &ThesisError) -> Option<&bvh::BvhError> {
+    match error {
+        ThesisError::Bvh(error) | ThesisError::Dataset(DatasetError::Bvh(error)) => Some(error),
+        _ => None,
     }
 }

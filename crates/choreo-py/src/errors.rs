@@ -1,9 +1,10 @@
 //! Rust errors become Python exceptions, and so does a Rust panic: nothing that happens inside
 //! the core can take the interpreter down.
 //!
-//! Every crate's error converts into the facade's one `ModelError`, which says what it is about
-//! (`kind`) and which file is missing (`missing_path`): [`to_exception`] chooses the class from
-//! those two alone, so that a new error of a crate needs no code here.
+//! Every crate's error converts into the facade's one `ModelError`, which wraps it and says what
+//! it is about (`kind`) and which file is missing (`missing_path`): [`to_exception`] chooses the
+//! class from those two alone, so that a new error of a crate needs no code here, and carries the
+//! error's causes along.
 //!
 //! The exception classes live in `choreo/_errors.py` (Python is where multiple inheritance from
 //! `FileNotFoundError` is natural); this module looks them up when it raises one.
@@ -82,34 +83,59 @@ fn exception(py: Python<'_>, class: Class, message: String, path: Option<&Path>)
 ///
 /// The class follows what the error is about and whether a file is missing; an argument out of
 /// range is Python's own `ValueError`. An error about a BVH file (a data set's or a model
-/// directory's too) keeps its file and line as the `path` and `line` attributes.
+/// directory's too) keeps its file and line as the `path` and `line` attributes. The Rust
+/// error's causes (its `source` chain, outermost first) are the `causes` attribute, a list of
+/// their messages, and the exception's `__cause__` chain, one `ChoreoError` for each, so a
+/// traceback shows them as Python shows its own chained exceptions.
 pub fn to_exception(py: Python<'_>, error: impl Into<ModelError>) -> PyErr {
     let error = error.into();
     let missing = error.missing_path();
     let class = match (error.kind(), missing.is_some()) {
-        (ErrorKind::InvalidArgument, _) => return PyValueError::new_err(error.to_string()),
-        (ErrorKind::Bvh, false) => Class::Bvh,
-        (ErrorKind::Bvh, true) => Class::BvhFileNotFound,
-        (ErrorKind::Audio, false) => Class::Audio,
-        (ErrorKind::Audio, true) => Class::AudioFileNotFound,
-        (ErrorKind::Dataset, false) => Class::Dataset,
-        (ErrorKind::Dataset, true) => Class::DatasetFileNotFound,
-        (ErrorKind::Model, false) => Class::Model,
-        (ErrorKind::Model, true) => Class::ModelFileNotFound,
+        (ErrorKind::InvalidArgument, _) => None,
+        (ErrorKind::Bvh, false) => Some(Class::Bvh),
+        (ErrorKind::Bvh, true) => Some(Class::BvhFileNotFound),
+        (ErrorKind::Audio, false) => Some(Class::Audio),
+        (ErrorKind::Audio, true) => Some(Class::AudioFileNotFound),
+        (ErrorKind::Dataset, false) => Some(Class::Dataset),
+        (ErrorKind::Dataset, true) => Some(Class::DatasetFileNotFound),
+        (ErrorKind::Model, false) => Some(Class::Model),
+        (ErrorKind::Model, true) => Some(Class::ModelFileNotFound),
         // Features or data that do not fit the model: also a ValueError.
-        (ErrorKind::ModelInput, _) => Class::ModelInput,
+        (ErrorKind::ModelInput, _) => Some(Class::ModelInput),
         // Drawing or encoding a picture has no class of its own, nor has a kind the facade
         // adds later (its enum is non-exhaustive): the base class still carries the message.
-        _ => Class::Choreo,
+        _ => Some(Class::Choreo),
     };
-    let exception = exception(py, class, error.to_string(), missing);
+    let exception = match class {
+        Some(class) => exception(py, class, error.to_string(), missing),
+        None => PyValueError::new_err(error.to_string()),
+    };
     // `line` and `path` are attributes, so that an editor or a notebook can point at them.
     if let Some(bvh) = error.bvh_error() {
         let value = exception.value(py);
         let _ = value.setattr("line", bvh.line());
         let _ = value.setattr("path", bvh.path().map(|path| path.display().to_string()));
     }
+    attach_causes(py, &exception, &error);
     exception
+}
+
+/// Gives `raised` the messages of `error`'s causes: as its `causes` list and as a chain of
+/// `ChoreoError`s under its `__cause__`.
+fn attach_causes(py: Python<'_>, raised: &PyErr, error: &ModelError) {
+    let causes: Vec<String> =
+        std::iter::successors(std::error::Error::source(error), |cause| cause.source())
+            .map(ToString::to_string)
+            .collect();
+    let _ = raised.value(py).setattr("causes", causes.clone());
+    // Built from the innermost cause outwards, each the `__cause__` of the one above it.
+    let mut below: Option<PyErr> = None;
+    for message in causes.into_iter().rev() {
+        let cause = exception(py, Class::Choreo, message, None);
+        cause.set_cause(py, below.take());
+        below = Some(cause);
+    }
+    raised.set_cause(py, below);
 }
 
 /// A `ModelError` saying `message`, for a refusal of the bindings themselves.

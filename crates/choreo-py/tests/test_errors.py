@@ -148,3 +148,15 @@ def test_a_broken_skeleton_in_a_model_directory_names_its_file_and_line(tmp_path
     assert f"{skeleton}:{offset + 1}:" in message
     assert raised.value.path == str(skeleton)
     assert raised.value.line == offset + 1
+    # Its causes come along: the thesis network's error, then the BVH reader's, each naming
+    # the file and line, as the `causes` list and as Python's own `__cause__` chain.
+    place = f"{skeleton}:{offset + 1}:"
+    assert len(raised.value.causes) >= 2, raised.value.causes
+    assert all(place in cause for cause in raised.value.causes), raised.value.causes
+    chained = []
+    cause = raised.value.__cause__
+    while cause is not None:
+        assert isinstance(cause, choreo.ChoreoError)
+        chained.append(str(cause))
+        cause = cause.__cause__
+    assert chained == raised.value.causes

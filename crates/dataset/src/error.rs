@@ -34,7 +34,7 @@ pub enum DatasetError {
         source: bvh::from_positions::FromPositionsError,
     },
     /// Reading or writing a BVH file failed (the error names the file).
-    #[error(transparent)]
+    #[error("{0}")]
     Bvh(#[from] bvh::BvhError),
     /// Editing motion (resampling) failed.
     #[error("{}: {source}", path.display())]

@@ -47,16 +47,16 @@ pub enum EvalError {
         source: bvh::EditError,
     },
     /// The thesis network's (the nearest-neighbour control, the loss history).
-    #[error(transparent)]
+    #[error("{0}")]
     Thesis(#[from] thesis_lstm::ThesisError),
     /// The data set's.
-    #[error(transparent)]
+    #[error("{0}")]
     Dataset(#[from] dataset::DatasetError),
     /// A song could not be decoded or stretched.
-    #[error(transparent)]
+    #[error("{0}")]
     Audio(#[from] audio_features::AudioError),
     /// The metrics'.
-    #[error(transparent)]
+    #[error("{0}")]
     Metrics(#[from] metrics::MetricsError),
 }
 

@@ -33,17 +33,15 @@ impl AudioClip {
             bits_per_sample: 16,
             sample_format: hound::SampleFormat::Int,
         };
-        let wav_error =
-            |error: hound::Error| RenderError::Audio(format!("cannot encode WAV: {error}"));
         let mut bytes = Vec::with_capacity(44 + samples.len() * 2);
         {
-            let mut writer =
-                hound::WavWriter::new(Cursor::new(&mut bytes), spec).map_err(wav_error)?;
+            let mut writer = hound::WavWriter::new(Cursor::new(&mut bytes), spec)
+                .map_err(RenderError::WavEncode)?;
             for &sample in samples {
                 let value = (sample.clamp(-1.0, 1.0) * i16::MAX as f32).round() as i16;
-                writer.write_sample(value).map_err(wav_error)?;
+                writer.write_sample(value).map_err(RenderError::WavEncode)?;
             }
-            writer.finalize().map_err(wav_error)?;
+            writer.finalize().map_err(RenderError::WavEncode)?;
         }
         Ok(AudioClip {
             bytes,

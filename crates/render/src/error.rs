@@ -115,11 +115,14 @@ pub enum RenderError {
     #[error("a scene needs at least one figure")]
     NoFigure,
     /// A song could not be decoded.
-    #[error(transparent)]
+    #[error("{0}")]
     Decode(#[from] audio_features::AudioError),
     /// An audio clip could not be used.
     #[error("audio: {0}")]
     Audio(String),
+    /// The song's clip could not be encoded as WAV (for a video's sound track or a page).
+    #[error("audio: cannot encode WAV: {0}")]
+    WavEncode(#[from] hound::Error),
     /// Reading or writing a file failed.
     #[error("{}: {source}", path.display())]
     Io {

@@ -22,13 +22,13 @@ pub enum FormatError {
     #[error("{}", toml_summary(.0))]
     Toml(#[from] toml::de::Error),
     /// A configuration could not be written as TOML.
-    #[error(transparent)]
+    #[error("{0}")]
     TomlWrite(#[from] toml::ser::Error),
     /// The JSON parser's error, with line and column (a value it quotes is shortened).
     #[error("{}", json_summary(.0))]
     Json(#[from] serde_json::Error),
     /// A configuration value is unknown or out of range.
-    #[error(transparent)]
+    #[error("{0}")]
     Config(#[from] ConfigError),
     /// The file parses but breaks a rule of its own (a manifest naming a file a snapshot does
     /// not hold, a pointer naming a path, a zero deviation in a normaliser, ...).

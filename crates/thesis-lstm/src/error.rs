@@ -9,7 +9,7 @@ pub use thesis_files::{ConfigError, FileError, FormatError};
 #[non_exhaustive]
 pub enum WeightsError {
     /// burn could not save or apply the file (missing tensors, a shape mismatch, I/O, ...).
-    #[error(transparent)]
+    #[error("{0}")]
     Record(#[from] burn::store::RecordError),
     /// The weights load, but hold NaN or infinity somewhere.
     #[error("the weights hold non-finite values (NaN or infinity)")]
@@ -90,14 +90,14 @@ pub enum ThesisError {
     #[error("no training data: {0}")]
     NoData(String),
     /// A data set could not be opened or loaded (the error names the file).
-    #[error(transparent)]
+    #[error("{0}")]
     Dataset(#[from] dataset::DatasetError),
     /// A song could not be decoded or its features computed (the error names the file).
-    #[error(transparent)]
+    #[error("{0}")]
     Audio(#[from] audio_features::AudioError),
     /// A BVH skeleton or motion file could not be read or written (the error names the file
     /// and, for its text, the line).
-    #[error(transparent)]
+    #[error("{0}")]
     Bvh(#[from] bvh::BvhError),
     /// Motion built in memory (a generated dance, the mean pose) is not a valid BVH.
     #[error("building {what}: {source}")]
