@@ -9,7 +9,7 @@ use choreo_model::evaluation::{
 use choreo_model::thesis::{
     ChoreoConfig, TrainEvent, TrainOptions, TrainProgress, train_on_dataset,
 };
-use choreo_model::{Choreographer, DanceOptions, Method, train_choreography};
+use choreo_model::{Choreographer, DanceOptions, Method, ModelDir, train_choreography};
 use clap::Args;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -162,13 +162,16 @@ pub struct EvalArgs {
 
 /// Runs `choreo train`.
 pub fn train(args: TrainArgs) -> Result<()> {
-    let network_options =
-        args.config.is_some() || args.epochs.is_some() || args.max_steps.is_some() || args.resume;
-    let method = args.method.unwrap_or(if network_options {
-        Method::Thesis
-    } else {
-        Method::Choreography
-    });
+    let thesis_options: Vec<&str> = [
+        ("--config", args.config.is_some()),
+        ("--epochs", args.epochs.is_some()),
+        ("--max-steps", args.max_steps.is_some()),
+        ("--resume", args.resume),
+    ]
+    .into_iter()
+    .filter_map(|(name, given)| given.then_some(name))
+    .collect();
+    let method = Method::to_train(args.method, &thesis_options, "add --method thesis")?;
     if args.epochs == Some(0) || args.max_steps == Some(0) {
         anyhow::bail!(
             "--epochs and --max-steps must be at least 1: 0 would publish an untrained model"
@@ -177,19 +180,14 @@ pub fn train(args: TrainArgs) -> Result<()> {
     // Taken before anything is trained and held until the model is written: a second run
     // into the same directory is refused, instead of replacing the first one's model.
     let lock = ModelDirLock::take(&args.output)?;
-    let result = train_locked(&args, method, network_options);
+    let result = train_locked(&args, method);
     lock.release(result.is_ok());
     result
 }
 
 /// `choreo train` once the model directory is locked.
-fn train_locked(args: &TrainArgs, method: Method, network_options: bool) -> Result<()> {
-    let existing = match method {
-        Method::Choreography => {
-            choreo_model::choreography::library_dir(&args.output).join("library.json")
-        }
-        Method::Thesis => args.output.join("MODEL"),
-    };
+fn train_locked(args: &TrainArgs, method: Method) -> Result<()> {
+    let existing = ModelDir::trained_marker(&args.output, method);
     if existing.is_file() && !args.overwrite && !(method == Method::Thesis && args.resume) {
         anyhow::bail!(
             "{} already holds a trained {method} model ({}): pass --overwrite to replace it{}",
@@ -203,12 +201,6 @@ fn train_locked(args: &TrainArgs, method: Method, network_options: bool) -> Resu
         );
     }
     if method == Method::Choreography {
-        if network_options {
-            anyhow::bail!(
-                "--config, --epochs, --max-steps and --resume train the thesis network: \
-                 add --method thesis, or leave them out"
-            );
-        }
         return train_choreography_cli(args);
     }
     let mut config = match &args.config {
@@ -485,14 +477,11 @@ fn load_generator(dir: Option<&Path>, method: Option<Method>) -> Result<Choreogr
 /// Runs `choreo eval`.
 pub fn eval(args: EvalArgs) -> Result<()> {
     // A --model that holds nothing is an error, never a silent fall-back on the built-in one.
-    let methods = match &args.model {
-        Some(dir) => choreo_model::methods_in(dir)?,
-        None => Vec::new(),
-    };
+    let model_dir = args.model.as_deref().map(ModelDir::open).transpose()?;
     let load = |method| -> Result<Option<Choreographer>> {
-        match &args.model {
-            Some(dir) if methods.contains(&method) => {
-                Ok(Some(load_generator(Some(dir), Some(method))?))
+        match &model_dir {
+            Some(dir) if dir.holds(method) => {
+                Ok(Some(load_generator(Some(dir.path()), Some(method))?))
             }
             _ => Ok(None),
         }
@@ -512,11 +501,7 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     // (e.g. the thesis reproduction's one song) can still be scored with --mse.
     let has_split = |split: Split| {
         choreo_model::dataset::DataSet::open(&args.data)
-            .map(|set| {
-                set.pairs
-                    .iter()
-                    .any(|p| p.split.unwrap_or(Split::Train) == split)
-            })
+            .map(|set| set.pairs(split).next().is_some())
             .unwrap_or(true)
     };
     let bar = ProgressBar::new(0).with_style(
@@ -556,10 +541,8 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     }
     let mse = if args.mse {
         bar.set_message("MSE of the thesis network");
-        let model = load_generator(
-            args.model.as_deref().filter(|d| d.join("MODEL").is_file()),
-            Some(Method::Thesis),
-        )?;
+        let thesis_dir = model_dir.as_ref().filter(|dir| dir.holds(Method::Thesis));
+        let model = load_generator(thesis_dir.map(ModelDir::path), Some(Method::Thesis))?;
         let network = model.thesis().context("the thesis network")?;
         Some(
             evaluate_on_dataset(network, &args.data)

@@ -28,6 +28,30 @@ pub enum Method {
 }
 
 impl Method {
+    /// The generator a training makes: `asked`, or when none is asked the thesis network if
+    /// any option of its own is given (`thesis_options`: their names as the caller spells
+    /// them, e.g. `--epochs` or `max_steps`), else the choreography library. The choreography
+    /// library asked for with thesis options is refused, naming them and `how_to_ask` (how the
+    /// caller asks for the thesis network instead). The CLI's `train` and Python's `train`
+    /// both decide here.
+    pub fn to_train(
+        asked: Option<Method>,
+        thesis_options: &[&str],
+        how_to_ask: &str,
+    ) -> Result<Method> {
+        match asked {
+            None if thesis_options.is_empty() => Ok(Method::Choreography),
+            None => Ok(Method::Thesis),
+            Some(Method::Choreography) if !thesis_options.is_empty() => {
+                Err(ModelError::InvalidConfig(format!(
+                    "{} train the thesis network: {how_to_ask}, or leave them out",
+                    thesis_options.join(", ")
+                )))
+            }
+            Some(method) => Ok(method),
+        }
+    }
+
     /// Its name on the command line and in Python.
     pub fn name(self) -> &'static str {
         match self {
@@ -94,14 +118,16 @@ impl Choreographer {
     }
 
     /// The model of `method` in the model directory `dir`; with `None`, the choreography
-    /// library if the directory has one, else the thesis network ([`methods_in`]: an error
-    /// naming both when it has neither).
+    /// library if the directory has one, else the thesis network ([`ModelDir::open`]: an
+    /// error naming both when it has neither).
+    ///
+    /// [`ModelDir::open`]: crate::ModelDir::open
     pub fn load(dir: impl AsRef<Path>, method: Option<Method>) -> Result<Choreographer> {
         let dir = dir.as_ref();
         let library_dir = choreography::library_dir(dir);
         let method = match method {
             Some(method) => method,
-            None => methods_in(dir)?[0],
+            None => crate::ModelDir::open(dir)?.methods()[0],
         };
         Ok(match method {
             Method::Choreography => {
@@ -258,48 +284,9 @@ impl Choreographer {
     }
 }
 
-/// The thesis network's pointer file in a model directory.
-const THESIS_POINTER: &str = "MODEL";
-
 /// Seconds of a training song decoded past the end of its dance: the resampler's filter
 /// reaches a chunk (80 ms) ahead, so the samples under the dance are those of the whole song.
 const HEAD_MARGIN_S: f64 = 0.5;
-
-/// The generators the model directory `dir` holds, the choreography library first: never
-/// empty. [`ModelError::NoModel`] naming `dir` when it does not exist, is not a folder, or
-/// holds neither a choreography library (`choreography/library.json`) nor a thesis network
-/// (its `MODEL` pointer).
-pub fn methods_in(dir: impl AsRef<Path>) -> Result<Vec<Method>> {
-    let dir = dir.as_ref();
-    let no_model = |reason: &str| ModelError::NoModel {
-        path: dir.to_path_buf(),
-        reason: reason.to_string(),
-    };
-    match std::fs::metadata(dir) {
-        Err(error) if error.kind() == std::io::ErrorKind::NotFound => {
-            return Err(no_model("the folder does not exist"));
-        }
-        Err(error) => return Err(ModelError::io(dir, error)),
-        Ok(metadata) if !metadata.is_dir() => {
-            return Err(no_model("it is not a folder, and a model directory is one"));
-        }
-        Ok(_) => {}
-    }
-    let mut methods = Vec::new();
-    if Library::exists_in(choreography::library_dir(dir)) {
-        methods.push(Method::Choreography);
-    }
-    if dir.join(THESIS_POINTER).is_file() {
-        methods.push(Method::Thesis);
-    }
-    if methods.is_empty() {
-        return Err(no_model(
-            "neither a choreography library (choreography/library.json) nor a thesis network \
-             (a MODEL file); train one with `choreo train DATA -o DIR`",
-        ));
-    }
-    Ok(methods)
-}
 
 fn name_song(error: ModelError, audio: &Path) -> ModelError {
     match error {
@@ -341,11 +328,7 @@ fn load_pairs_with<R: Send>(
     on_progress: impl FnMut(usize, usize),
 ) -> Result<Vec<R>> {
     let set = DataSet::open(data_dir)?;
-    let sources: Vec<_> = set
-        .pairs
-        .iter()
-        .filter(|p| p.split.unwrap_or(Split::Train) == split)
-        .collect();
+    let sources: Vec<_> = set.pairs(split).collect();
     let threads = parallel::default_threads().min(4);
     parallel::parallel_map_with_progress(
         &sources,

@@ -29,6 +29,7 @@ mod character;
 pub mod error;
 pub mod evaluation;
 mod generator;
+mod model_dir;
 pub mod style;
 
 pub use ::metrics as dance_metrics;
@@ -52,5 +53,6 @@ pub use choreography::{Area, DanceOptions, Direction, KeyPose};
 pub use error::{ErrorKind, ModelError, Result};
 pub use generator::{
     ANALYSIS_SAMPLE_RATE, Choreographer, GeneratedDance, Method, load_choreography_pairs,
-    methods_in, train_choreography,
+    train_choreography,
 };
+pub use model_dir::{ModelDir, methods_in};

@@ -297,11 +297,11 @@ impl Generators {
         };
         detached(py, || {
             // Neither: the error names the directory and what it lacks.
-            let methods = choreo_model::methods_in(&dir)?;
+            let model_dir = choreo_model::ModelDir::open(&dir)?;
             let load = |method| {
-                methods
-                    .contains(&method)
-                    .then(|| Choreographer::load(&dir, Some(method)))
+                model_dir
+                    .holds(method)
+                    .then(|| model_dir.load(Some(method)))
                     .transpose()
             };
             Ok::<_, choreo_model::ModelError>(Generators::Dir {
@@ -395,9 +395,9 @@ fn resolve_thesis(py: Python<'_>, model: Option<&Bound<'_, PyAny>>) -> PyResult<
 fn check_has_training_pairs(py: Python<'_>, data_dir: &std::path::Path) -> PyResult<()> {
     let set = detached(py, || choreo_model::dataset::DataSet::open(data_dir))?;
     let has_training = set
-        .pairs
-        .iter()
-        .any(|pair| matches!(pair.split, None | Some(choreo_model::dataset::Split::Train)));
+        .pairs(choreo_model::dataset::Split::Train)
+        .next()
+        .is_some();
     if has_training {
         return Ok(());
     }

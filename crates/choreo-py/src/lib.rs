@@ -44,6 +44,7 @@ fn _choreo(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(dance::dance, module)?)?;
     module.add_function(wrap_pyfunction!(training::_train, module)?)?;
     module.add_function(wrap_pyfunction!(training::_train_choreography, module)?)?;
+    module.add_function(wrap_pyfunction!(training::_training_method, module)?)?;
     module.add_function(wrap_pyfunction!(evaluation::evaluate, module)?)?;
     module.add_function(wrap_pyfunction!(
         datasets::import_dance_with_melody,

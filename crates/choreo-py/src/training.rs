@@ -20,6 +20,24 @@ use crate::audio::as_path;
 use crate::errors::{detached, to_exception};
 use crate::json::{from_python, to_python};
 
+/// The generator `choreo.train` makes: `method` (a name, or `None`) with the thesis-only
+/// arguments given (`thesis_options`, by their Python names), decided by the facade as for
+/// the CLI; a `ValueError` for an unknown method or thesis options with `"choreography"`.
+#[pyfunction]
+pub fn _training_method(
+    py: Python<'_>,
+    method: Option<&str>,
+    thesis_options: Vec<String>,
+) -> PyResult<&'static str> {
+    let asked = method
+        .map(|name| crate::model::parse_method(py, name))
+        .transpose()?;
+    let names: Vec<&str> = thesis_options.iter().map(String::as_str).collect();
+    choreo_model::Method::to_train(asked, &names, "pass method='thesis'")
+        .map(choreo_model::Method::name)
+        .map_err(|error| to_exception(py, error))
+}
+
 /// Trains a model into `out_dir` on the data set in `data_dir`; see `choreo.train`.
 ///
 /// `on_progress(step, total, metrics)` is called for every report of training. A

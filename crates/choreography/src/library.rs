@@ -367,7 +367,12 @@ impl Library {
 
     /// Whether `dir` looks like a library folder (has its `library.json`).
     pub fn exists_in(dir: impl AsRef<Path>) -> bool {
-        dir.as_ref().join(LIBRARY_FILE).is_file()
+        Library::file_in(dir).is_file()
+    }
+
+    /// The `library.json` of the library folder `dir`, the file that says a library is there.
+    pub fn file_in(dir: impl AsRef<Path>) -> PathBuf {
+        dir.as_ref().join(LIBRARY_FILE)
     }
 
     /// The library from the bytes of its three files (`dir` names them in errors).

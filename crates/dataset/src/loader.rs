@@ -33,6 +33,14 @@ pub struct PairSource {
     pub style: Option<String>,
 }
 
+impl PairSource {
+    /// The split the pair belongs to: a pair the data set assigns none is a training pair
+    /// (the one place that rule is written).
+    pub fn split_or_train(&self) -> Split {
+        self.split.unwrap_or(Split::Train)
+    }
+}
+
 /// A data set folder: its pairs, from `dataset.toml` or from stem pairs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DataSet {
@@ -43,6 +51,13 @@ pub struct DataSet {
 }
 
 impl DataSet {
+    /// The pairs of `split` (a pair without one is a training pair), in the data set's order.
+    pub fn pairs(&self, split: Split) -> impl Iterator<Item = &PairSource> {
+        self.pairs
+            .iter()
+            .filter(move |p| p.split_or_train() == split)
+    }
+
     /// Opens `root`: its `dataset.toml` if there is one, else every `name.bvh` that has a
     /// `name.{wav,flac,ogg,mp3}` beside it (offset 0).
     ///

@@ -78,7 +78,7 @@ pub fn styled_dances(data_dir: impl AsRef<Path>, split: Option<Split>) -> Result
     let set = DataSet::open(data_dir.as_ref())?;
     let mut dances = Vec::new();
     for pair in &set.pairs {
-        let pair_split = pair.split.unwrap_or(Split::Train);
+        let pair_split = pair.split_or_train();
         if split.is_some_and(|s| s != pair_split) {
             continue;
         }

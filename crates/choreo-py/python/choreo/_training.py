@@ -15,8 +15,6 @@ from . import _choreo  # type: ignore[attr-defined]
 ProgressCallback = Callable[[int, int, dict[str, Any]], object]
 DanceProgressCallback = Callable[[int, int], object]
 
-METHODS = ("choreography", "thesis")
-
 
 def train(
     data_dir: str | os.PathLike[str],
@@ -150,8 +148,9 @@ def train(
 def _choose_method(
     method: str | None, config: object, resume: bool, max_steps: int | None
 ) -> str:
-    """``method``, or the one the thesis-only arguments imply; a ``ValueError`` for an unknown
-    method or thesis-only arguments given to the choreography library."""
+    """``method``, or the one the thesis-only arguments imply (the facade decides, as for
+    ``choreo train``); a ``ValueError`` for an unknown method or thesis-only arguments given to
+    the choreography library."""
     thesis_only = [
         name
         for name, given in (
@@ -161,16 +160,8 @@ def _choose_method(
         )
         if given
     ]
-    if method is None:
-        return "thesis" if thesis_only else "choreography"
-    if method not in METHODS:
-        raise ValueError(f'unknown method {method!r}: expected "choreography" or "thesis"')
-    if method == "choreography" and thesis_only:
-        raise ValueError(
-            f"{', '.join(thesis_only)} train the thesis network: pass method='thesis', "
-            "or leave them out"
-        )
-    return method
+    chosen: str = _choreo._training_method(method, thesis_only)
+    return chosen
 
 
 def _progress_callback(
