@@ -304,7 +304,8 @@ const PROGRESSION: [(i32, bool); 4] = [(57, false), (64, false), (66, true), (62
 /// Synthesises `spec` at `sample_rate` Hz.
 pub fn synthesize(spec: &SongSpec, sample_rate: u32) -> SyntheticSong {
     let grid = BeatGrid::new(spec);
-    let mut random = SplitMix(spec.seed ^ 0x5EED_5EED);
+    // The variations and the noise.
+    let mut random = random::SplitMix64::new(spec.seed ^ 0x5EED_5EED);
     let mut samples = vec![0.0f32; (spec.seconds * f64::from(sample_rate)) as usize];
     let groove = spec.groove;
     let per_bar = groove.beats_per_bar();
@@ -365,8 +366,8 @@ pub fn synthesize(spec: &SongSpec, sample_rate: u32) -> SyntheticSong {
             hits.push((bar_beats[0], Sound::Crash, 0.35));
         }
         for (at, sound, gain) in hits {
-            let at = at + spec.jitter_s * (2.0 * random.unit() - 1.0);
-            let gain = gain * (0.9 + 0.2 * random.unit() as f32);
+            let at = at + spec.jitter_s * (2.0 * random.next_unit() - 1.0);
+            let gain = gain * (0.9 + 0.2 * random.next_unit() as f32);
             add_sound(
                 &mut samples,
                 sample_rate,
@@ -595,24 +596,6 @@ impl BeatGrid {
     }
 }
 
-/// A small deterministic generator (SplitMix64) for the variations and the noise.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 fn midi_hz(pitch: i32) -> f32 {
     440.0 * 2f32.powf((pitch - 69) as f32 / 12.0)
 }
@@ -624,7 +607,7 @@ fn add_sound(
     at: f64,
     sound: Sound,
     gain: f32,
-    random: &mut SplitMix,
+    random: &mut random::SplitMix64,
 ) {
     let sr = sample_rate as f32;
     let start = (at * f64::from(sample_rate)) as usize;
@@ -640,8 +623,8 @@ fn add_sound(
     let length = ((length_s * sr) as usize).min(samples.len() - start);
     // High-passed noise: the difference of two successive white samples.
     let mut previous = 0.0f32;
-    let mut noise = |random: &mut SplitMix| -> f32 {
-        let white = random.unit() as f32 * 2.0 - 1.0;
+    let mut noise = |random: &mut random::SplitMix64| -> f32 {
+        let white = random.next_unit() as f32 * 2.0 - 1.0;
         let high = white - previous;
         previous = white;
         high

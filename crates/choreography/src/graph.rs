@@ -353,15 +353,8 @@ mod tests {
     /// Units of three clips in 3 and 4 beats a bar, with boundaries of 6 points scattered so
     /// that some pairs are near (within the bound) and most are not.
     fn random_units(count: usize) -> (Vec<Unit>, Vec<(Boundary, Boundary)>) {
-        let mut state = 0x1234_5678_9abc_def0_u64;
-        let mut next = move || {
-            // SplitMix64.
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = state;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut stream = random::SplitMix64::new(0x1234_5678_9abc_def0);
+        let mut next = move || stream.next_unit();
         // Poses in eight clusters 15 units apart: near within a cluster, far across.
         let mut boundary = |cluster: usize| Boundary {
             positions: (0..6)

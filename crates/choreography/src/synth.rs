@@ -733,15 +733,11 @@ fn best(mut states: Vec<State>, width: usize) -> Vec<State> {
     states
 }
 
-/// A uniform number in `[0, 1)` from a seed and two indices (SplitMix64 of their mix).
+/// A uniform number in `[0, 1)` from a seed and two indices (counter-based SplitMix64 of
+/// their mix).
 pub(crate) fn uniform(seed: u64, a: u64, b: u64) -> f64 {
-    let mut x =
-        seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
-    x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    x ^= x >> 31;
-    (x >> 11) as f64 / (1u64 << 53) as f64
+    let x = seed ^ a.wrapping_mul(random::GOLDEN_GAMMA) ^ b.wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+    random::unit(random::mix(x.wrapping_add(random::GOLDEN_GAMMA)))
 }
 
 /// Where a unit is placed on the floor: its rotation about +Y and its start.

@@ -17,6 +17,7 @@ pub const LAYERS: &[(&str, &[&str])] = &[
             "choreo-atomic-file",
             "choreo-thesis-files",
             "choreo-parallel",
+            "choreo-random",
         ],
     ),
     ("foundations: formats", &["choreo-bvh", "audio-features"]),

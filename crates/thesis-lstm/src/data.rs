@@ -170,27 +170,18 @@ pub fn masked_mse(prediction: Tensor<3>, batch: &Batch) -> Tensor<1> {
 /// A small, stable pseudo-random generator (SplitMix64) for shuffling: the same seed gives the
 /// same order on every platform and every version of this crate, which resuming relies on.
 #[derive(Clone, Debug)]
-pub struct Shuffler(u64);
+pub struct Shuffler(random::SplitMix64);
 
 impl Shuffler {
     /// A generator for `seed` and `epoch`.
     pub fn new(seed: u64, epoch: u64) -> Self {
-        Self(seed ^ epoch.wrapping_mul(0x9E37_79B9_7F4A_7C15))
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        Self(random::SplitMix64::new(
+            seed ^ epoch.wrapping_mul(random::GOLDEN_GAMMA),
+        ))
     }
 
     /// Fisher-Yates shuffle.
     pub fn shuffle<T>(&mut self, items: &mut [T]) {
-        for i in (1..items.len()).rev() {
-            let j = (self.next_u64() % (i as u64 + 1)) as usize;
-            items.swap(i, j);
-        }
+        self.0.shuffle(items);
     }
 }

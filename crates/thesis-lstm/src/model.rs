@@ -95,10 +95,7 @@ fn dropout_mask(len: usize, keep: f64, seed: u64) -> Vec<f32> {
     let threshold = (keep * 4_294_967_296.0) as u64; // keep x 2^32
     (0..len as u64)
         .map(|i| {
-            let mut z = seed.wrapping_add((i + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^= z >> 31;
+            let z = random::mix(seed.wrapping_add((i + 1).wrapping_mul(random::GOLDEN_GAMMA)));
             if z >> 32 < threshold { scale } else { 0.0 }
         })
         .collect()
