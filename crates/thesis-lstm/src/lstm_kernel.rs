@@ -213,7 +213,12 @@ fn forward_part(
     } = dims;
     let Part { rows, units } = part;
     let (g, s, u) = (dims.gates(), 2 * hidden, units.len());
-    let weights = gate_columns(inputs.recurrent, hidden, units.clone());
+    let weights = StepWeights::new(
+        gate_columns(inputs.recurrent, hidden, units.clone()),
+        hidden,
+        4 * u,
+        rows.len(),
+    );
     let mut product = vec![0.0f32; rows.len() * 4 * u];
     for t in 0..time {
         // product = h_{t-1} · W for this part's rows and units.
@@ -229,7 +234,7 @@ fn forward_part(
         };
         // SAFETY: `product` is this thread's own; every thread finished step t - 1 (the
         // barrier below, or its rows are its own) and none writes it any more.
-        unsafe { product_into(&mut product, h_prev, &weights, 4 * u) };
+        unsafe { product_into(&mut product, h_prev, &weights) };
         for (r, b) in rows.clone().enumerate() {
             let row = b * time + t;
             let own = |start: usize| start + units.start..start + units.end;
@@ -332,7 +337,12 @@ fn backward_part(
     } = dims;
     let Part { rows, units } = part;
     let (g, s, u) = (dims.gates(), 2 * hidden, units.len());
-    let weights = gate_columns_transposed(inputs.recurrent, hidden, units.clone());
+    let weights = StepWeights::new(
+        gate_columns_transposed(inputs.recurrent, hidden, units.clone()),
+        g,
+        u,
+        rows.len(),
+    );
     // dL/dh and dL/dc carried from step t + 1 to step t, for this part.
     let mut dh = vec![0.0f32; rows.len() * u];
     let mut dc = vec![0.0f32; rows.len() * u];
@@ -370,7 +380,7 @@ fn backward_part(
         let d_gates = d_projected.view((rows.start * time + t) * g, rows.len(), g, time * g);
         // SAFETY: `dh` is this thread's own; step t of `d_projected` is complete (the barrier,
         // or its rows are this thread's) and nobody writes it any more.
-        unsafe { product_into(&mut dh, d_gates, &weights, u) };
+        unsafe { product_into(&mut dh, d_gates, &weights) };
     }
     (dh, dc)
 }
@@ -675,20 +685,76 @@ impl<'a> View<'a> {
     }
 }
 
+/// A part's recurrent weights `[k, n]` as its per-step products read them: row-major, and for
+/// several rows on a CPU with AVX-512 also packed for [`packed_product`] (packed once per
+/// recurrence; `gemm` would pack the weights again at every step).
+struct StepWeights {
+    plain: Vec<f32>,
+    k: usize,
+    n: usize,
+    packed: Option<Packed>,
+}
+
+impl StepWeights {
+    /// `plain` is row-major `[k, n]`; `rows` the rows of the products it will take part in.
+    fn new(plain: Vec<f32>, k: usize, n: usize, rows: usize) -> Self {
+        assert_eq!(plain.len(), k * n, "weights [k, n]");
+        let packed = (rows > 1 && packed_product_available()).then(|| Packed::new(&plain, k, n));
+        Self {
+            plain,
+            k,
+            n,
+            packed,
+        }
+    }
+}
+
+/// Columns per panel of [`Packed`]: three 16-lane vectors.
+const PANEL: usize = 48;
+
+/// A row-major `[k, n]` matrix cut into panels of [`PANEL`] columns, each stored as `k` rows of
+/// `PANEL` contiguous values (the last panel zero-padded): what [`packed_product`] streams.
+struct Packed {
+    data: Vec<f32>,
+    k: usize,
+    n: usize,
+}
+
+impl Packed {
+    fn new(plain: &[f32], k: usize, n: usize) -> Self {
+        let panels = n.div_ceil(PANEL);
+        let mut data = vec![0.0f32; panels * k * PANEL];
+        for (p, panel) in data.chunks_exact_mut(k * PANEL).enumerate() {
+            let (start, width) = (p * PANEL, PANEL.min(n - p * PANEL));
+            for (kk, row) in panel.chunks_exact_mut(PANEL).enumerate() {
+                row[..width].copy_from_slice(&plain[kk * n + start..kk * n + start + width]);
+            }
+        }
+        Self { data, k, n }
+    }
+}
+
 /// `dst [m, n] = lhs [m, k] · weights [k, n]` (`dst` and `weights` row-major) on this
 /// thread: the per-step product of the recurrence. One row (batch 1) is a matrix-vector
-/// product, which [`gemv`] does at the speed the weights stream from cache.
+/// product, which [`gemv`] does at the speed the weights stream from cache; several rows take
+/// [`packed_product`] where the weights were packed for it.
 ///
 /// # Safety
 /// No thread may write `lhs`'s elements meanwhile.
-unsafe fn product_into(dst: &mut [f32], lhs: View<'_>, weights: &[f32], n: usize) {
-    let k = lhs.cols;
+unsafe fn product_into(dst: &mut [f32], lhs: View<'_>, weights: &StepWeights) {
+    let (k, n) = (weights.k, weights.n);
+    assert_eq!(lhs.cols, k, "inner dimensions");
     assert_eq!(dst.len(), lhs.rows * n, "product [m, n]");
+    if let Some(packed) = &weights.packed {
+        // SAFETY: the caller's contract.
+        unsafe { packed_product(dst, lhs, packed) };
+        return;
+    }
     if lhs.rows == 1 {
         // SAFETY: the view addresses `k` contiguous elements (column stride 1, checked when it
         // was made), which nobody writes (the caller's contract).
         let x = unsafe { std::slice::from_raw_parts(lhs.ptr, k) };
-        if gemv(x, weights, dst) {
+        if gemv(x, &weights.plain, dst) {
             return;
         }
     }
@@ -698,11 +764,163 @@ unsafe fn product_into(dst: &mut [f32], lhs: View<'_>, weights: &[f32], n: usize
             dst.as_mut_ptr(),
             n,
             lhs,
-            View::rows(weights, k, n),
+            View::rows(&weights.plain, k, n),
             false,
             1,
         )
     };
+}
+
+/// Whether [`packed_product`] runs here (AVX-512).
+fn packed_product_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// `dst [m, n] = lhs [m, k] · packed [k, n]` for the recurrence's step shapes (a few rows,
+/// `k` and `n` in the hundreds): tiles of up to 8 rows by one panel, whose 24 vector sums stay
+/// in registers while the panel streams past once. Every sum runs over `k` in order, one
+/// fused multiply-add at a time from zero, as in [`gemv`], so a row's result does not depend
+/// on how many rows are multiplied with it.
+///
+/// # Safety
+/// No thread may write `lhs`'s elements meanwhile; the CPU must have AVX-512
+/// ([`packed_product_available`]).
+unsafe fn packed_product(dst: &mut [f32], lhs: View<'_>, packed: &Packed) {
+    assert!(
+        lhs.col_stride == 1 && lhs.cols == packed.k,
+        "lhs [m, k], rows contiguous"
+    );
+    assert_eq!(dst.len(), lhs.rows * packed.n, "product [m, n]");
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: the caller's contract; the sizes are checked above.
+    unsafe {
+        packed::product_avx512(dst, lhs, packed)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    unreachable!("packed weights are made only where AVX-512 is available");
+}
+
+#[cfg(target_arch = "x86_64")]
+mod packed {
+    use std::arch::x86_64::{
+        __m512, _mm512_fmadd_ps, _mm512_loadu_ps, _mm512_mask_storeu_ps, _mm512_set1_ps,
+        _mm512_setzero_ps,
+    };
+
+    use super::{PANEL, Packed, View};
+
+    /// See [`super::packed_product`]; sizes checked there.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn product_avx512(dst: &mut [f32], lhs: View<'_>, packed: &Packed) {
+        let (m, k, n) = (lhs.rows, packed.k, packed.n);
+        for p in 0..n.div_ceil(PANEL) {
+            let start = p * PANEL;
+            let width = PANEL.min(n - start);
+            // Lanes of each of the panel's three vectors that hold columns of the product.
+            let mask = |v: usize| {
+                let lanes = width.saturating_sub(16 * v).min(16);
+                ((1u32 << lanes) - 1) as u16
+            };
+            let masks = [mask(0), mask(1), mask(2)];
+            let vectors = width.div_ceil(16);
+            // SAFETY (all below): the panel holds k x PANEL values; rows r0..r0 + mr of lhs
+            // and of dst are in bounds (the view was checked when made, dst is m x n), and
+            // the masks keep the stores within the n columns.
+            let panel = unsafe { packed.data.as_ptr().add(p * k * PANEL) };
+            let mut r0 = 0;
+            while r0 < m {
+                let mr = (m - r0).min(8);
+                let a = lhs.ptr.wrapping_add(r0 * lhs.row_stride);
+                let d = unsafe { dst.as_mut_ptr().add(r0 * n + start) };
+                let tile = Tile {
+                    a,
+                    lda: lhs.row_stride,
+                    panel,
+                    k,
+                    dst: d,
+                    ldd: n,
+                    masks,
+                };
+                macro_rules! by_rows {
+                    ($nv:literal) => {
+                        match mr {
+                            8 => unsafe { tile.run::<8, $nv>() },
+                            7 => unsafe { tile.run::<7, $nv>() },
+                            6 => unsafe { tile.run::<6, $nv>() },
+                            5 => unsafe { tile.run::<5, $nv>() },
+                            4 => unsafe { tile.run::<4, $nv>() },
+                            3 => unsafe { tile.run::<3, $nv>() },
+                            2 => unsafe { tile.run::<2, $nv>() },
+                            _ => unsafe { tile.run::<1, $nv>() },
+                        }
+                    };
+                }
+                match vectors {
+                    3 => by_rows!(3),
+                    2 => by_rows!(2),
+                    _ => by_rows!(1),
+                }
+                r0 += mr;
+            }
+        }
+    }
+
+    /// One tile: `MR` rows of `lhs` (from `a`, `lda` apart) times `NV` vectors of a panel.
+    struct Tile {
+        a: *const f32,
+        lda: usize,
+        panel: *const f32,
+        k: usize,
+        dst: *mut f32,
+        ldd: usize,
+        masks: [u16; 3],
+    }
+
+    impl Tile {
+        /// # Safety
+        /// The pointers address `MR` rows of `k` values, `k` panel rows and `MR` rows of the
+        /// masked destination; AVX-512 is available.
+        #[target_feature(enable = "avx512f")]
+        #[inline]
+        unsafe fn run<const MR: usize, const NV: usize>(&self) {
+            let mut sums: [[__m512; NV]; MR] = [[_mm512_setzero_ps(); NV]; MR];
+            for kk in 0..self.k {
+                // SAFETY: in bounds by the contract.
+                unsafe {
+                    let row = self.panel.add(kk * PANEL);
+                    let mut w: [__m512; NV] = [_mm512_setzero_ps(); NV];
+                    for (v, w) in w.iter_mut().enumerate() {
+                        *w = _mm512_loadu_ps(row.add(16 * v));
+                    }
+                    for (r, sums) in sums.iter_mut().enumerate() {
+                        let x = _mm512_set1_ps(*self.a.add(r * self.lda + kk));
+                        for (sum, &w) in sums.iter_mut().zip(&w) {
+                            *sum = _mm512_fmadd_ps(x, w, *sum);
+                        }
+                    }
+                }
+            }
+            for (r, sums) in sums.iter().enumerate() {
+                for (v, &sum) in sums.iter().enumerate() {
+                    // SAFETY: the masks keep the store within the destination's columns.
+                    unsafe {
+                        _mm512_mask_storeu_ps(
+                            self.dst.add(r * self.ldd + 16 * v),
+                            self.masks[v],
+                            sum,
+                        )
+                    };
+                }
+            }
+        }
+    }
 }
 
 /// `out [n] = x [k] · w [k, n]` (row-major) with AVX2; `false` (and nothing done) on a CPU
@@ -1138,6 +1356,44 @@ mod tests {
             unsafe { gemv_avx2(&x, &w, &mut out) };
             for (j, (a, b)) in out.iter().zip(&want).enumerate() {
                 assert!((a - b).abs() < 1e-4 * (1.0 + b.abs()), "{k}x{n} [{j}]");
+            }
+        }
+    }
+
+    /// The packed product, for tiles of every row count and panels of every width, matches a
+    /// naive product, and each row gives the matrix-vector product's bits.
+    #[test]
+    fn packed_products_match_a_naive_product_and_the_matrix_vector_bits() {
+        if !packed_product_available() {
+            return;
+        }
+        for (k, n) in [(3, 5), (7, 48), (9, 130), (300, 300), (37, 97)] {
+            let w = pseudo_random(k * n, 15, 1.0);
+            let packed = Packed::new(&w, k, n);
+            for m in [1, 2, 5, 8, 9, 17] {
+                // Rows `k + 3` apart, as the recurrence's strided views are.
+                let stride = k + 3;
+                let a = pseudo_random(m * stride, 16, 1.0);
+                let view = View::strided(a.as_ptr(), a.len(), 0, m, k, stride);
+                let mut out = vec![f32::NAN; m * n];
+                // SAFETY: nobody writes `a`; AVX-512 is available (checked above).
+                unsafe { packed_product(&mut out, view, &packed) };
+                for r in 0..m {
+                    let x = &a[r * stride..r * stride + k];
+                    for j in 0..n {
+                        let want: f32 = (0..k).map(|i| x[i] * w[i * n + j]).sum();
+                        let got = out[r * n + j];
+                        assert!(
+                            (got - want).abs() < 1e-4 * (1.0 + want.abs()),
+                            "{m}x{k}x{n}"
+                        );
+                    }
+                    let mut row = vec![0.0f32; n];
+                    if gemv(x, &w, &mut row) {
+                        let bits = |v: &[f32]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&out[r * n..(r + 1) * n]), bits(&row), "{m}x{k}x{n}");
+                    }
+                }
             }
         }
     }
