@@ -232,6 +232,13 @@ fn forward_part(
                 time * s,
             )
         };
+        // What this step's gate pass reads and writes comes from memory while the product
+        // runs (the rows lie a whole sequence apart, which the hardware does not foresee).
+        for b in rows.clone() {
+            let row = b * time + t;
+            prefetch(activations.ptr, row * g + units.start, 3 * hidden + u);
+            prefetch(states.ptr, row * s + units.start, hidden + u);
+        }
         // SAFETY: `product` is this thread's own; every thread finished step t - 1 (the
         // barrier below, or its rows are its own) and none writes it any more.
         unsafe { product_into(&mut product, h_prev, &weights) };
@@ -378,6 +385,24 @@ fn backward_part(
         barrier.wait();
         // dh_{t-1} = dG_t · Wᵀ for this part.
         let d_gates = d_projected.view((rows.start * time + t) * g, rows.len(), g, time * g);
+        // What the next step's gate pass reads and writes comes from memory meanwhile.
+        if t > 0 {
+            for b in rows.clone() {
+                let row = b * time + t - 1;
+                let span = 3 * hidden + u;
+                prefetch(forward.activations.as_ptr(), row * g + units.start, span);
+                prefetch(d_projected.ptr, row * g + units.start, span);
+                prefetch(d_states.as_ptr(), row * s + units.start, hidden + u);
+                prefetch(forward.states.as_ptr(), row * s + hidden + units.start, u);
+                if t > 1 {
+                    prefetch(
+                        forward.states.as_ptr(),
+                        (row - 1) * s + hidden + units.start,
+                        u,
+                    );
+                }
+            }
+        }
         // SAFETY: `dh` is this thread's own; step t of `d_projected` is complete (the barrier,
         // or its rows are this thread's) and nobody writes it any more.
         unsafe { product_into(&mut dh, d_gates, &weights) };
@@ -419,6 +444,23 @@ fn recurrent_gradient(
         threads,
     );
     d_recurrent
+}
+
+/// Asks for the cache lines of `len` values from `base + start` ahead of their use. Only a hint:
+/// it reads nothing and cannot fault, so the range may be approximate.
+#[inline]
+fn prefetch(base: *const f32, start: usize, len: usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let first = base.wrapping_add(start).cast::<i8>();
+        for line in (0..len * 4).step_by(64) {
+            // SAFETY: a prefetch of any address is defined (it is dropped if invalid).
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(first.wrapping_add(line)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (base, start, len);
 }
 
 /// The share of one thread: some batch rows and some hidden units of every step.
