@@ -1248,7 +1248,12 @@ fn exp(x: f32) -> f32 {
     p = p * r + 1.666_666_5e-1;
     p = p * r + 0.5;
     let e_r = p * r * r + r + 1.0;
-    e_r * f32::from_bits(((n as i32 + 127) as u32) << 23)
+    // 2^n: adding 1.5 * 2^23 leaves the integer n + 127 (2..=254 after the clamp) in the low
+    // bits of the sum, which the shift moves into the exponent field. The same bits as
+    // `((n as i32 + 127) as u32) << 23`, without the saturating float-to-int conversion, which
+    // the compiler does not vectorise (it took most of the gate pass's time).
+    let biased = (n + (127.0 + 12_582_912.0)).to_bits() << 23;
+    e_r * f32::from_bits(biased)
 }
 
 /// Values below this magnitude are written as zero. Saturated gates (a sigmoid of -90 is
@@ -1471,6 +1476,23 @@ mod tests {
         // Far outside the clamp the functions saturate instead of overflowing.
         assert!(sigmoid(-1e4) < 1e-30 && sigmoid(1e4) == 1.0);
         assert!(tanh(1e4) == 1.0 && tanh(-1e4) == -1.0);
+    }
+
+    /// The exponent field built from the bits of a sum is the one the integer conversion built.
+    #[test]
+    fn exp_gives_the_bits_of_the_integer_conversion() {
+        let by_conversion = |x: f32| {
+            let x = x.clamp(-87.0, 88.0);
+            let n = (x * std::f32::consts::LOG2_E + 0.5).floor();
+            f32::from_bits(((n as i32 + 127) as u32) << 23)
+        };
+        for k in -200_000..=200_000 {
+            let x = k as f32 * 0.0005;
+            let n = (x.clamp(-87.0, 88.0) * std::f32::consts::LOG2_E + 0.5).floor();
+            let biased = f32::from_bits((n + (127.0 + 12_582_912.0)).to_bits() << 23);
+            assert_eq!(biased.to_bits(), by_conversion(x).to_bits(), "2^n for {x}");
+        }
+        assert!(exp(f32::NAN).is_nan());
     }
 
     #[test]
