@@ -91,17 +91,36 @@ impl DanceModel {
 /// `len` values, each `1 / keep` with probability `keep` and 0 otherwise, from a counter-based
 /// SplitMix64 stream (the value at `i` depends only on `seed` and `i`).
 fn dropout_mask(len: usize, keep: f64, seed: u64) -> Vec<f32> {
+    let mut mask = vec![0.0f32; len];
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx512dq") {
+        // SAFETY: the CPU has the features the function is compiled for.
+        unsafe { fill_dropout_mask_avx512(&mut mask, keep, seed) };
+        return mask;
+    }
+    fill_dropout_mask(&mut mask, keep, seed);
+    mask
+}
+
+/// [`fill_dropout_mask`] compiled with AVX-512's 64-bit multiplies (the same integers, eight
+/// at a time; without them the multiplies are emulated).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq")]
+fn fill_dropout_mask_avx512(mask: &mut [f32], keep: f64, seed: u64) {
+    fill_dropout_mask(mask, keep, seed);
+}
+
+#[inline(always)]
+fn fill_dropout_mask(mask: &mut [f32], keep: f64, seed: u64) {
     let scale = (1.0 / keep) as f32;
     let threshold = (keep * 4_294_967_296.0) as u64; // keep x 2^32
-    (0..len as u64)
-        .map(|i| {
-            let mut z = seed.wrapping_add((i + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^= z >> 31;
-            if z >> 32 < threshold { scale } else { 0.0 }
-        })
-        .collect()
+    for (i, m) in (0u64..).zip(mask.iter_mut()) {
+        let mut z = seed.wrapping_add((i + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        *m = if z >> 32 < threshold { scale } else { 0.0 };
+    }
 }
 
 #[cfg(test)]
@@ -124,6 +143,14 @@ mod tests {
         // Neighbouring elements are not correlated.
         let both = mask.windows(2).filter(|w| w[0] > 0.0 && w[1] > 0.0).count() as f64;
         assert!((both / (mask.len() - 1) as f64 - keep * keep).abs() < 0.005);
+    }
+
+    /// The AVX-512 mask is the portable one.
+    #[test]
+    fn dropout_masks_are_the_same_with_and_without_avx512() {
+        let mut portable = vec![0.0f32; 10_007];
+        fill_dropout_mask(&mut portable, 0.6, 99);
+        assert_eq!(dropout_mask(10_007, 0.6, 99), portable);
     }
 
     #[test]
