@@ -4,9 +4,12 @@
 //! the backward of the recurrent matmul adds a `[H, 4H]` gradient per step; at batch 16 and
 //! 256 frames that bookkeeping, not arithmetic, dominated a training step (3.7 s against
 //! TensorFlow's 1.5 s). Here a step is one `[B, H] x [H, 4H]` matrix product for the whole
-//! batch (the `gemm` crate, which burn's Flex backend also uses) and a vectorised pass over the
-//! gates; the backward keeps the gate activations of the forward pass and computes the
-//! recurrent weight gradient as one large product after the loop over time.
+//! batch and a vectorised pass over the gates; the backward keeps the gate activations of the
+//! forward pass and computes the recurrent weight gradient as one large product after the loop
+//! over time (the `gemm` crate, which burn's Flex backend also uses). The step products take
+//! a hand-written AVX-512 kernel on weights packed once per recurrence (`packed_product`),
+//! where `gemm` packed the `[H, 4H]` weights again at every step; batch 1 (a matrix-vector
+//! product) takes `gemv`.
 //!
 //! Threads (`plan`): batch rows are independent, so a batch is cut into one range of rows
 //! per thread, and the threads run their whole recurrences without ever waiting for each
