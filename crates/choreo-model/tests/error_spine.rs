@@ -46,8 +46,7 @@ fn a_bad_bvh_in_a_model_folder_is_reached_through_the_facades_sources() {
     let dir = tempfile::tempdir().unwrap();
     let (skeleton, line) = model_with_a_broken_skeleton(dir.path());
     let error = Choreographer::load(dir.path(), Some(Method::Thesis))
-        .err()
-        .expect("a broken skeleton must not load");
+        .expect_err("a broken skeleton must not load");
 
     let causes = chain(&error);
     let thesis = causes
@@ -84,8 +83,7 @@ fn a_missing_model_file_is_a_missing_path_through_the_wrapped_error() {
     let (skeleton, _) = model_with_a_broken_skeleton(dir.path());
     std::fs::remove_file(&skeleton).unwrap();
     let error = Choreographer::load(dir.path(), Some(Method::Thesis))
-        .err()
-        .expect("a model without its skeleton must not load");
+        .expect_err("a model without its skeleton must not load");
     assert!(
         chain(&error)
             .iter()
