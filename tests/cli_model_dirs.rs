@@ -210,33 +210,8 @@ fn assert_refused(output: &Output, needles: &[&str]) -> String {
 #[test]
 fn a_broken_file_in_a_model_directory_is_named_once_with_its_line() {
     let dir = tempfile::tempdir().unwrap();
-    let builtin = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/builtin");
-    let model = dir.path().join("model");
-    let snapshot = model.join("snapshots/builtin");
-    std::fs::create_dir_all(&snapshot).unwrap();
-    for entry in std::fs::read_dir(builtin.join("snapshots/builtin")).unwrap() {
-        let entry = entry.unwrap();
-        std::fs::copy(entry.path(), snapshot.join(entry.file_name())).unwrap();
-    }
-    std::fs::copy(builtin.join("MODEL"), model.join("MODEL")).unwrap();
-    let skeleton = snapshot.join("skeleton.bvh");
-    let text = std::fs::read_to_string(&skeleton).unwrap();
-    let broken = text
-        .lines()
-        .position(|line| line.trim_start().starts_with("OFFSET"))
-        .unwrap();
-    let lines: Vec<&str> = text
-        .lines()
-        .enumerate()
-        .map(|(k, line)| {
-            if k == broken {
-                "\tOFFSET 0 zero 0"
-            } else {
-                line
-            }
-        })
-        .collect();
-    std::fs::write(&skeleton, lines.join("\n") + "\n").unwrap();
+    let broken = test_support::model_dirs::thesis_model_with_a_broken_skeleton(dir.path());
+    let model = &broken.model;
     let song = dir.path().join("song.wav");
     write_song(&song, 1.0);
     let out = dir.path().join("dance.bvh");
@@ -253,7 +228,7 @@ fn a_broken_file_in_a_model_directory_is_named_once_with_its_line() {
             "thesis".as_ref(),
         ],
     );
-    let place = format!("{}:{}:", skeleton.display(), broken + 1);
+    let place = format!("{}:{}:", broken.skeleton.display(), broken.line);
     let text = assert_refused(&run, &[&place]);
     // The facade, the thesis network and the BVH reader each hold the error in turn; the
     // line says it once.

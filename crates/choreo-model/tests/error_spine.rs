@@ -2,33 +2,9 @@
 //! `source()` from a `ModelError` reaches the thesis network's error and, below it, the BVH
 //! error with the file and line that failed.
 
-use std::error::Error;
-use std::path::{Path, PathBuf};
-
 use choreo_model::{Choreographer, ErrorKind, Method, ModelError};
-
-/// A copy of the built-in model folder in `dir` whose thesis skeleton has a word where an
-/// OFFSET number belongs; returns the skeleton's path and the broken line (1-based).
-fn model_with_a_broken_skeleton(dir: &Path) -> (PathBuf, usize) {
-    let builtin = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/builtin");
-    let snapshot = dir.join("snapshots/builtin");
-    std::fs::create_dir_all(&snapshot).unwrap();
-    for entry in std::fs::read_dir(builtin.join("snapshots/builtin")).unwrap() {
-        let entry = entry.unwrap();
-        std::fs::copy(entry.path(), snapshot.join(entry.file_name())).unwrap();
-    }
-    std::fs::copy(builtin.join("MODEL"), dir.join("MODEL")).unwrap();
-    let skeleton = snapshot.join("skeleton.bvh");
-    let text = std::fs::read_to_string(&skeleton).unwrap();
-    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
-    let broken = lines
-        .iter()
-        .position(|line| line.trim_start().starts_with("OFFSET"))
-        .unwrap();
-    lines[broken] = "\tOFFSET 0.0 zero 0.0".into();
-    std::fs::write(&skeleton, lines.join("\n") + "\n").unwrap();
-    (skeleton, broken + 1)
-}
+use std::error::Error;
+use test_support::model_dirs::thesis_model_with_a_broken_skeleton;
 
 /// `error` and each of its causes, outermost first.
 fn chain<'a>(error: &'a ModelError) -> Vec<&'a (dyn Error + 'static)> {
@@ -44,8 +20,9 @@ fn chain<'a>(error: &'a ModelError) -> Vec<&'a (dyn Error + 'static)> {
 #[test]
 fn a_bad_bvh_in_a_model_folder_is_reached_through_the_facades_sources() {
     let dir = tempfile::tempdir().unwrap();
-    let (skeleton, line) = model_with_a_broken_skeleton(dir.path());
-    let error = Choreographer::load(dir.path(), Some(Method::Thesis))
+    let broken = thesis_model_with_a_broken_skeleton(dir.path());
+    let (skeleton, line) = (&broken.skeleton, broken.line);
+    let error = Choreographer::load(&broken.model, Some(Method::Thesis))
         .expect_err("a broken skeleton must not load");
 
     let causes = chain(&error);
@@ -80,9 +57,10 @@ fn a_bad_bvh_in_a_model_folder_is_reached_through_the_facades_sources() {
 #[test]
 fn a_missing_model_file_is_a_missing_path_through_the_wrapped_error() {
     let dir = tempfile::tempdir().unwrap();
-    let (skeleton, _) = model_with_a_broken_skeleton(dir.path());
-    std::fs::remove_file(&skeleton).unwrap();
-    let error = Choreographer::load(dir.path(), Some(Method::Thesis))
+    let broken = thesis_model_with_a_broken_skeleton(dir.path());
+    let skeleton = &broken.skeleton;
+    std::fs::remove_file(skeleton).unwrap();
+    let error = Choreographer::load(&broken.model, Some(Method::Thesis))
         .expect_err("a model without its skeleton must not load");
     assert!(
         chain(&error)

@@ -1,12 +1,10 @@
 //! What a model directory holds ([`ModelDir`]) and which generator a training makes
 //! ([`Method::to_train`]): the two decisions the CLI and Python leave to the facade.
 
-use std::path::Path;
-
 use choreo_model::{ErrorKind, Method, ModelDir, ModelError};
 
 fn builtin() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/builtin")
+    test_support::workspace_root().join("models/builtin")
 }
 
 #[test]

@@ -23,6 +23,7 @@ pub mod figures;
 #[cfg(feature = "gltf")]
 pub mod gltf_checks;
 pub mod layers;
+pub mod model_dirs;
 #[cfg(feature = "skeletons")]
 pub mod skeletons;
 #[cfg(feature = "songs")]
