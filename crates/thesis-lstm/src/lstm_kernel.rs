@@ -1288,14 +1288,9 @@ mod tests {
     use super::*;
 
     fn pseudo_random(n: usize, seed: u32, scale: f32) -> Vec<f32> {
-        let mut x = seed.wrapping_mul(2_654_435_761).max(1);
+        let mut stream = random::SplitMix64::new(u64::from(seed));
         (0..n)
-            .map(|_| {
-                x ^= x << 13;
-                x ^= x >> 17;
-                x ^= x << 5;
-                (x as f32 / u32::MAX as f32 - 0.5) * 2.0 * scale
-            })
+            .map(|_| ((stream.next_unit() - 0.5) * 2.0 * f64::from(scale)) as f32)
             .collect()
     }
 
