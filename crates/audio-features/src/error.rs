@@ -2,6 +2,10 @@
 
 use std::path::PathBuf;
 
+/// A decoder's or reader's own error (symphonia's, hound's, the operating system's), kept as
+/// the `source()` of the [`AudioError`] that reports it rather than only as its text.
+pub type DecodeCause = Box<dyn std::error::Error + Send + Sync + 'static>;
+
 /// Everything that can go wrong while decoding a song or computing its features.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -39,6 +43,9 @@ pub enum AudioError {
         path: PathBuf,
         /// What the probe said.
         detail: String,
+        /// The decoder's or reader's own error, when it gave one (the `source()`).
+        #[source]
+        cause: Option<DecodeCause>,
     },
     /// The container is recognised but its codec or sample format is not supported.
     #[error("{path}: unsupported codec or sample format: {detail}")]
@@ -47,6 +54,9 @@ pub enum AudioError {
         path: PathBuf,
         /// Which codec or format was found.
         detail: String,
+        /// The decoder's or reader's own error, when it gave one (the `source()`).
+        #[source]
+        cause: Option<DecodeCause>,
     },
     /// The file ends in the middle of the stream (for example an MP3 cut mid-frame).
     #[error("{path}: truncated: the stream ends early after {seconds_decoded:.3} s ({detail})")]
@@ -57,6 +67,9 @@ pub enum AudioError {
         seconds_decoded: f64,
         /// What the decoder reported.
         detail: String,
+        /// The decoder's or reader's own error, when it gave one (the `source()`).
+        #[source]
+        cause: Option<DecodeCause>,
     },
     /// A packet could not be decoded and strict decoding was asked for.
     #[error("{path}: corrupt audio packet at {seconds:.3} s: {detail}")]
@@ -67,6 +80,9 @@ pub enum AudioError {
         seconds: f64,
         /// What the decoder reported.
         detail: String,
+        /// The decoder's or reader's own error, when it gave one (the `source()`).
+        #[source]
+        cause: Option<DecodeCause>,
     },
     /// A floating-point file holds a NaN or an infinity.
     #[error("{path}: sample {index} (channel {channel}) is {value}, expected a finite number")]
@@ -152,12 +168,13 @@ pub enum AudioError {
         expected: &'static str,
     },
     /// Writing an output file failed.
-    #[error("{path}: cannot write: {detail}")]
+    #[error("{path}: cannot write: {source}")]
     Write {
         /// The file being written.
         path: PathBuf,
         /// What went wrong.
-        detail: String,
+        #[source]
+        source: std::io::Error,
     },
 }
 

@@ -59,7 +59,7 @@ pub mod synthetic;
 
 pub use beat::{Beats, beat_track_envelope, beat_track_librosa, estimate_tempo, track_beats};
 pub use decode::{DecodeOptions, DecodeReport, DecodeWarning, StreamInfo, decode_mono_chunks};
-pub use error::AudioError;
+pub use error::{AudioError, DecodeCause};
 pub use features::{FeatureConfig, Features, features_from, stft_features};
 pub use limits::{
     MAX_DURATION_SECONDS, MAX_FEATURE_DIM, MAX_FEATURE_VALUES, MAX_HOP_LENGTH, MAX_N_FFT,

@@ -66,8 +66,8 @@ pub(crate) fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> Result<(), AudioError> {
-    atomic_file::write_atomic_with(path, write).map_err(|error| AudioError::Write {
+    atomic_file::write_atomic_with(path, write).map_err(|source| AudioError::Write {
         path: path.to_owned(),
-        detail: error.to_string(),
+        source,
     })
 }

@@ -124,6 +124,14 @@ fn text_is_not_audio() {
     expect_error(&path, DecodeOptions::default(), |e| {
         matches!(e, AudioError::NotAudio { .. })
     });
+    // The probe's own error is kept as the cause (issue 26: causes as `source()`, not only
+    // as text), and the message still says it.
+    let error = load_mono(&path, Some(16_000), &DecodeOptions::default()).unwrap_err();
+    let cause = std::error::Error::source(&error).expect("the probe's error as the source");
+    assert!(
+        error.to_string().contains(&cause.to_string()),
+        "{error} / {cause}"
+    );
 }
 
 #[test]
@@ -268,6 +276,11 @@ fn corrupt_mp3_frame_is_skipped_with_a_warning_unless_strict() {
     expect_error(&path, DecodeOptions { strict: true }, |e| {
         matches!(e, AudioError::CorruptPacket { .. })
     });
+    let strict = load_mono(&path, Some(16_000), &DecodeOptions { strict: true }).unwrap_err();
+    assert!(
+        std::error::Error::source(&strict).is_some(),
+        "the decoder's error is the source of {strict}"
+    );
 }
 
 #[test]

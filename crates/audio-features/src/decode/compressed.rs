@@ -46,12 +46,14 @@ pub(super) fn decode_compressed(
         .map_err(|error| AudioError::NotAudio {
             path: path.to_owned(),
             detail: error.to_string(),
+            cause: Some(error.into()),
         })?;
     let track = format
         .default_track(TrackType::Audio)
         .ok_or_else(|| AudioError::NotAudio {
             path: path.to_owned(),
             detail: "the container has no audio track".into(),
+            cause: None,
         })?;
     let track_id = track.id;
     // The frame count the container declares (an MP3's Xing/LAME header, FLAC's STREAMINFO):
@@ -64,6 +66,7 @@ pub(super) fn decode_compressed(
         .ok_or_else(|| AudioError::UnsupportedCodec {
             path: path.to_owned(),
             detail: "the track is not an audio codec".into(),
+            cause: None,
         })?
         .clone();
     let sample_rate = params.sample_rate.unwrap_or(0);
@@ -78,6 +81,7 @@ pub(super) fn decode_compressed(
         .map_err(|error| AudioError::UnsupportedCodec {
             path: path.to_owned(),
             detail: format!("{:?}: {error}", params.codec),
+            cause: Some(error.into()),
         })?;
 
     let mut on_start = Some(on_start);
@@ -107,6 +111,7 @@ pub(super) fn decode_compressed(
                     path: path.to_owned(),
                     seconds_decoded: seconds(report.source_frames),
                     detail: error.to_string(),
+                    cause: Some(error.into()),
                 });
             }
             Err(SymphoniaError::ResetRequired) => break,
@@ -115,6 +120,7 @@ pub(super) fn decode_compressed(
                     path: path.to_owned(),
                     seconds: seconds(report.source_frames),
                     detail: error.to_string(),
+                    cause: Some(error.into()),
                 });
             }
         };
@@ -130,6 +136,7 @@ pub(super) fn decode_compressed(
                         path: path.to_owned(),
                         seconds: at,
                         detail: error.to_string(),
+                        cause: Some(error.into()),
                     });
                 }
                 consecutive_bad += 1;
@@ -154,6 +161,7 @@ pub(super) fn decode_compressed(
                 return Err(AudioError::UnsupportedCodec {
                     path: path.to_owned(),
                     detail: what.to_string(),
+                    cause: None,
                 });
             }
             Err(error) => {
@@ -161,6 +169,7 @@ pub(super) fn decode_compressed(
                     path: path.to_owned(),
                     seconds: seconds(report.source_frames),
                     detail: error.to_string(),
+                    cause: Some(error.into()),
                 });
             }
         };
@@ -205,6 +214,7 @@ pub(super) fn decode_compressed(
                     "the header declares {declared} sample frames, the stream holds {}",
                     report.source_frames
                 ),
+                cause: None,
             });
         }
     }

@@ -84,6 +84,7 @@ fn open_header(path: &Path) -> Result<hound::WavReader<BufReader<File>>, AudioEr
                     hound::SampleFormat::Float => "float",
                 }
             ),
+            cause: None,
         });
     }
     if reader.duration() == 0 {
@@ -172,6 +173,7 @@ impl WavSource {
                     "the data chunk is shorter than its header says ({present} of {frames} \
                      sample frames)"
                 ),
+                cause: None,
             });
         }
         Ok(WavSource {
@@ -376,16 +378,19 @@ fn wav_error(path: &Path, error: hound::Error, frames_read: u64, sample_rate: u3
                 path,
                 seconds_decoded: frames_read as f64 / f64::from(sample_rate.max(1)),
                 detail: "the data chunk is shorter than its header says".into(),
+                cause: Some(source.into()),
             }
         }
         hound::Error::IoError(source) => AudioError::Io { path, source },
         hound::Error::FormatError(detail) => AudioError::NotAudio {
             path,
             detail: format!("malformed WAV: {detail}"),
+            cause: None,
         },
         other => AudioError::UnsupportedCodec {
             path,
             detail: format!("WAV: {other}"),
+            cause: Some(other.into()),
         },
     }
 }
