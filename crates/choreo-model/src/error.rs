@@ -147,6 +147,7 @@ impl ModelError {
             ModelError::Evaluation(error) => evaluation_missing(error),
             ModelError::Dataset(error) => dataset_missing(error),
             ModelError::Audio(error) => audio_missing(error),
+            ModelError::Choreography(error) => choreography_missing(error),
             ModelError::Render(error) => render_missing(error),
             ModelError::Gltf(gltf_export::GltfError::Io { path, error }) => not_found(path, error),
             ModelError::Bvh(error) => bvh_missing(error),
@@ -163,6 +164,10 @@ impl ModelError {
             ModelError::Evaluation(EvalError::Thesis(error)) => thesis_bvh(error),
             ModelError::Dataset(DatasetError::Bvh(error))
             | ModelError::Evaluation(EvalError::Dataset(DatasetError::Bvh(error))) => Some(error),
+            ModelError::Choreography(ChoreographyError::Dataset(error)) => match &**error {
+                DatasetError::Bvh(error) => Some(error),
+                _ => None,
+            },
             _ => None,
         }
     }
@@ -229,6 +234,8 @@ fn choreography_kind(error: &ChoreographyError) -> ErrorKind {
         | ChoreographyError::StyleMetre { .. }
         | ChoreographyError::Option { .. }
         | ChoreographyError::Direction { .. } => ErrorKind::InvalidArgument,
+        ChoreographyError::Dataset(error) => dataset_kind(error),
+        ChoreographyError::Audio(error) => audio_kind(error),
         _ => ErrorKind::Model,
     }
 }
@@ -292,6 +299,15 @@ fn dataset_missing(error: &DatasetError) -> Option<&Path> {
         DatasetError::Io { path, source } => not_found(path, source),
         DatasetError::Audio { source, .. } => audio_missing(source),
         DatasetError::Bvh(error) => bvh_missing(error),
+        _ => None,
+    }
+}
+
+/// The choreography generator's: a data set's file or song it loads pairs from.
+fn choreography_missing(error: &ChoreographyError) -> Option<&Path> {
+    match error {
+        ChoreographyError::Dataset(error) => dataset_missing(error),
+        ChoreographyError::Audio(error) => audio_missing(error),
         _ => None,
     }
 }

@@ -75,6 +75,13 @@ pub enum ChoreographyError {
     /// Reading the skeleton of a library failed.
     #[error("the library's skeleton: {0}")]
     Skeleton(#[from] bvh::BvhError),
+    /// A data set's folder, manifest or listed file could not be read while loading its
+    /// pairs (the error names the file). Boxed, as the next: they are large, and rare.
+    #[error("{0}")]
+    Dataset(#[source] Box<dataset::DatasetError>),
+    /// A training song could not be decoded (the error names the file).
+    #[error("{0}")]
+    Audio(#[source] Box<audio_features::AudioError>),
     /// A direction of the dance (issue 24: floor area, key poses) cannot be danced.
     #[error("option `{option}`: {message}")]
     Direction {
@@ -105,6 +112,18 @@ impl ChoreographyError {
             path: path.to_path_buf(),
             message: message.into(),
         }
+    }
+}
+
+impl From<dataset::DatasetError> for ChoreographyError {
+    fn from(error: dataset::DatasetError) -> Self {
+        ChoreographyError::Dataset(Box::new(error))
+    }
+}
+
+impl From<audio_features::AudioError> for ChoreographyError {
+    fn from(error: audio_features::AudioError) -> Self {
+        ChoreographyError::Audio(Box::new(error))
     }
 }
 

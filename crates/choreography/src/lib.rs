@@ -18,7 +18,9 @@
 //!    one ended (the dancer travels and turns), jumps blended away, feet on the floor pinned
 //!    by two-bone IK ([`lock_feet`]).
 //!
-//! [`Library`] holds the result of 1-4 and saves to / loads from a folder.
+//! [`Library`] holds the result of 1-4 and saves to / loads from a folder; [`load_pairs`] and
+//! [`load_analysed_pairs`] read a data set's pairs for it (in parallel, only the song under
+//! each dance decoded).
 //!
 //! ```no_run
 //! use choreography::{DanceOptions, Library, analyse_song, dance};
@@ -43,8 +45,11 @@ mod keys;
 mod library;
 pub mod live;
 mod matching;
+mod motion;
 mod music;
 mod npy;
+mod pairs;
+mod search;
 mod style;
 mod synth;
 mod units;
@@ -60,6 +65,7 @@ pub use keys::{KeyGuide, pose_of_frame};
 pub use library::{AnalysedPair, Floor, Library, TrainingPair, library_dir};
 pub use matching::{MatchKind, Matcher, Standardiser};
 pub use music::{BANDS, MUSIC_DIM, SongAnalysis, analyse_song, song_from_rhythm};
+pub use pairs::{load_analysed_pairs, load_pairs};
 pub use style::{library_styles, metre_fits};
 pub use synth::{Dance, DanceOptions, ROTATION_ORDER, Step, dance, dance_directed};
 pub use units::{
