@@ -148,9 +148,9 @@ pub(crate) fn enlarge(rotations: &mut [Vec<DQuat>], energy: f64, fps: f64) {
     }
     let mut roots = vec![rotations::DVec3::ZERO; rotations.len()];
     let mut course = rotations.to_vec();
-    crate::synth::smooth(&mut course, &mut roots, COURSE_S * fps);
+    crate::motion::smooth(&mut course, &mut roots, COURSE_S * fps);
     let mut swing = rotations.to_vec();
-    crate::synth::smooth(&mut swing, &mut roots, SWING_S * fps);
+    crate::motion::smooth(&mut swing, &mut roots, SWING_S * fps);
     for (frame, (slow, swung)) in rotations.iter_mut().zip(course.iter().zip(&swing)) {
         for (q, (base, smooth)) in frame.iter_mut().zip(slow.iter().zip(swung)) {
             let away = base.inverse() * *smooth;

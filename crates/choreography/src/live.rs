@@ -26,7 +26,8 @@ use rotations::{DQuat, DVec3, slerp};
 use crate::clip::yaw_rotation;
 use crate::error::{ChoreographyError, Result};
 use crate::library::Library;
-use crate::synth::{Placement, fade_weight, frame_values, uniform};
+use crate::motion::{Placement, fade_weight, frame_values};
+use crate::synth::uniform;
 
 /// Seconds over which a jump's pose difference fades out (the offline default).
 const BLEND_S: f64 = 0.3;
@@ -200,7 +201,7 @@ impl<'a> LiveDance<'a> {
     /// A library whose skeleton cannot carry its rotations.
     pub fn skeleton(&self) -> Result<bvh::Bvh> {
         let rest = vec![DQuat::IDENTITY; self.library.clips[0].joints];
-        let mut bvh = crate::synth::frame_bvh(self.library, rest, DVec3::ZERO, self.fps)?;
+        let mut bvh = crate::motion::frame_bvh(self.library, rest, DVec3::ZERO, self.fps)?;
         bvh.motion.values.clear();
         Ok(bvh)
     }
