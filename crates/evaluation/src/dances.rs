@@ -173,12 +173,12 @@ pub fn evaluate_dances_with<G: Generators>(
             &loaded
         }
     };
-    let split_name = options.split.name();
     if evaluated.is_empty() || training.is_empty() {
         return Err(EvalError::NoData(format!(
-            "{}: the evaluation of the {split_name} split needs pairs in both that split and \
-             the training split",
-            data_dir.display()
+            "{}: the evaluation of the {} split needs pairs in both that split and the \
+             training split",
+            data_dir.display(),
+            options.split.name()
         ))
         .into());
     }
@@ -187,38 +187,120 @@ pub fn evaluate_dances_with<G: Generators>(
         .generated
         .map(|folder| generated_dances(folder, evaluated))
         .transpose()?;
-    let builtin_choreography;
-    let choreography = match options.choreography {
-        Some(generator) => generator,
-        None => {
-            builtin_choreography = generators.builtin_choreography()?;
-            &builtin_choreography
-        }
-    };
-    let builtin_thesis;
-    let thesis = match options.thesis {
-        Some(generator) => generator,
-        None => {
-            builtin_thesis = generators.builtin_thesis()?;
-            &builtin_thesis
-        }
-    };
-    let builtin_style;
-    let style_classifier = match options.style_classifier {
-        Some(classifier) => classifier,
-        None => {
-            builtin_style = generators.builtin_style_classifier()?;
-            &builtin_style
-        }
-    };
-    crate::style::check_asked_styles(style_classifier, options.styles)?;
-    let song_styles = crate::style::pair_styles(data_dir)?;
+    let choreography = lent_or(options.choreography, || generators.builtin_choreography())?;
+    let thesis = lent_or(options.thesis, || generators.builtin_thesis())?;
+    let style_classifier = lent_or(options.style_classifier, || {
+        generators.builtin_style_classifier()
+    })?;
+    crate::style::check_asked_styles(&style_classifier, options.styles)?;
+    let songs = eval_songs(evaluated, &crate::style::pair_styles(data_dir)?);
     progress.total = 1
         + evaluated.len() * (MatchKind::ALL.len() + 1 + options.styles.len())
         + 2
         + usize::from(options.report.is_some());
 
-    let songs: Vec<EvalSong> = evaluated
+    let Some(ChoreographyRows { mut rows, novelty }) =
+        choreography_rows(&*choreography, evaluated, options, &mut progress)?
+    else {
+        return Ok(None);
+    };
+    let Some((thesis_row, _)) = generator_row(
+        "thesis",
+        &*thesis,
+        evaluated,
+        &DanceOptions::default(),
+        &Direction::default(),
+        options.stretch_test,
+        &mut progress,
+    )?
+    else {
+        return Ok(None);
+    };
+    rows.push(thesis_row);
+    if !progress.next("controls") {
+        return Ok(None);
+    }
+    rows.push(nearest_neighbour_row(thesis.thesis(), data_dir, evaluated)?);
+    rows.push(mean_pose_row(&training, evaluated)?);
+    rows.push(random_motion_row(&training, evaluated, options.seed));
+    let not_scored = match generated {
+        Some((row, not_scored)) => {
+            rows.push(row);
+            not_scored
+        }
+        None => Vec::new(),
+    };
+    if !progress.next("scoring") {
+        return Ok(None);
+    }
+    let reference = reference_motions(generators, data_dir, options.split, &training, evaluated)?;
+    let input = EvalInput {
+        songs: &songs,
+        rows: &rows,
+        reference: &reference,
+        style: Some(&*style_classifier),
+    };
+    let evaluation = DanceEvaluation {
+        split: options.split,
+        table: evaluate(&input),
+        novelty,
+        not_scored,
+    };
+    if let Some(dir) = options.report {
+        if !progress.next("writing the report") {
+            return Ok(None);
+        }
+        write_report(
+            dir,
+            &*choreography,
+            evaluated,
+            options.seed,
+            &evaluation,
+            &input,
+        )?;
+    }
+    progress.done = progress.total;
+    if !progress.start("done") {
+        return Ok(None);
+    }
+    Ok(Some(evaluation))
+}
+
+/// A generator or classifier the caller lent, or the built-in one loaded for this evaluation.
+enum Lent<'a, T> {
+    Borrowed(&'a T),
+    Owned(T),
+}
+
+impl<T> std::ops::Deref for Lent<'_, T> {
+    type Target = T;
+
+    fn deref(&self) -> &T {
+        match self {
+            Lent::Borrowed(lent) => lent,
+            Lent::Owned(own) => own,
+        }
+    }
+}
+
+/// `given`, or else what `builtin` loads.
+fn lent_or<'a, T, E>(
+    given: Option<&'a T>,
+    builtin: impl FnOnce() -> Result<T, E>,
+) -> Result<Lent<'a, T>, E> {
+    Ok(match given {
+        Some(lent) => Lent::Borrowed(lent),
+        None => Lent::Owned(builtin()?),
+    })
+}
+
+/// The songs of the split as the metrics score them: name, style (the data set's, else the
+/// one its name says), the music's beats and the real dance.
+fn eval_songs(
+    evaluated: &[TrainingPair],
+    song_styles: &std::collections::BTreeMap<String, String>,
+) -> Vec<EvalSong> {
+    evaluated
         .iter()
         .map(|pair| EvalSong {
             name: pair.name.clone(),
@@ -229,11 +311,20 @@ pub fn evaluate_dances_with<G: Generators>(
             music_beats: beat_track(&pair.samples, pair.sample_rate).times,
             real: PointMotion::from_bvh(&pair.motion),
         })
-        .collect();
+        .collect()
+}
 
+/// The choreography generator's rows: the default match first (the report plots the first
+/// row), then the ablation's other matches, then one row per asked style; with the default
+/// dance's novelty per song. `None` when the callback stopped.
+fn choreography_rows<D: Dancer>(
+    choreography: &D,
+    evaluated: &[TrainingPair],
+    options: &EvalOptions<D>,
+    progress: &mut Progress,
+) -> Result<Option<ChoreographyRows>, D::Error> {
     let mut rows = Vec::new();
     let mut novelty = Vec::new();
-    // The default first (the report plots the first row), then the ablation's other matches.
     let kinds = std::iter::once(MatchKind::default()).chain(
         MatchKind::ALL
             .into_iter()
@@ -258,7 +349,7 @@ pub fn evaluate_dances_with<G: Generators>(
             &dance_options,
             &Direction::default(),
             stretch,
-            &mut progress,
+            progress,
         )?
         else {
             return Ok(None);
@@ -291,7 +382,7 @@ pub fn evaluate_dances_with<G: Generators>(
             &dance_options,
             &direction,
             false,
-            &mut progress,
+            progress,
         )?
         else {
             return Ok(None);
@@ -299,89 +390,66 @@ pub fn evaluate_dances_with<G: Generators>(
         row.asked_style = Some(style.clone());
         rows.push(row);
     }
-    let Some((thesis_row, _)) = generator_row(
-        "thesis",
-        thesis,
-        evaluated,
-        &DanceOptions::default(),
-        &Direction::default(),
-        options.stretch_test,
-        &mut progress,
-    )?
-    else {
-        return Ok(None);
-    };
-    rows.push(thesis_row);
-    if !progress.next("controls") {
-        return Ok(None);
-    }
-    rows.push(nearest_neighbour_row(thesis.thesis(), data_dir, evaluated)?);
-    rows.push(mean_pose_row(&training, evaluated)?);
-    rows.push(random_motion_row(&training, evaluated, options.seed));
-    let not_scored = match generated {
-        Some((row, not_scored)) => {
-            rows.push(row);
-            not_scored
-        }
-        None => Vec::new(),
-    };
-    if !progress.next("scoring") {
-        return Ok(None);
-    }
-    // The FID reference: all real dances, the training and validation ones (and the test
-    // ones when they are the songs).
-    let validation = match options.split {
+    Ok(Some(ChoreographyRows { rows, novelty }))
+}
+
+/// The choreography generator's rows and its default dance's novelty per song.
+struct ChoreographyRows {
+    rows: Vec<EvalRow>,
+    novelty: Vec<Novelty>,
+}
+
+/// The FID reference: all real dances, the training and validation ones (and the test ones
+/// when they are the songs).
+fn reference_motions<G: Generators>(
+    generators: &G,
+    data_dir: &Path,
+    split: Split,
+    training: &[TrainingPair],
+    evaluated: &[TrainingPair],
+) -> Result<Vec<PointMotion>, Error<G>> {
+    let validation = match split {
         Split::Val => Vec::new(),
         _ => generators.pairs(data_dir, Split::Val)?,
     };
-    let reference: Vec<PointMotion> = training
+    let songs = if split == Split::Train {
+        &[][..]
+    } else {
+        evaluated
+    };
+    Ok(training
         .iter()
         .chain(&validation)
-        .chain(if options.split == Split::Train {
-            &[][..]
-        } else {
-            evaluated
-        })
+        .chain(songs)
         .map(|p| PointMotion::from_bvh(&p.motion))
-        .collect();
-    drop(validation);
-    let input = EvalInput {
-        songs: &songs,
-        rows: &rows,
-        reference: &reference,
-        style: Some(style_classifier),
-    };
-    let evaluation = DanceEvaluation {
-        split: options.split,
-        table: evaluate(&input),
-        novelty,
-        not_scored,
-    };
-    if let Some(dir) = options.report {
-        if !progress.next("writing the report") {
-            return Ok(None);
-        }
-        let heading = split_heading(&evaluation);
-        std::fs::create_dir_all(dir).map_err(|e| EvalError::io(dir, e))?;
-        let checks = crate::tempo_checks::tempo_checks(
-            choreography,
-            evaluated
-                .first()
-                .map(|pair| (pair.name.as_str(), &pair.samples[..], pair.sample_rate)),
-            &DanceOptions {
-                seed: options.seed,
-                ..DanceOptions::default()
-            },
-        )?;
-        let sections = crate::tempo_checks::write_tempo_checks(dir, &checks)?;
-        crate::report::write_report(dir, &evaluation.table, &input, Some(&heading), &sections)
-            .map_err(EvalError::from)?;
-    }
-    progress.done = progress.total;
-    if !progress.start("done") {
-        return Ok(None);
-    }
-    Ok(Some(evaluation))
+        .collect())
+}
+
+/// `report.md` in `dir` with its plots and the tempo checks of the first song.
+fn write_report<D: Dancer>(
+    dir: &Path,
+    choreography: &D,
+    evaluated: &[TrainingPair],
+    seed: u64,
+    evaluation: &DanceEvaluation,
+    input: &EvalInput,
+) -> Result<(), D::Error> {
+    let heading = split_heading(evaluation);
+    std::fs::create_dir_all(dir).map_err(|e| EvalError::io(dir, e))?;
+    let checks = crate::tempo_checks::tempo_checks(
+        choreography,
+        evaluated
+            .first()
+            .map(|pair| (pair.name.as_str(), &pair.samples[..], pair.sample_rate)),
+        &DanceOptions {
+            seed,
+            ..DanceOptions::default()
+        },
+    )?;
+    let sections = crate::tempo_checks::write_tempo_checks(dir, &checks)?;
+    crate::report::write_report(dir, &evaluation.table, input, Some(&heading), &sections)
+        .map_err(EvalError::from)?;
+    Ok(())
 }
 
 /// The style of a Dance-with-Melody pair name (`DANCE_W_3` is a waltz), else "other".

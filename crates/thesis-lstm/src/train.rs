@@ -144,150 +144,292 @@ pub fn train(
 ) -> Result<TrainSummary> {
     std::fs::create_dir_all(dir).map_err(|e| ThesisError::io(dir, e))?;
     let device = options.device.clone().autodiff();
-    let resumed = if options.resume {
-        Some(load_snapshot(dir, Pointer::Checkpoint, &device)?)
-    } else {
-        None
-    };
-    let config = resumed.as_ref().map_or(config, |r| &r.config).clone();
-    config.model.validate()?;
-    config.training.validate()?;
-    check_data(data, &config)?;
-
-    let mut optimizer = adam(&config);
-    let (mut model, normaliser, mut state) = match resumed {
-        Some(snapshot) => {
-            optimizer = load_optimizer(&snapshot.path, optimizer)?;
-            (snapshot.model, snapshot.normaliser, snapshot.state)
-        }
-        None => {
-            device.seed(config.training.seed);
-            let model = DanceModel::new(&config.model, &device);
-            let normaliser = Normaliser::fit(&data.train, config.model.input_dim)?;
-            (model, normaliser, TrainState::default())
-        }
-    };
-    let train_set = standardised(&data.train, &normaliser);
-    let val_set = standardised(&data.validation, &normaliser);
-    let frames: Vec<usize> = train_set.iter().map(|s| s.frames).collect();
-    let windows = plan_windows(&frames, &config.training.windows);
-    let batches_per_epoch = windows.len().div_ceil(config.training.windows.batch_size);
-
-    let save = |model: &DanceModel,
-                optimizer: &ModuleOptimizer,
-                state: &TrainState,
-                pointers: &[Pointer]|
-     -> Result<()> {
-        let parts = SnapshotParts {
-            config: &config,
-            normaliser: &normaliser,
-            skeleton: &data.skeleton,
-            optimizer: Some(optimizer),
-            state,
-        };
-        let name = write_snapshot(dir, model, &parts)?;
-        for &pointer in pointers {
-            set_pointer(dir, pointer, &name)?;
-        }
-        remove_unreferenced(dir)?;
-        write_loss_history(dir, &state.history, options.loss_plot)
-    };
+    let (run, mut model, mut optimizer, mut state) =
+        Run::start(dir, data, config, options, &device)?;
     if !options.resume {
-        save(
+        run.save(
             &model,
             &optimizer,
             &state,
             &[Pointer::Checkpoint, Pointer::Model],
         )?;
     }
+    let mut course = Course::default();
+    let epochs = run.config.training.epochs;
+    while !state.finished && state.epoch < epochs {
+        let order = epoch_order(&run.windows, run.config.training.seed, state.epoch);
+        let batches: Vec<&[Window]> = order
+            .chunks(run.config.training.windows.batch_size)
+            .collect();
+        model = run.epoch_steps(
+            model,
+            &mut optimizer,
+            &mut state,
+            &batches,
+            &mut course,
+            &mut on_progress,
+        )?;
+        // The step limit or the callback stopped training mid-epoch (or before the epoch's
+        // validation: a resumed run does that first, as `next_batch` is past the last batch).
+        if course.interrupted || state.next_batch < batches.len() {
+            break;
+        }
+        run.end_epoch(&model, &optimizer, &mut state, &mut course)?;
+        if on_progress(&run.report(TrainEvent::EpochEnd, &state)).is_break() {
+            course.interrupted = !state.finished;
+            break;
+        }
+    }
+    if course.steps_since_checkpoint > 0 {
+        state.elapsed_seconds = run.elapsed().as_secs_f64();
+        // Without validation data the model to use is simply the latest one.
+        let pointers: &[Pointer] = if run.val_set.is_empty() {
+            &[Pointer::Checkpoint, Pointer::Model]
+        } else {
+            &[Pointer::Checkpoint]
+        };
+        run.save(&model, &optimizer, &state, pointers)?;
+    }
+    // Training is over either way: a request to stop here changes nothing.
+    let _ = on_progress(&run.report(TrainEvent::Finished, &state));
+    Ok(TrainSummary {
+        steps: state.step,
+        epochs: state.epoch,
+        best_val_loss: state.best_val_loss,
+        final_train_loss: last_epoch_mean(&state.history),
+        stopped_early: course.stopped_early,
+        interrupted: course.interrupted,
+        history: state.history,
+    })
+}
 
-    let run_start = Instant::now();
-    let elapsed_before = state.elapsed_seconds;
-    let steps_at_start = state.step;
-    let elapsed = || Duration::from_secs_f64(elapsed_before) + run_start.elapsed();
-    let total_steps = config.training.epochs * batches_per_epoch;
-    let eta = |state: &TrainState| {
-        let done = state.step.saturating_sub(steps_at_start);
+/// How a run has gone so far, beyond what a snapshot keeps.
+#[derive(Default)]
+struct Course {
+    stopped_early: bool,
+    interrupted: bool,
+    steps_since_checkpoint: usize,
+}
+
+/// What one call of [`train`] works with: where it saves, the standardised data and its
+/// windows, and its clock.
+struct Run<'a> {
+    dir: &'a Path,
+    data: &'a TrainingData,
+    options: &'a TrainOptions,
+    device: Device,
+    config: ChoreoConfig,
+    normaliser: Normaliser,
+    train_set: Vec<Sequence>,
+    val_set: Vec<Sequence>,
+    windows: Vec<Window>,
+    batches_per_epoch: usize,
+    started: Instant,
+    /// Training time of the earlier runs this one resumes.
+    elapsed_before: f64,
+    steps_at_start: usize,
+}
+
+impl<'a> Run<'a> {
+    /// A new model (seeded, its normaliser fitted on the training split) or the checkpoint of
+    /// `dir` with its configuration, optimizer state and position, checked against `data`.
+    fn start(
+        dir: &'a Path,
+        data: &'a TrainingData,
+        config: &ChoreoConfig,
+        options: &'a TrainOptions,
+        device: &Device,
+    ) -> Result<(Run<'a>, DanceModel, ModuleOptimizer, TrainState)> {
+        let resumed = if options.resume {
+            Some(load_snapshot(dir, Pointer::Checkpoint, device)?)
+        } else {
+            None
+        };
+        let config = resumed.as_ref().map_or(config, |r| &r.config).clone();
+        config.model.validate()?;
+        config.training.validate()?;
+        check_data(data, &config)?;
+        let mut optimizer = adam(&config);
+        let (model, normaliser, state) = match resumed {
+            Some(snapshot) => {
+                optimizer = load_optimizer(&snapshot.path, optimizer)?;
+                (snapshot.model, snapshot.normaliser, snapshot.state)
+            }
+            None => {
+                device.seed(config.training.seed);
+                let model = DanceModel::new(&config.model, device);
+                let normaliser = Normaliser::fit(&data.train, config.model.input_dim)?;
+                (model, normaliser, TrainState::default())
+            }
+        };
+        let train_set = standardised(&data.train, &normaliser);
+        let val_set = standardised(&data.validation, &normaliser);
+        let frames: Vec<usize> = train_set.iter().map(|s| s.frames).collect();
+        let windows = plan_windows(&frames, &config.training.windows);
+        let batches_per_epoch = windows.len().div_ceil(config.training.windows.batch_size);
+        let run = Run {
+            dir,
+            data,
+            options,
+            device: device.clone(),
+            config,
+            normaliser,
+            train_set,
+            val_set,
+            windows,
+            batches_per_epoch,
+            started: Instant::now(),
+            elapsed_before: state.elapsed_seconds,
+            steps_at_start: state.step,
+        };
+        Ok((run, model, optimizer, state))
+    }
+
+    /// Writes a snapshot of everything and points `pointers` at it.
+    fn save(
+        &self,
+        model: &DanceModel,
+        optimizer: &ModuleOptimizer,
+        state: &TrainState,
+        pointers: &[Pointer],
+    ) -> Result<()> {
+        let parts = SnapshotParts {
+            config: &self.config,
+            normaliser: &self.normaliser,
+            skeleton: &self.data.skeleton,
+            optimizer: Some(optimizer),
+            state,
+        };
+        let name = write_snapshot(self.dir, model, &parts)?;
+        for &pointer in pointers {
+            set_pointer(self.dir, pointer, &name)?;
+        }
+        remove_unreferenced(self.dir)?;
+        write_loss_history(self.dir, &state.history, self.options.loss_plot)
+    }
+
+    /// Training time so far, over all runs.
+    fn elapsed(&self) -> Duration {
+        Duration::from_secs_f64(self.elapsed_before) + self.started.elapsed()
+    }
+
+    /// The time to the last epoch at this run's speed so far.
+    fn eta(&self, state: &TrainState) -> Option<Duration> {
+        let total_steps = self.config.training.epochs * self.batches_per_epoch;
+        let done = state.step.saturating_sub(self.steps_at_start);
         (done > 0).then(|| {
-            run_start
+            self.started
                 .elapsed()
                 .mul_f64(total_steps.saturating_sub(state.step) as f64 / done as f64)
         })
-    };
-    let report = |event, state: &TrainState| TrainProgress {
-        event,
-        step: state.step,
-        epoch: state.epoch,
-        epochs: config.training.epochs,
-        batch: state.next_batch,
-        batches_per_epoch,
-        train_loss: state.history.last().map(|r| r.train_loss),
-        val_loss: state.history.iter().rev().find_map(|r| r.val_loss),
-        elapsed: elapsed(),
-        eta: eta(state),
-    };
+    }
 
-    let mut stopped_early = false;
-    let mut interrupted = false;
-    let mut steps_since_checkpoint = 0;
-    while !state.finished && state.epoch < config.training.epochs {
-        let order = epoch_order(&windows, config.training.seed, state.epoch);
-        let batches: Vec<&[Window]> = order.chunks(config.training.windows.batch_size).collect();
+    fn report(&self, event: TrainEvent, state: &TrainState) -> TrainProgress {
+        TrainProgress {
+            event,
+            step: state.step,
+            epoch: state.epoch,
+            epochs: self.config.training.epochs,
+            batch: state.next_batch,
+            batches_per_epoch: self.batches_per_epoch,
+            train_loss: state.history.last().map(|r| r.train_loss),
+            val_loss: state.history.iter().rev().find_map(|r| r.val_loss),
+            elapsed: self.elapsed(),
+            eta: self.eta(state),
+        }
+    }
+
+    /// The epoch's remaining batches, one optimizer step each, with a checkpoint every
+    /// `checkpoint_every_steps`; stops early at the step limit or when the callback asks.
+    fn epoch_steps(
+        &self,
+        mut model: DanceModel,
+        optimizer: &mut ModuleOptimizer,
+        state: &mut TrainState,
+        batches: &[&[Window]],
+        course: &mut Course,
+        on_progress: &mut impl FnMut(&TrainProgress) -> ControlFlow<()>,
+    ) -> Result<DanceModel> {
         while state.next_batch < batches.len() {
-            if options.max_steps.is_some_and(|max| state.step >= max) {
+            if self.options.max_steps.is_some_and(|max| state.step >= max) {
                 break;
             }
-            // Seeding every step from (seed, step) makes dropout masks independent of where a
-            // run was interrupted, so a resumed run continues exactly as an uninterrupted one.
-            device.seed(
-                config.training.seed ^ (state.step as u64 + 1).wrapping_mul(0x2545_F491_4F6C_DD1D),
-            );
-            let batch = make_batch(
-                &train_set,
-                batches[state.next_batch],
-                config.model.input_dim,
-                config.model.output_dim(),
-                &device,
-            );
-            let loss = masked_mse(model.forward(batch.features.clone()), &batch);
-            let loss_value = f64::from(loss.clone().into_scalar::<f32>());
-            let gradients = GradientsParams::from_grads(loss.backward(), &model);
-            model = optimizer.step(config.training.learning_rate, model, gradients);
-            state.step += 1;
-            state.next_batch += 1;
-            state.history.push(HistoryRow {
-                step: state.step,
-                epoch: state.epoch,
-                train_loss: loss_value,
-                val_loss: None,
-            });
-            interrupted = on_progress(&report(TrainEvent::Step, &state)).is_break();
-            steps_since_checkpoint += 1;
-            if interrupted {
+            model = self.step(model, optimizer, state, batches[state.next_batch]);
+            course.interrupted = on_progress(&self.report(TrainEvent::Step, state)).is_break();
+            course.steps_since_checkpoint += 1;
+            if course.interrupted {
                 break; // the checkpoint after the loop saves this step
             }
-            let every = config.training.checkpoint_every_steps;
-            if every > 0 && steps_since_checkpoint >= every && state.next_batch < batches.len() {
-                state.elapsed_seconds = elapsed().as_secs_f64();
-                save(&model, &optimizer, &state, &[Pointer::Checkpoint])?;
-                steps_since_checkpoint = 0;
-                interrupted = on_progress(&report(TrainEvent::Checkpoint, &state)).is_break();
-                if interrupted {
+            let every = self.config.training.checkpoint_every_steps;
+            if every > 0
+                && course.steps_since_checkpoint >= every
+                && state.next_batch < batches.len()
+            {
+                state.elapsed_seconds = self.elapsed().as_secs_f64();
+                self.save(&model, optimizer, state, &[Pointer::Checkpoint])?;
+                course.steps_since_checkpoint = 0;
+                course.interrupted =
+                    on_progress(&self.report(TrainEvent::Checkpoint, state)).is_break();
+                if course.interrupted {
                     break;
                 }
             }
         }
-        // The step limit or the callback stopped training mid-epoch (or before the epoch's
-        // validation: a resumed run does that first, as `next_batch` is past the last batch).
-        if interrupted || state.next_batch < batches.len() {
-            break;
-        }
-        let val_loss = validation_loss(&model, &val_set, &config, &options.device);
+        Ok(model)
+    }
+
+    /// One optimizer step on `windows`: forward, masked MSE, backward, Adam.
+    fn step(
+        &self,
+        model: DanceModel,
+        optimizer: &mut ModuleOptimizer,
+        state: &mut TrainState,
+        windows: &[Window],
+    ) -> DanceModel {
+        let model_config = &self.config.model;
+        // Seeding every step from (seed, step) makes dropout masks independent of where a run
+        // was interrupted, so a resumed run continues exactly as an uninterrupted one.
+        self.device.seed(
+            self.config.training.seed ^ (state.step as u64 + 1).wrapping_mul(0x2545_F491_4F6C_DD1D),
+        );
+        let batch = make_batch(
+            &self.train_set,
+            windows,
+            model_config.input_dim,
+            model_config.output_dim(),
+            &self.device,
+        );
+        let loss = masked_mse(model.forward(batch.features.clone()), &batch);
+        let loss_value = f64::from(loss.clone().into_scalar::<f32>());
+        let gradients = GradientsParams::from_grads(loss.backward(), &model);
+        let model = optimizer.step(self.config.training.learning_rate, model, gradients);
+        state.step += 1;
+        state.next_batch += 1;
+        state.history.push(HistoryRow {
+            step: state.step,
+            epoch: state.epoch,
+            train_loss: loss_value,
+            val_loss: None,
+        });
+        model
+    }
+
+    /// The end of an epoch: the validation loss, early stopping, and a snapshot when a
+    /// checkpoint is due or the model is the best so far.
+    fn end_epoch(
+        &self,
+        model: &DanceModel,
+        optimizer: &ModuleOptimizer,
+        state: &mut TrainState,
+        course: &mut Course,
+    ) -> Result<()> {
+        let training = &self.config.training;
+        let val_loss = validation_loss(model, &self.val_set, &self.config, &self.options.device);
         if let (Some(val), Some(last)) = (val_loss, state.history.last_mut()) {
             last.val_loss = Some(val);
         }
         let improved = match (val_loss, state.best_val_loss) {
-            (Some(val), Some(best)) => val < best - config.training.early_stopping_min_delta,
+            (Some(val), Some(best)) => val < best - training.early_stopping_min_delta,
             (Some(_), None) => true,
             (None, _) => true,
         };
@@ -299,15 +441,15 @@ pub fn train(
         }
         state.epoch += 1;
         state.next_batch = 0;
-        let patience = config.training.early_stopping_patience;
-        stopped_early = patience > 0 && state.epochs_without_improvement >= patience;
-        state.finished = stopped_early || state.epoch >= config.training.epochs;
-        state.elapsed_seconds = elapsed().as_secs_f64();
+        let patience = training.early_stopping_patience;
+        course.stopped_early = patience > 0 && state.epochs_without_improvement >= patience;
+        state.finished = course.stopped_early || state.epoch >= training.epochs;
+        state.elapsed_seconds = self.elapsed().as_secs_f64();
         // A new best validation loss must be kept now; otherwise an epoch end is just a step,
         // and saving a snapshot after each one would dominate training in the thesis mode
         // (one step per epoch).
-        let every = config.training.checkpoint_every_steps;
-        let checkpoint_due = every == 0 || steps_since_checkpoint >= every || state.finished;
+        let every = training.checkpoint_every_steps;
+        let checkpoint_due = every == 0 || course.steps_since_checkpoint >= every || state.finished;
         let new_best = improved && val_loss.is_some();
         if checkpoint_due || new_best {
             let pointers: &[Pointer] = if improved {
@@ -315,35 +457,11 @@ pub fn train(
             } else {
                 &[Pointer::Checkpoint]
             };
-            save(&model, &optimizer, &state, pointers)?;
-            steps_since_checkpoint = 0;
+            self.save(model, optimizer, state, pointers)?;
+            course.steps_since_checkpoint = 0;
         }
-        if on_progress(&report(TrainEvent::EpochEnd, &state)).is_break() {
-            interrupted = !state.finished;
-            break;
-        }
+        Ok(())
     }
-    if steps_since_checkpoint > 0 {
-        state.elapsed_seconds = elapsed().as_secs_f64();
-        // Without validation data the model to use is simply the latest one.
-        let pointers: &[Pointer] = if val_set.is_empty() {
-            &[Pointer::Checkpoint, Pointer::Model]
-        } else {
-            &[Pointer::Checkpoint]
-        };
-        save(&model, &optimizer, &state, pointers)?;
-    }
-    // Training is over either way: a request to stop here changes nothing.
-    let _ = on_progress(&report(TrainEvent::Finished, &state));
-    Ok(TrainSummary {
-        steps: state.step,
-        epochs: state.epoch,
-        best_val_loss: state.best_val_loss,
-        final_train_loss: last_epoch_mean(&state.history),
-        stopped_early,
-        interrupted,
-        history: state.history,
-    })
 }
 
 fn adam(config: &ChoreoConfig) -> ModuleOptimizer {
