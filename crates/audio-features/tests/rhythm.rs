@@ -97,25 +97,9 @@ fn summary(label: &str, cases: &[&Case]) -> (f64, f64, f64, f64) {
 #[test]
 fn the_synthetic_set_is_counted_as_it_was_made() {
     let specs = beat_test_set();
-    let cases: Vec<Case> = std::thread::scope(|scope| {
-        let halves: Vec<_> = (0..2)
-            .map(|worker| {
-                let specs = &specs;
-                scope.spawn(move || {
-                    specs
-                        .iter()
-                        .enumerate()
-                        .skip(worker)
-                        .step_by(2)
-                        .map(|(i, spec)| score(&synthesize(spec, SR), i % 2 == 0))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        halves
-            .into_iter()
-            .flat_map(|h| h.join().expect("a worker"))
-            .collect()
+    let indexed: Vec<_> = specs.iter().enumerate().collect();
+    let cases: Vec<Case> = in_two_threads(&indexed, |&(i, spec)| {
+        score(&synthesize(spec, SR), i % 2 == 0)
     });
     eprintln!("case                                  tempo metre beat F downbeat F");
     for case in &cases {
@@ -342,14 +326,9 @@ fn input_without_a_beat_gives_no_beats_and_says_so() {
     let silence = vec![0.0f32; SR as usize * 10];
     let mut click = silence.clone();
     click[SR as usize * 3] = 1.0;
-    let mut state = 0x2545_f491u32;
+    let mut stream = random::SplitMix64::new(0x2545_f491);
     let noise: Vec<f32> = (0..SR as usize * 20)
-        .map(|_| {
-            state ^= state << 13;
-            state ^= state >> 17;
-            state ^= state << 5;
-            state as f32 / u32::MAX as f32 * 2.0 - 1.0
-        })
+        .map(|_| (stream.next_unit() * 2.0 - 1.0) as f32)
         .collect();
     let song = synthesize(
         &audio_features::synthetic::SongSpec::steady(
@@ -404,13 +383,8 @@ fn the_f_measure_is_mir_evals() {
         );
         return;
     };
-    let mut state = 0x9e37_79b9u32;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 17;
-        state ^= state << 5;
-        f64::from(state) / f64::from(u32::MAX)
-    };
+    let mut stream = random::SplitMix64::new(0x9e37_79b9);
+    let mut next = || stream.next_unit();
     let mut cases = Vec::new();
     for case in 0..40 {
         let period = 0.3 + 0.5 * next();

@@ -367,15 +367,10 @@ fn an_empty_song_is_refused_at_import() {
 #[test]
 fn a_song_of_random_bytes_is_refused_at_import() {
     let (source, folder) = dance_with_melody_source();
-    // A fixed xorshift stream: the same "random" file every run.
-    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    // A fixed seed: the same "random" file every run.
+    let mut stream = random::SplitMix64::new(0x2545_f491_4f6c_dd1d);
     let bytes: Vec<u8> = (0..200_000)
-        .map(|_| {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 24) as u8
-        })
+        .map(|_| (stream.next_u64() >> 24) as u8)
         .collect();
     std::fs::write(folder.join("audio.mp3"), bytes).unwrap();
     let error = import_error(source.path());

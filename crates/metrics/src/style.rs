@@ -628,28 +628,12 @@ impl LeaveOneOut {
                 .collect();
             Ok((styles.binary_search(style).expect("listed"), classes))
         };
-        // The folds are independent: one thread per core, results in motion order.
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let mut results: Vec<Option<Result<_, MetricsError>>> =
-            (0..labelled.len()).map(|_| None).collect();
-        std::thread::scope(|scope| {
-            for (t, chunk) in results
-                .chunks_mut(labelled.len().div_ceil(threads).max(1))
-                .enumerate()
-            {
-                let fold = &fold;
-                let start = t * labelled.len().div_ceil(threads).max(1);
-                scope.spawn(move || {
-                    for (i, slot) in chunk.iter_mut().enumerate() {
-                        *slot = Some(fold(start + i));
-                    }
-                });
-            }
-        });
-        let motions = results
-            .into_iter()
-            .map(|r| r.expect("every fold ran"))
-            .collect::<Result<_, _>>()?;
+        // The folds are independent: on every core, results in motion order.
+        let held_out: Vec<usize> = (0..labelled.len()).collect();
+        let motions =
+            parallel::parallel_map(&held_out, parallel::default_threads(), |&held| fold(held))
+                .into_iter()
+                .collect::<Result<_, _>>()?;
         Ok(LeaveOneOut { styles, motions })
     }
 

@@ -51,7 +51,7 @@ pub fn write_gif(scene: Scene<'_>, options: &RenderOptions, path: &Path) -> Resu
         encoder
             .set_repeat(gif::Repeat::Infinite)
             .map_err(gif_error)?;
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let threads = parallel::default_threads();
         let mut written = 0;
         // Batches of consecutive frames per thread: bounded memory, all cores busy, and each
         // thread knows the frame before its own (it draws one extra at the start of a run).
@@ -161,20 +161,11 @@ fn encode_in_parallel(
     encode: impl Fn(&[usize]) -> Vec<gif::Frame<'static>> + Sync,
 ) -> Vec<gif::Frame<'static>> {
     let per_thread = frames.len().div_ceil(threads.max(1)).max(1);
-    std::thread::scope(|scope| {
-        let workers: Vec<_> = frames
-            .chunks(per_thread)
-            .map(|run| scope.spawn(|| encode(run)))
-            .collect();
-        workers
-            .into_iter()
-            .flat_map(|worker| match worker.join() {
-                Ok(frames) => frames,
-                // Drawing has no failure path of its own; re-raise a panic where it belongs.
-                Err(panic) => std::panic::resume_unwind(panic),
-            })
-            .collect()
-    })
+    let runs: Vec<&[usize]> = frames.chunks(per_thread).collect();
+    parallel::parallel_map(&runs, threads, |run| encode(run))
+        .into_iter()
+        .flatten()
+        .collect()
 }
 
 /// The fixed palette and a 15-bit RGB lookup table into it.

@@ -140,12 +140,11 @@ pub fn bouncing_figure(fps: f64, frames: usize, beats: &[f64]) -> PointMotion {
     }
 }
 
-/// A deterministic pseudo-random number in `[0, 1)` (xorshift on the state).
+/// A deterministic pseudo-random number in `[0, 1)`: the workspace's one generator
+/// (`random::SplitMix64`, whose state is `state`) stepped once.
 pub fn random(state: &mut u64) -> f64 {
-    *state ^= *state << 13;
-    *state ^= *state >> 7;
-    *state ^= *state << 17;
-    (*state >> 11) as f64 / (1u64 << 53) as f64
+    *state = state.wrapping_add(random::GOLDEN_GAMMA);
+    random::unit(random::mix(*state))
 }
 
 /// A Dance-with-Melody figure that moves irregularly: every point follows its rest position
