@@ -553,60 +553,80 @@ pub fn eval(args: EvalArgs) -> Result<()> {
     };
     bar.finish_and_clear();
     if args.json {
-        // The table goes to standard output as JSON; a person still hears what was skipped.
-        for (_, evaluation) in &evaluations {
-            for skipped in evaluation.iter().flat_map(|e| &e.not_scored) {
-                eprintln!(
-                    "warning: --generated: {} not scored: {}: {}",
-                    skipped.song, skipped.file, skipped.reason
-                );
-            }
-        }
-        let dance = match (args.split, evaluations.as_slice()) {
-            (EvalSplit::All, evaluations) => serde_json::Value::Object(
-                evaluations
-                    .iter()
-                    .map(|(split, evaluation)| {
-                        Ok((split.name().to_string(), serde_json::to_value(evaluation)?))
-                    })
-                    .collect::<Result<_>>()?,
-            ),
-            (_, [(_, evaluation)]) => serde_json::to_value(evaluation)?,
-            _ => serde_json::Value::Null,
-        };
-        let json = serde_json::json!({ "dance": dance, "mse": mse });
-        println!("{}", serde_json::to_string_pretty(&json)?);
+        print_json(&args, &evaluations, mse.as_ref())
     } else {
-        for (i, (split, evaluation)) in evaluations.iter().enumerate() {
-            if i > 0 {
-                println!();
-            }
-            match evaluation {
-                Some(evaluation) => print!("{}", evaluation_text(evaluation)),
-                None => println!(
-                    "no {} pairs in {}: the dance metrics need songs of that split",
-                    split.name(),
-                    args.data.display()
-                ),
-            }
+        print_text(&args, &evaluations, mse.as_ref());
+        Ok(())
+    }
+}
+
+/// `choreo eval --json`: the dance tables (one per split with `--split all`) and the thesis
+/// network's scores, on standard output.
+fn print_json(
+    args: &EvalArgs,
+    evaluations: &[(Split, Option<DanceEvaluation>)],
+    mse: Option<&EvalReport>,
+) -> Result<()> {
+    // The table goes to standard output as JSON; a person still hears what was skipped.
+    for (_, evaluation) in evaluations {
+        for skipped in evaluation.iter().flat_map(|e| &e.not_scored) {
+            eprintln!(
+                "warning: --generated: {} not scored: {}: {}",
+                skipped.song, skipped.file, skipped.reason
+            );
         }
-        if let Some(report) = &mse {
+    }
+    let dance = match (args.split, evaluations) {
+        (EvalSplit::All, evaluations) => serde_json::Value::Object(
+            evaluations
+                .iter()
+                .map(|(split, evaluation)| {
+                    Ok((split.name().to_string(), serde_json::to_value(evaluation)?))
+                })
+                .collect::<Result<_>>()?,
+        ),
+        (_, [(_, evaluation)]) => serde_json::to_value(evaluation)?,
+        _ => serde_json::Value::Null,
+    };
+    let json = serde_json::json!({ "dance": dance, "mse": mse });
+    println!("{}", serde_json::to_string_pretty(&json)?);
+    Ok(())
+}
+
+/// `choreo eval`: the tables as text, and where the reports were written.
+fn print_text(
+    args: &EvalArgs,
+    evaluations: &[(Split, Option<DanceEvaluation>)],
+    mse: Option<&EvalReport>,
+) {
+    for (i, (split, evaluation)) in evaluations.iter().enumerate() {
+        if i > 0 {
             println!();
-            print!("{}", eval_table(report));
         }
-        if let Some(dir) = &args.report {
-            for (split, evaluation) in &evaluations {
-                if evaluation.is_some() {
-                    let dir = match args.split {
-                        EvalSplit::All => dir.join(split.name()),
-                        _ => dir.clone(),
-                    };
-                    println!("report: {}", dir.join("report.md").display());
-                }
+        match evaluation {
+            Some(evaluation) => print!("{}", evaluation_text(evaluation)),
+            None => println!(
+                "no {} pairs in {}: the dance metrics need songs of that split",
+                split.name(),
+                args.data.display()
+            ),
+        }
+    }
+    if let Some(report) = mse {
+        println!();
+        print!("{}", eval_table(report));
+    }
+    if let Some(dir) = &args.report {
+        for (split, evaluation) in evaluations {
+            if evaluation.is_some() {
+                let dir = match args.split {
+                    EvalSplit::All => dir.join(split.name()),
+                    _ => dir.clone(),
+                };
+                println!("report: {}", dir.join("report.md").display());
             }
         }
     }
-    Ok(())
 }
 
 /// The report as a table: one line per sequence and split, model and both baselines.
