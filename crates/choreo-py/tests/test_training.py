@@ -250,8 +250,13 @@ def checkpoint_step(model_dir: Path) -> int:
 
 CHILD = textwrap.dedent(
     """
+    import signal
     import sys
     import choreo
+
+    # A child of a shell's background job inherits SIGINT ignored (POSIX), and Python keeps it
+    # ignored then: Ctrl-C's own handler, so that the test does not depend on how it started.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
     data, out, config = sys.argv[1], sys.argv[2], eval(sys.argv[3])
     def report(step, total, metrics):
