@@ -1,6 +1,7 @@
 //! `choreo live` end to end on a generated song fed as if it played (`--simulate`): the BVH
 //! stream on standard output is a whole BVH file of the song's length, the same dance as the
-//! file `-o` writes, and the inputs not built yet or missing are clear errors.
+//! file `-o` writes; a signal leaves `-o` whole; `--speed` paces the feed; and the inputs not
+//! built yet or missing are clear errors.
 
 use std::process::Command;
 
@@ -57,4 +58,110 @@ fn inputs_not_built_and_missing_songs_are_clear_errors() {
     assert!(run(&["live", missing, "--bvh-stream"]).contains("--simulate"));
     assert!(run(&["live", missing, "--simulate"]).contains("--bvh-stream"));
     assert!(run(&["live", missing, "--simulate", "--bvh-stream"]).contains("no-such-song.mp3"));
+}
+
+/// Ctrl-C (SIGINT) or SIGTERM while a song plays leaves `-o` a whole BVH file of the frames
+/// made until then: the first frames of the uninterrupted dance, exactly.
+#[cfg(unix)]
+#[test]
+fn a_signal_leaves_a_whole_bvh_file_of_the_frames_made() {
+    let dir = tempfile::tempdir().unwrap();
+    let song = dir.path().join("backbeat.wav");
+    let synthetic = synthesize(&SongSpec::steady(Groove::Backbeat, 116.0, 30.0), 22_050);
+    test_support::write_wav_f32(&song, synthetic.sample_rate, 1, &synthetic.samples);
+    let whole = dir.path().join("whole.bvh");
+    let output = Command::new(CHOREO)
+        .args(["live", "--simulate", "-o"])
+        .arg(&whole)
+        .arg(&song)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let whole = bvh::Bvh::from_path(&whole).unwrap();
+    assert_eq!(whole.motion.frame_count(), 30 * 26 + 1);
+    for signal in [libc::SIGINT, libc::SIGTERM] {
+        let cut = dir.path().join(format!("cut-{signal}.bvh"));
+        // Four times real time: 7.5 s for the song, stopped after about 2 s of it.
+        let child = Command::new(CHOREO)
+            .args(["live", "--simulate", "--speed", "4", "-o"])
+            .arg(&cut)
+            .arg(&song)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Once its temporary output file is there, the signals are the program's; then about
+        // 2 s of playing.
+        let started = std::time::Instant::now();
+        while !std::fs::read_dir(dir.path()).unwrap().any(|entry| {
+            entry
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .contains(&format!("cut-{signal}"))
+        }) {
+            assert!(started.elapsed().as_secs() < 60, "no output file");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2000));
+        // SAFETY: a signal to the child this test started and has not waited for yet.
+        assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
+        let output = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "signal {signal}: {stderr}");
+        assert!(stderr.contains("stopped by a signal"), "{stderr}");
+        let cut = bvh::Bvh::from_path(&cut).unwrap();
+        let frames = cut.motion.frame_count();
+        assert!(
+            frames > 26 && frames < whole.motion.frame_count(),
+            "signal {signal}: {frames} frames"
+        );
+        let made: Vec<&[f64]> = whole.motion.frames().take(frames).collect();
+        assert!(cut.motion.frames().eq(made), "signal {signal}");
+        assert_eq!(cut.skeleton, whole.skeleton);
+    }
+}
+
+/// `--speed` feeds the song at that many times real time; it needs `--simulate` and a speed
+/// above zero.
+#[test]
+fn speed_paces_the_song_and_is_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let song = dir.path().join("backbeat.wav");
+    let synthetic = synthesize(&SongSpec::steady(Groove::Backbeat, 116.0, 4.0), 22_050);
+    test_support::write_wav_f32(&song, synthetic.sample_rate, 1, &synthetic.samples);
+    let out = dir.path().join("paced.bvh");
+    let started = std::time::Instant::now();
+    let output = Command::new(CHOREO)
+        .args(["live", "--simulate", "--speed", "2", "-o"])
+        .arg(&out)
+        .arg(&song)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    // The last block arrives 2 s after the first: a lower bound, whatever the machine.
+    assert!(
+        started.elapsed().as_secs_f64() >= 1.95,
+        "{:?}",
+        started.elapsed()
+    );
+    assert_eq!(
+        bvh::Bvh::from_path(&out).unwrap().motion.frame_count(),
+        4 * 26 + 1
+    );
+    let refused = |args: &[&str]| {
+        let output = Command::new(CHOREO).args(args).arg(&song).output().unwrap();
+        assert_eq!(output.status.code(), Some(2), "{args:?}");
+        String::from_utf8_lossy(&output.stderr).into_owned()
+    };
+    assert!(refused(&["live", "--simulate", "--speed", "0", "-o", "x.bvh"]).contains("above 0"));
+    assert!(refused(&["live", "--speed", "2", "-o", "x.bvh"]).contains("--simulate"));
 }
