@@ -9,12 +9,18 @@ use audio_features::synthetic::{Groove, SongSpec, synthesize};
 
 const CHOREO: &str = env!("CARGO_BIN_EXE_choreo");
 
+/// A backbeat at 116 bpm, `seconds` long, as a WAV in `dir`.
+fn backbeat(dir: &std::path::Path, seconds: f64) -> std::path::PathBuf {
+    let song = dir.join("backbeat.wav");
+    let synthetic = synthesize(&SongSpec::steady(Groove::Backbeat, 116.0, seconds), 22_050);
+    test_support::write_wav_f32(&song, synthetic.sample_rate, 1, &synthetic.samples);
+    song
+}
+
 #[test]
 fn a_simulated_song_streams_a_whole_bvh_that_is_the_written_file() {
     let dir = tempfile::tempdir().unwrap();
-    let song = dir.path().join("backbeat.wav");
-    let synthetic = synthesize(&SongSpec::steady(Groove::Backbeat, 116.0, 12.0), 22_050);
-    test_support::write_wav_f32(&song, synthetic.sample_rate, 1, &synthetic.samples);
+    let song = backbeat(dir.path(), 12.0);
     let file = dir.path().join("live.bvh");
     let output = Command::new(CHOREO)
         .args(["live", "--simulate", "--bvh-stream", "-v", "-o"])
@@ -66,9 +72,7 @@ fn inputs_not_built_and_missing_songs_are_clear_errors() {
 #[test]
 fn a_signal_leaves_a_whole_bvh_file_of_the_frames_made() {
     let dir = tempfile::tempdir().unwrap();
-    let song = dir.path().join("backbeat.wav");
-    let synthetic = synthesize(&SongSpec::steady(Groove::Backbeat, 116.0, 30.0), 22_050);
-    test_support::write_wav_f32(&song, synthetic.sample_rate, 1, &synthetic.samples);
+    let song = backbeat(dir.path(), 30.0);
     let whole = dir.path().join("whole.bvh");
     let output = Command::new(CHOREO)
         .args(["live", "--simulate", "-o"])
@@ -131,9 +135,7 @@ fn a_signal_leaves_a_whole_bvh_file_of_the_frames_made() {
 #[test]
 fn speed_paces_the_song_and_is_checked() {
     let dir = tempfile::tempdir().unwrap();
-    let song = dir.path().join("backbeat.wav");
-    let synthetic = synthesize(&SongSpec::steady(Groove::Backbeat, 116.0, 4.0), 22_050);
-    test_support::write_wav_f32(&song, synthetic.sample_rate, 1, &synthetic.samples);
+    let song = backbeat(dir.path(), 4.0);
     let out = dir.path().join("paced.bvh");
     let started = std::time::Instant::now();
     let output = Command::new(CHOREO)

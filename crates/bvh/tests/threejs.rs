@@ -10,10 +10,7 @@ use test_support::bvh_files as shared_files;
 
 use bvh::rotations::{DVec3, EulerOrder};
 use bvh::{Bvh, WorldPositions, WriteOptions};
-use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-use std::sync::OnceLock;
 
 const TOLERANCE: f64 = 1e-3;
 
@@ -21,47 +18,10 @@ fn js_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/js")
 }
 
-/// Whether `program --version` runs.
-fn runs(program: &str) -> bool {
-    Command::new(program)
-        .arg("--version")
-        .output()
-        .is_ok_and(|output| output.status.success())
-}
-
 /// Makes sure Node and the `three` package are there; `false` (after saying why) when they
-/// cannot be, outside CI. Runs `npm ci` at most once per test process, as tests run in
-/// parallel and two installs into one folder break each other.
+/// cannot be, outside CI.
 fn three_available() -> bool {
-    static AVAILABLE: OnceLock<bool> = OnceLock::new();
-    *AVAILABLE.get_or_init(install_three)
-}
-
-fn install_three() -> bool {
-    let missing = |what: &str| {
-        assert!(
-            !test_support::in_ci(),
-            "{what} is needed for the three.js check"
-        );
-        eprintln!("skipped: {what} not found (the three.js check needs Node 20 and npm)");
-        false
-    };
-    if !runs("node") {
-        return missing("node");
-    }
-    if js_dir().join("node_modules/three/package.json").is_file() {
-        return true;
-    }
-    if !runs("npm") {
-        return missing("npm");
-    }
-    let status = Command::new("npm")
-        .args(["ci", "--no-audit", "--no-fund"])
-        .current_dir(js_dir())
-        .status()
-        .expect("run npm ci");
-    assert!(status.success(), "npm ci in {} failed", js_dir().display());
-    true
+    test_support::node::available(&js_dir(), "three")
 }
 
 /// What three.js computed for some frames of a file.
@@ -74,26 +34,7 @@ struct ThreeJsPose {
 }
 
 fn run_three_js(file: &Path, frames: &[usize]) -> ThreeJsPose {
-    let output = Command::new("node")
-        .arg(js_dir().join("world_positions.mjs"))
-        .arg(file)
-        .args(frames.iter().map(usize::to_string))
-        .output()
-        .expect("run node");
-    assert!(
-        output.status.success(),
-        "node failed on {}: {}",
-        file.display(),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    // BVHLoader reports problems with console.error/warn but carries on; a clean load is silent.
-    assert!(
-        output.stderr.is_empty(),
-        "three.js complained about {}: {}",
-        file.display(),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let json: Value = serde_json::from_slice(&output.stdout).expect("node printed JSON");
+    let json = test_support::node::run_json(&js_dir().join("world_positions.mjs"), file, frames);
     let bones = json["bones"]
         .as_array()
         .expect("bones")

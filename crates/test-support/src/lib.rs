@@ -24,6 +24,7 @@ pub mod figures;
 pub mod gltf_checks;
 pub mod layers;
 pub mod model_dirs;
+pub mod node;
 #[cfg(feature = "skeletons")]
 pub mod skeletons;
 #[cfg(feature = "songs")]

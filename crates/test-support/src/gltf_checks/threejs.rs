@@ -8,50 +8,15 @@
 
 use bvh::rotations::DVec3;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-use std::sync::OnceLock;
 
 fn js_dir() -> PathBuf {
     crate::workspace_root().join("crates/gltf-export/tests/js")
 }
 
-fn runs(program: &str) -> bool {
-    Command::new(program)
-        .arg("--version")
-        .output()
-        .is_ok_and(|output| output.status.success())
-}
-
-/// Whether Node and the `three` package are there (installing it once per test process:
-/// two installs into one folder at once break each other); `false` after [`crate::skip`]
-/// says why.
+/// Whether Node and the `three` package are there (installed once per test process);
+/// `false` after [`crate::skip`] says why.
 pub fn available() -> bool {
-    static AVAILABLE: OnceLock<bool> = OnceLock::new();
-    *AVAILABLE.get_or_init(install)
-}
-
-fn install() -> bool {
-    if !runs("node") {
-        crate::skip(
-            "three.js check",
-            "node not found (it needs Node 20 and npm)",
-        );
-        return false;
-    }
-    if js_dir().join("node_modules/three/package.json").is_file() {
-        return true;
-    }
-    if !runs("npm") {
-        crate::skip("three.js check", "npm not found");
-        return false;
-    }
-    let status = Command::new("npm")
-        .args(["ci", "--no-audit", "--no-fund"])
-        .current_dir(js_dir())
-        .status()
-        .expect("run npm ci");
-    assert!(status.success(), "npm ci in {} failed", js_dir().display());
-    true
+    crate::node::available(&js_dir(), "three")
 }
 
 /// What three.js made of a file.
@@ -68,27 +33,7 @@ pub struct ThreeJs {
 
 /// Runs the loader on `file` at `frames`.
 pub fn load(file: &Path, frames: &[usize]) -> ThreeJs {
-    let output = Command::new("node")
-        .arg(js_dir().join("world_positions.mjs"))
-        .arg(file)
-        .args(frames.iter().map(usize::to_string))
-        .output()
-        .expect("run node");
-    assert!(
-        output.status.success(),
-        "node failed on {}: {}",
-        file.display(),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    // GLTFLoader reports problems with console.warn/error but carries on; a clean load is
-    // silent.
-    assert!(
-        output.stderr.is_empty(),
-        "three.js complained about {}: {}",
-        file.display(),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let json: serde_json::Value = serde_json::from_slice(&output.stdout).expect("JSON");
+    let json = crate::node::run_json(&js_dir().join("world_positions.mjs"), file, frames);
     let number = |value: &serde_json::Value| value.as_f64().expect("a number");
     ThreeJs {
         times: json["times"]
