@@ -167,3 +167,188 @@ fn speed_paces_the_song_and_is_checked() {
     assert!(refused(&["live", "--simulate", "--speed", "0", "-o", "x.bvh"]).contains("above 0"));
     assert!(refused(&["live", "--speed", "2", "-o", "x.bvh"]).contains("--simulate"));
 }
+
+/// Runs `choreo live ARGS` with `input` piped to its standard input.
+fn live_with_stdin(args: &[&str], input: &[u8]) -> std::process::Output {
+    use std::io::Write;
+    let mut child = Command::new(CHOREO)
+        .arg("live")
+        .args(args)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let input = input.to_vec();
+    // Written from a thread: the child writes its output meanwhile.
+    let writer = std::thread::spawn(move || {
+        let _ = stdin.write_all(&input);
+    });
+    let output = child.wait_with_output().unwrap();
+    writer.join().unwrap();
+    output
+}
+
+/// Raw PCM piped to `--stdin` is the same music as the file it came from: the same dance,
+/// frame for frame, at the analysis rate and after resampling a stereo 44.1 kHz stream.
+#[test]
+fn raw_pcm_on_standard_input_dances_as_the_file_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let song = synthesize(&SongSpec::steady(Groove::Backbeat, 116.0, 12.0), 22_050);
+    let wav = dir.path().join("song.wav");
+    test_support::write_wav_f32(&wav, 22_050, 1, &song.samples);
+    let from_file = dir.path().join("file.bvh");
+    let output = Command::new(CHOREO)
+        .args(["live", "--simulate", "-o"])
+        .arg(&from_file)
+        .arg(&wav)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let from_file = bvh::Bvh::from_path(&from_file).unwrap();
+
+    let piped = dir.path().join("piped.bvh");
+    let bytes: Vec<u8> = song.samples.iter().flat_map(|s| s.to_le_bytes()).collect();
+    let output = live_with_stdin(
+        &[
+            "--stdin",
+            "--rate",
+            "22050",
+            "--format",
+            "f32",
+            "-o",
+            piped.to_str().unwrap(),
+        ],
+        &bytes,
+    );
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert_eq!(bvh::Bvh::from_path(&piped).unwrap(), from_file);
+
+    // Stereo 16-bit at 44.1 kHz, against the WAV of the same samples.
+    let stereo: Vec<i16> = song
+        .samples
+        .iter()
+        .flat_map(|&s| {
+            let s = (s * 12_000.0) as i16;
+            [s, s, s, s] // two frames of two channels per 22.05 kHz sample
+        })
+        .collect();
+    let wav = dir.path().join("stereo.wav");
+    test_support::write_wav_i16(&wav, 44_100, 2, &stereo);
+    let from_file = dir.path().join("stereo-file.bvh");
+    let output = Command::new(CHOREO)
+        .args(["live", "--simulate", "-o"])
+        .arg(&from_file)
+        .arg(&wav)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let bytes: Vec<u8> = stereo.iter().flat_map(|s| s.to_le_bytes()).collect();
+    let output = live_with_stdin(
+        &[
+            "--stdin",
+            "--rate",
+            "44100",
+            "--channels",
+            "2",
+            "-o",
+            piped.to_str().unwrap(),
+        ],
+        &bytes,
+    );
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert_eq!(
+        bvh::Bvh::from_path(&piped).unwrap(),
+        bvh::Bvh::from_path(&from_file).unwrap()
+    );
+}
+
+/// What standard input can do wrong: close at once, end inside a frame, carry a NaN; and a
+/// stream of unknown length asked for a BVH stream without --seconds.
+#[test]
+fn standard_input_that_ends_early_or_carries_garbage_is_handled() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.bvh");
+    let out_arg = out.to_str().unwrap();
+    // Closed at once: a valid (tiny) dance, no panic, with -v too.
+    let output = live_with_stdin(&["--stdin", "--rate", "44100", "-v", "-o", out_arg], &[]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(stderr.contains("no music arrived"), "{stderr}");
+    assert!(bvh::Bvh::from_path(&out).unwrap().motion.frame_count() <= 1);
+    // Half a frame at the end: said, and the rest danced.
+    let song = synthesize(&SongSpec::steady(Groove::Backbeat, 116.0, 3.0), 22_050);
+    let mut bytes: Vec<u8> = song
+        .samples
+        .iter()
+        .flat_map(|&s| ((s * 12_000.0) as i16).to_le_bytes())
+        .collect();
+    bytes.push(7);
+    let output = live_with_stdin(&["--stdin", "--rate", "22050", "-o", out_arg], &bytes);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("ended inside a frame (1 bytes left over)"),
+        "{stderr}"
+    );
+    assert_eq!(
+        bvh::Bvh::from_path(&out).unwrap().motion.frame_count(),
+        3 * 26 + 1
+    );
+    // A NaN: the stream and the sample named, exit 1, the old file left as it was.
+    let before = std::fs::read(&out).unwrap();
+    let mut floats: Vec<u8> = vec![0; 4 * 1000];
+    floats.extend_from_slice(&f32::NAN.to_le_bytes());
+    let output = live_with_stdin(
+        &[
+            "--stdin", "--rate", "22050", "--format", "f32", "-o", out_arg,
+        ],
+        &floats,
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("<standard input>") && stderr.contains("sample 1000"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&out).unwrap(), before);
+    // A BVH stream of unknown length needs --seconds; with it, the header is right.
+    let output = live_with_stdin(&["--stdin", "--rate", "22050", "--bvh-stream"], &bytes);
+    assert_eq!(output.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&output.stderr).contains("--seconds"));
+    let output = live_with_stdin(
+        &[
+            "--stdin",
+            "--rate",
+            "22050",
+            "--bvh-stream",
+            "--seconds",
+            "2",
+        ],
+        &bytes,
+    );
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let streamed = bvh::Bvh::parse(&String::from_utf8_lossy(&output.stdout)).unwrap();
+    assert_eq!(streamed.motion.frame_count(), 2 * 26 + 1);
+}

@@ -7,12 +7,14 @@
 use anyhow::{Context, Result, bail};
 use choreo_model::atomic_file::AtomicFile;
 use choreo_model::audio_features::rhythm::{ANALYSIS_SAMPLE_RATE, OnlineBeatTracker};
-use choreo_model::audio_features::{DecodeOptions, load_mono};
+use choreo_model::audio_features::{
+    DecodeOptions, PcmFormat, PcmToMono, StreamResampler, load_mono,
+};
 use choreo_model::bvh::{Bvh, WriteOptions};
 use choreo_model::choreography::live::LiveDance;
 use choreo_model::{Choreographer, Method};
 use clap::Args;
-use std::io::{Seek, SeekFrom, Write};
+use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -24,24 +26,44 @@ const FPS: f64 = 26.0;
 
 #[derive(Args)]
 pub struct LiveArgs {
-    /// The song (wav, mp3, flac or ogg).
-    audio: PathBuf,
+    /// The song (wav, mp3, flac or ogg), fed with --simulate; or --stdin instead.
+    #[arg(required_unless_present = "stdin", conflicts_with = "stdin")]
+    audio: Option<PathBuf>,
     /// Feed the song as if it played, block by block of 512 samples, as fast as the machine
-    /// goes (the only input so far: a microphone, a player and standard input are to come).
-    #[arg(long)]
+    /// goes (or at --speed).
+    #[arg(long, requires = "audio")]
     simulate: bool,
     /// With --simulate: feed the song at this many times real time (1 plays it in real time)
     /// instead of as fast as the machine goes.
     #[arg(long, value_name = "TIMES", requires = "simulate", value_parser = positive_speed)]
     speed: Option<f64>,
+    /// Dance to raw PCM on standard input as it arrives (no header: interleaved little-endian
+    /// samples, e.g. `ffmpeg -i song.mp3 -f s16le -ac 2 -ar 44100 - | choreo live --stdin
+    /// --rate 44100 --channels 2 -o dance.bvh`); it ends when the input closes.
+    #[arg(long, requires = "rate")]
+    stdin: bool,
+    /// With --stdin: the sample rate of the input, in Hz.
+    #[arg(long, value_name = "HZ", requires = "stdin")]
+    rate: Option<u32>,
+    /// With --stdin: interleaved channels (mixed to mono).
+    #[arg(long, default_value_t = 1, requires = "stdin", value_parser = clap::value_parser!(u16).range(1..=64))]
+    channels: u16,
+    /// With --stdin: the sample format, s16 (signed 16-bit) or f32 (32-bit float).
+    #[arg(long, default_value = "s16", requires = "stdin")]
+    format: PcmFormat,
+    /// Dance this many seconds of the music at most (needed with --stdin --bvh-stream: a BVH
+    /// stream's header carries its frame count).
+    #[arg(long, value_name = "SECONDS", value_parser = positive_speed)]
+    seconds: Option<f64>,
     /// Write the BVH to standard output as the frames are made: the header (its frame count
-    /// is the song's), then one line per frame.
+    /// is the song's, or that of --seconds), then one line per frame. Stopped early, the
+    /// stream is cut short.
     #[arg(long)]
     bvh_stream: bool,
-    /// Also write the dance into this BVH file: whole when the song ends, and when the program
-    /// is stopped before by Ctrl-C or SIGTERM, with the frames made until then (an error or a
-    /// kill leaves the file as it was). The frames go to a temporary file beside it as they
-    /// are made, so memory stays flat however long the music plays.
+    /// Also write the dance into this BVH file: whole when the music ends, and when the
+    /// program is stopped before by Ctrl-C or SIGTERM, with the frames made until then (an
+    /// error or a kill leaves the file as it was). The frames go to a temporary file beside it
+    /// as they are made, so memory stays flat however long the music plays.
     #[arg(short, long, value_name = "OUT.bvh")]
     output: Option<PathBuf>,
     /// A model directory from `choreo train`; the built-in model when absent.
@@ -60,14 +82,19 @@ pub struct LiveArgs {
 
 /// Runs `choreo live`.
 pub fn run(args: LiveArgs) -> Result<()> {
-    if !args.simulate {
+    if args.audio.is_some() && !args.simulate {
         bail!(
-            "choreo live plays only files yet: add --simulate (a microphone, a player and \
-             standard input are not built)"
+            "choreo live plays files only as a simulation yet: add --simulate (or pipe raw PCM \
+             with --stdin; a microphone and a player are not built)"
         );
     }
     if !args.bvh_stream && args.output.is_none() {
         bail!("say where the dance goes: --bvh-stream, -o OUT.bvh, or both");
+    }
+    if args.stdin && args.bvh_stream && args.seconds.is_none() {
+        bail!(
+            "--stdin --bvh-stream needs --seconds: a BVH stream's header carries its frame count"
+        );
     }
     let generator = match &args.model {
         Some(dir) => Choreographer::load(dir, Some(Method::Choreography))
@@ -79,20 +106,17 @@ pub fn run(args: LiveArgs) -> Result<()> {
     let Choreographer::Choreography(library) = &generator else {
         bail!("live dancing needs a choreography library");
     };
-    let (audio, _) = load_mono(
-        &args.audio,
-        Some(ANALYSIS_SAMPLE_RATE),
-        &DecodeOptions::default(),
-    )
-    .with_context(|| format!("reading {}", args.audio.display()))?;
-    let duration_s = audio.duration_seconds();
+    let mut music = Music::open(&args)?;
     let mut dance = LiveDance::new(library, usize::from(args.metre), args.seed, FPS)?;
-    let mut tracker = OnlineBeatTracker::new(audio.sample_rate);
+    let mut tracker = OnlineBeatTracker::new(ANALYSIS_SAMPLE_RATE);
     let skeleton = dance.skeleton()?;
-    // Frames are given out while the time heard is at most the song's length.
-    let total_frames = (duration_s * FPS).floor() as usize + 1;
     let mut stdout = std::io::stdout().lock();
     if args.bvh_stream {
+        // Frames are given out while the time heard is at most the music's length.
+        let duration_s = music
+            .duration_s()
+            .context("a stream's length is --seconds")?;
+        let total_frames = (duration_s * FPS).floor() as usize + 1;
         stdout.write_all(stream_header(&skeleton, total_frames)?.as_bytes())?;
     }
     // Before the output file exists, so that a signal from then on finishes it.
@@ -104,9 +128,10 @@ pub fn run(args: LiveArgs) -> Result<()> {
         .transpose()?;
     let mut block_ms: Vec<f64> = Vec::new();
     let started = Instant::now();
-    let block_s = BLOCK as f64 / f64::from(audio.sample_rate);
+    let block_s = BLOCK as f64 / f64::from(ANALYSIS_SAMPLE_RATE);
     let mut stopped = false;
-    for (index, block) in audio.samples.chunks(BLOCK).enumerate() {
+    let mut index = 0;
+    loop {
         if stop.load(Ordering::Relaxed) {
             stopped = true;
             break;
@@ -116,8 +141,12 @@ pub fn run(args: LiveArgs) -> Result<()> {
             let due = Duration::from_secs_f64(index as f64 * block_s / speed);
             std::thread::sleep(due.saturating_sub(started.elapsed()));
         }
+        let Some(block) = music.next_block()? else {
+            break;
+        };
+        index += 1;
         let arrived = Instant::now();
-        tracker.push(block);
+        tracker.push(&block);
         let heard = tracker.time_s();
         let tempo = tracker.tempo_bpm();
         let period = (tempo > 0.0).then(|| 60.0 / tempo);
@@ -135,30 +164,21 @@ pub fn run(args: LiveArgs) -> Result<()> {
         }
         block_ms.push(arrived.elapsed().as_secs_f64() * 1000.0);
     }
-    let busy_s = started.elapsed().as_secs_f64();
+    let heard_s = tracker.time_s();
     if args.verbose {
-        block_ms.sort_by(f64::total_cmp);
-        let at = |q: f64| block_ms[((block_ms.len() - 1) as f64 * q).round() as usize];
-        eprintln!(
-            "{}: {} blocks of {BLOCK} samples, each from its arrival to its frames: median \
-             {:.2} ms, 99th percentile {:.2} ms; {:.1} s of music in {:.2} s ({:.0}x real time, \
-             {:.1} % of one core); {} units danced",
-            args.audio.display(),
-            block_ms.len(),
-            at(0.5),
-            at(0.99),
-            duration_s,
-            busy_s,
-            duration_s / busy_s.max(1e-9),
-            100.0 * busy_s / duration_s.max(1e-9),
-            dance.units_danced()
+        report_cost(
+            &music.name(),
+            &mut block_ms,
+            heard_s,
+            started.elapsed(),
+            dance.units_danced(),
         );
     }
     if stopped {
-        eprintln!(
-            "stopped by a signal after {:.1} s of the song",
-            dance.frame_count() as f64 / FPS
-        );
+        eprintln!("stopped by a signal after {heard_s:.1} s of the music");
+    }
+    if let Some(note) = music.cut_note() {
+        eprintln!("{note}");
     }
     if let (Some(path), Some(file)) = (&args.output, file) {
         let frames = file.finish()?;
@@ -173,6 +193,171 @@ pub fn run(args: LiveArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `-v`: each block's time from its arrival to its frames, and the share of a core.
+fn report_cost(name: &str, block_ms: &mut [f64], heard_s: f64, busy: Duration, units: u64) {
+    if block_ms.is_empty() {
+        eprintln!("{name}: no music arrived");
+        return;
+    }
+    block_ms.sort_by(f64::total_cmp);
+    let at = |q: f64| block_ms[((block_ms.len() - 1) as f64 * q).round() as usize];
+    let busy_s = busy.as_secs_f64();
+    eprintln!(
+        "{name}: {} blocks of {BLOCK} samples, each from its arrival to its frames: median \
+         {:.2} ms, 99th percentile {:.2} ms; {heard_s:.1} s of music in {busy_s:.2} s ({:.0}x \
+         real time, {:.1} % of one core); {units} units danced",
+        block_ms.len(),
+        at(0.5),
+        at(0.99),
+        heard_s / busy_s.max(1e-9),
+        100.0 * busy_s / heard_s.max(1e-9),
+    );
+}
+
+/// Where the music comes from: blocks of mono samples at the analysis rate, at most
+/// `--seconds` of them.
+struct Music {
+    source: Source,
+    /// Samples still to give (`--seconds`, or a file's length).
+    left: Option<usize>,
+}
+
+enum Source {
+    /// A decoded file, fed as if it played.
+    File {
+        path: PathBuf,
+        samples: Vec<f32>,
+        at: usize,
+    },
+    /// Raw PCM on standard input, resampled as it arrives.
+    Stdin(Box<PipedPcm>),
+}
+
+/// Raw PCM arriving on standard input, and the samples made of it not given out yet.
+struct PipedPcm {
+    input: std::io::Stdin,
+    pcm: PcmToMono,
+    /// `None` once the input closed and the filter's tail is out.
+    resampler: Option<StreamResampler>,
+    ready: Vec<f32>,
+}
+
+impl Music {
+    fn open(args: &LiveArgs) -> Result<Music> {
+        let limit = args
+            .seconds
+            .map(|s| (s * f64::from(ANALYSIS_SAMPLE_RATE)).round() as usize);
+        let source = match (&args.audio, args.rate) {
+            (Some(path), _) => {
+                let (audio, _) =
+                    load_mono(path, Some(ANALYSIS_SAMPLE_RATE), &DecodeOptions::default())
+                        .with_context(|| format!("reading {}", path.display()))?;
+                Source::File {
+                    path: path.clone(),
+                    samples: audio.samples,
+                    at: 0,
+                }
+            }
+            (None, Some(rate)) => {
+                let name = "<standard input>";
+                Source::Stdin(Box::new(PipedPcm {
+                    input: std::io::stdin(),
+                    pcm: PcmToMono::new(name, args.format, usize::from(args.channels))?,
+                    resampler: Some(
+                        StreamResampler::new(rate, ANALYSIS_SAMPLE_RATE)
+                            .with_context(|| format!("--rate {rate}"))?,
+                    ),
+                    ready: Vec::new(),
+                }))
+            }
+            (None, None) => bail!("no music: give a song with --simulate, or --stdin --rate HZ"),
+        };
+        let left = match &source {
+            Source::File { samples, .. } => {
+                Some(limit.map_or(samples.len(), |l| l.min(samples.len())))
+            }
+            Source::Stdin(_) => limit,
+        };
+        Ok(Music { source, left })
+    }
+
+    fn name(&self) -> String {
+        match &self.source {
+            Source::File { path, .. } => path.display().to_string(),
+            Source::Stdin(_) => "<standard input>".to_string(),
+        }
+    }
+
+    /// The music's length when it is known ahead: a file's (up to --seconds), or --seconds.
+    fn duration_s(&self) -> Option<f64> {
+        self.left
+            .map(|samples| samples as f64 / f64::from(ANALYSIS_SAMPLE_RATE))
+    }
+
+    /// The next block (the last one may be shorter); `None` at the end.
+    fn next_block(&mut self) -> Result<Option<Vec<f32>>> {
+        let want = self.left.map_or(BLOCK, |left| left.min(BLOCK));
+        if want == 0 {
+            return Ok(None);
+        }
+        let block = match &mut self.source {
+            Source::File { samples, at, .. } => {
+                let block = samples[*at..(*at + want).min(samples.len())].to_vec();
+                *at += block.len();
+                block
+            }
+            Source::Stdin(piped) => {
+                let PipedPcm {
+                    input,
+                    pcm,
+                    resampler,
+                    ready,
+                } = &mut **piped;
+                let mut bytes = [0u8; 8192];
+                while ready.len() < want && resampler.is_some() {
+                    let read = input
+                        .lock()
+                        .read(&mut bytes)
+                        .context("reading standard input")?;
+                    let mut mono = Vec::new();
+                    pcm.push(&bytes[..read], &mut mono)?;
+                    let Some(stream) = resampler.as_mut() else {
+                        break;
+                    };
+                    stream.push(&mono);
+                    ready.extend(stream.take_output());
+                    if read == 0 {
+                        // The input closed: the filter's tail, then the end.
+                        ready.extend(
+                            resampler
+                                .take()
+                                .map(StreamResampler::finish)
+                                .unwrap_or_default(),
+                        );
+                    }
+                }
+                let take = want.min(ready.len());
+                ready.drain(..take).collect()
+            }
+        };
+        if let Some(left) = &mut self.left {
+            *left -= block.len();
+        }
+        Ok((!block.is_empty()).then_some(block))
+    }
+
+    /// What was cut from the end of a stream: half a frame of PCM.
+    fn cut_note(&self) -> Option<String> {
+        match &self.source {
+            Source::Stdin(piped) if piped.pcm.leftover() > 0 => Some(format!(
+                "<standard input>: the input ended inside a frame ({} bytes left over)",
+                piped.pcm.leftover()
+            )),
+            _ => None,
+        }
+    }
 }
 
 /// `--speed`: a finite number of times real time above zero.

@@ -58,7 +58,10 @@ mod stretch;
 pub mod synthetic;
 
 pub use beat::{Beats, beat_track_envelope, beat_track_librosa, estimate_tempo, track_beats};
-pub use decode::{DecodeOptions, DecodeReport, DecodeWarning, StreamInfo, decode_mono_chunks};
+pub use decode::{
+    DecodeOptions, DecodeReport, DecodeWarning, PcmFormat, PcmToMono, StreamInfo,
+    decode_mono_chunks,
+};
 pub use error::{AudioError, DecodeCause};
 pub use features::{FeatureConfig, Features, features_from, stft_features};
 pub use limits::{

@@ -3,7 +3,10 @@
 //! are decoded, so a long stereo file never exists in memory as stereo samples.
 
 mod compressed;
+mod pcm;
 mod wav;
+
+pub use pcm::{PcmFormat, PcmToMono};
 
 pub(crate) use wav::WavSource;
 

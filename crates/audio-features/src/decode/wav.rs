@@ -99,7 +99,7 @@ fn open_header(path: &Path) -> Result<hound::WavReader<BufReader<File>>, AudioEr
 /// The sample formats read in bulk (hound's per-sample iterator costs more than the rest of
 /// the pipeline).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum BulkFormat {
+pub(super) enum BulkFormat {
     Int16,
     Float32,
 }
@@ -262,7 +262,7 @@ const INT16_SCALE: f32 = 1.0 / 32_768.0;
 
 /// Averages the interleaved frames in `bytes` into `out`; a NaN, an infinity or a float beyond
 /// ±[`MAX_SAMPLE_MAGNITUDE`](crate::MAX_SAMPLE_MAGNITUDE) is an error `(frame, channel, value)`.
-fn mix_down(
+pub(super) fn mix_down(
     format: BulkFormat,
     channels: usize,
     bytes: &[u8],
