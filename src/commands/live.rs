@@ -6,12 +6,12 @@
 
 use anyhow::{Context, Result, bail};
 use choreo_model::atomic_file::AtomicFile;
-use choreo_model::audio_features::rhythm::{ANALYSIS_SAMPLE_RATE, OnlineBeatTracker};
+use choreo_model::audio_features::rhythm::ANALYSIS_SAMPLE_RATE;
 use choreo_model::audio_features::{
     DecodeOptions, PcmFormat, PcmToMono, StreamResampler, load_mono,
 };
 use choreo_model::bvh::{Bvh, WriteOptions};
-use choreo_model::choreography::live::LiveDance;
+use choreo_model::choreography::live::{LiveDance, LiveSession};
 use choreo_model::{Choreographer, Method};
 use clap::Args;
 use std::io::{Read, Seek, SeekFrom, Write};
@@ -107,9 +107,9 @@ pub fn run(args: LiveArgs) -> Result<()> {
         bail!("live dancing needs a choreography library");
     };
     let mut music = Music::open(&args)?;
-    let mut dance = LiveDance::new(library, usize::from(args.metre), args.seed, FPS)?;
-    let mut tracker = OnlineBeatTracker::new(ANALYSIS_SAMPLE_RATE);
+    let dance = LiveDance::new(library, usize::from(args.metre), args.seed, FPS)?;
     let skeleton = dance.skeleton()?;
+    let mut session = LiveSession::new(dance, ANALYSIS_SAMPLE_RATE);
     let mut stdout = std::io::stdout().lock();
     if args.bvh_stream {
         // Frames are given out while the time heard is at most the music's length.
@@ -146,11 +146,7 @@ pub fn run(args: LiveArgs) -> Result<()> {
         };
         index += 1;
         let arrived = Instant::now();
-        tracker.push(&block);
-        let heard = tracker.time_s();
-        let tempo = tracker.tempo_bpm();
-        let period = (tempo > 0.0).then(|| 60.0 / tempo);
-        let frames = dance.frames_until(heard, tracker.next_beat(), period)?;
+        let frames = session.hear(&block)?;
         for frame in &frames {
             if args.bvh_stream {
                 stdout.write_all(frame_line(&skeleton, frame)?.as_bytes())?;
@@ -164,14 +160,14 @@ pub fn run(args: LiveArgs) -> Result<()> {
         }
         block_ms.push(arrived.elapsed().as_secs_f64() * 1000.0);
     }
-    let heard_s = tracker.time_s();
+    let heard_s = session.heard_s();
     if args.verbose {
         report_cost(
             &music.name(),
             &mut block_ms,
             heard_s,
             started.elapsed(),
-            dance.units_danced(),
+            session.dance().units_danced(),
         );
     }
     if stopped {

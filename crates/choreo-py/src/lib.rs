@@ -14,6 +14,7 @@ mod direction;
 mod errors;
 mod evaluation;
 mod json;
+mod live;
 mod model;
 mod motion;
 mod player;
@@ -42,6 +43,8 @@ fn _choreo(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(rhythm::rhythm, module)?)?;
     module.add_class::<model::Model>()?;
     module.add_function(wrap_pyfunction!(dance::dance, module)?)?;
+    module.add_class::<live::LiveDance>()?;
+    module.add_function(wrap_pyfunction!(live::live, module)?)?;
     module.add_function(wrap_pyfunction!(training::_train, module)?)?;
     module.add_function(wrap_pyfunction!(training::_train_choreography, module)?)?;
     module.add_function(wrap_pyfunction!(training::_training_method, module)?)?;

@@ -52,6 +52,11 @@ impl Model {
         })
     }
 
+    /// The generator, taken out of the model.
+    pub(crate) fn into_generator(self) -> Choreographer {
+        self.generator
+    }
+
     /// The generator.
     pub(crate) fn generator(&self) -> &Choreographer {
         &self.generator

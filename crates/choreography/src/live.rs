@@ -8,7 +8,7 @@
 //!
 //! The caller owns the clock: after each block of audio it calls [`LiveDance::frames_until`]
 //! with the time heard so far and the tracker's prediction of the next beat, and gets the
-//! frames up to that time.
+//! frames up to that time; [`LiveSession`] does that with its own tracker, block by block.
 //!
 //! ```no_run
 //! use choreography::live::LiveDance;
@@ -21,7 +21,9 @@
 //! # Ok(()) }
 //! ```
 
+use audio_features::rhythm::OnlineBeatTracker;
 use rotations::{DQuat, DVec3, slerp};
+use std::borrow::Cow;
 
 use crate::clip::yaw_rotation;
 use crate::error::{ChoreographyError, Result};
@@ -56,6 +58,52 @@ const RETIME_AT_LEAST_S: f64 = 0.04;
 /// it; farther, it is another beat.
 const RETIME_REACH: f64 = 0.5;
 
+/// A live dance listening through its own beat tracker: each block of the music in (mono, as
+/// it is heard), the frames made up to its end out. The one loop of `choreo live` and of
+/// Python's `choreo.live`.
+pub struct LiveSession<'a> {
+    dance: LiveDance<'a>,
+    tracker: OnlineBeatTracker,
+}
+
+impl<'a> LiveSession<'a> {
+    /// `dance`, hearing mono music at `sample_rate` Hz.
+    pub fn new(dance: LiveDance<'a>, sample_rate: u32) -> LiveSession<'a> {
+        LiveSession {
+            dance,
+            tracker: OnlineBeatTracker::new(sample_rate),
+        }
+    }
+
+    /// Hears the next `block` of the music and gives the frames of the dance up to its end
+    /// (each the BVH channel values of one frame, as the skeleton's channels run).
+    ///
+    /// # Errors
+    /// As [`LiveDance::frames_until`].
+    pub fn hear(&mut self, block: &[f32]) -> Result<Vec<Vec<f64>>> {
+        self.tracker.push(block);
+        let tempo = self.tracker.tempo_bpm();
+        let period = (tempo > 0.0).then(|| 60.0 / tempo);
+        self.dance
+            .frames_until(self.tracker.time_s(), self.tracker.next_beat(), period)
+    }
+
+    /// Seconds of the music heard so far.
+    pub fn heard_s(&self) -> f64 {
+        self.tracker.time_s()
+    }
+
+    /// The tempo heard now, beats a minute (0 before the tracker locks).
+    pub fn tempo_bpm(&self) -> f64 {
+        self.tracker.tempo_bpm()
+    }
+
+    /// The dance itself: its skeleton, frame rate, what it danced.
+    pub fn dance(&self) -> &LiveDance<'a> {
+        &self.dance
+    }
+}
+
 /// The unit being danced, and when.
 struct Current {
     unit: usize,
@@ -81,7 +129,9 @@ impl Current {
 
 /// A dance made as the music comes: see the module documentation.
 pub struct LiveDance<'a> {
-    library: &'a Library,
+    /// Borrowed from the caller, or owned ([`LiveDance::owning`]) by a dance that must outlive
+    /// its caller's frame (a Python iterator's).
+    library: Cow<'a, Library>,
     metre: usize,
     seed: u64,
     fps: f64,
@@ -124,6 +174,10 @@ impl<'a> LiveDance<'a> {
     /// # Errors
     /// A library without units of that metre, or an `fps` that is not positive.
     pub fn new(library: &'a Library, metre: usize, seed: u64, fps: f64) -> Result<LiveDance<'a>> {
+        LiveDance::with(Cow::Borrowed(library), metre, seed, fps)
+    }
+
+    fn with(library: Cow<'a, Library>, metre: usize, seed: u64, fps: f64) -> Result<LiveDance<'a>> {
         if !(fps.is_finite() && fps > 0.0) {
             return Err(ChoreographyError::Option {
                 name: "fps",
@@ -162,6 +216,7 @@ impl<'a> LiveDance<'a> {
             .collect();
         travels.sort_by(f64::total_cmp);
         let travel_cap = travels[travels.len() * 3 / 4];
+        let joints = library.clips[0].joints;
         Ok(LiveDance {
             unit_period_s,
             median_speed,
@@ -178,10 +233,24 @@ impl<'a> LiveDance<'a> {
             steps: 0,
             run: 0,
             recent: std::collections::VecDeque::new(),
-            offsets: vec![DQuat::IDENTITY; library.clips[0].joints],
+            offsets: vec![DQuat::IDENTITY; joints],
             height_offset: 0.0,
             blend_start: f64::NEG_INFINITY,
         })
+    }
+
+    /// [`LiveDance::new`] on a library of its own, so that the dance can be kept and driven
+    /// where no caller's borrow reaches (a Python iterator).
+    ///
+    /// # Errors
+    /// As [`LiveDance::new`].
+    pub fn owning(
+        library: Library,
+        metre: usize,
+        seed: u64,
+        fps: f64,
+    ) -> Result<LiveDance<'static>> {
+        LiveDance::with(Cow::Owned(library), metre, seed, fps)
     }
 
     /// Frames per second.
@@ -201,7 +270,7 @@ impl<'a> LiveDance<'a> {
     /// A library whose skeleton cannot carry its rotations.
     pub fn skeleton(&self) -> Result<bvh::Bvh> {
         let rest = vec![DQuat::IDENTITY; self.library.clips[0].joints];
-        let mut bvh = crate::motion::frame_bvh(self.library, rest, DVec3::ZERO, self.fps)?;
+        let mut bvh = crate::motion::frame_bvh(&self.library, rest, DVec3::ZERO, self.fps)?;
         bvh.motion.values.clear();
         Ok(bvh)
     }
@@ -319,7 +388,7 @@ impl<'a> LiveDance<'a> {
         let Some(current) = self.current.take() else {
             return;
         };
-        let library = self.library;
+        let library: &Library = &self.library;
         let before = &library.units[current.unit];
         let next = self.choose(current.unit);
         self.steps += 1;
@@ -380,7 +449,7 @@ impl<'a> LiveDance<'a> {
     /// every other still unit, and a dance of nearest jumps comes to a standstill (the offline
     /// search avoids it by the music match and its variation terms).
     fn choose(&self, unit: usize) -> usize {
-        let library = self.library;
+        let library: &Library = &self.library;
         let edges = &library.graph.edges[unit];
         let in_tempo = |to: usize| {
             let u = &library.units[to];
@@ -451,7 +520,7 @@ impl<'a> LiveDance<'a> {
             root = *last_root + (root - *last_root) * SMOOTHING;
         }
         self.shown = Some((pose.clone(), root));
-        frame_values(self.library, pose, root, self.fps)
+        frame_values(&self.library, pose, root, self.fps)
     }
 }
 

@@ -9,11 +9,14 @@ release the GIL.
 >>> motion.resample(26).center().write_bvh("out.bvh")  # doctest: +SKIP
 >>> features = choreo.audio_features("song.mp3")       # (frames, 755) float32  # doctest: +SKIP
 >>> dance = choreo.Model.default().generate("song.mp3")  # a Motion at 26 fps  # doctest: +SKIP
+>>> for frame in choreo.live("song.mp3"):  # made as the song plays  # doctest: +SKIP
+...     print(frame.shape)                  # (channels,) float64
 """
 
 from __future__ import annotations
 
 from ._choreo import (
+    LiveDance,
     Model,
     Motion,
     __version__,
@@ -23,6 +26,7 @@ from ._choreo import (
     evaluate,
     import_bvh_pairs,
     import_dance_with_melody,
+    live,
     load_audio,
     read_bvh,
     rhythm,
@@ -53,6 +57,7 @@ __all__ = [
     "ModelError",
     "ModelFileNotFoundError",
     "ModelInputError",
+    "LiveDance",
     "Model",
     "Motion",
     "__version__",
@@ -62,6 +67,7 @@ __all__ = [
     "evaluate",
     "import_bvh_pairs",
     "import_dance_with_melody",
+    "live",
     "load_audio",
     "read_bvh",
     "rhythm",

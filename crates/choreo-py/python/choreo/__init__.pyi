@@ -33,6 +33,7 @@ __all__ = [
     "ModelError",
     "ModelFileNotFoundError",
     "ModelInputError",
+    "LiveDance",
     "Model",
     "Motion",
     "__version__",
@@ -42,6 +43,7 @@ __all__ = [
     "evaluate",
     "import_bvh_pairs",
     "import_dance_with_melody",
+    "live",
     "load_audio",
     "read_bvh",
     "rhythm",
@@ -302,6 +304,36 @@ def import_bvh_pairs(
     ``fps`` (default 25), retargeted onto ``skeleton`` (default the built-in model's) with
     ``map`` (target joint -> source joint) for names the table does not know."""
 
+
+@final
+class LiveDance:
+    """A dance made while a song plays: iterate over it for its frames, each made when the
+    music up to it has been heard. Made by :func:`choreo.live`."""
+
+    def __iter__(self) -> LiveDance: ...
+    def __next__(self) -> npt.NDArray[np.float64]:
+        """The next frame: shape ``(channels,)``, in ``skeleton.channel_names`` order."""
+    @property
+    def skeleton(self) -> Motion:
+        """The dance's skeleton as a :class:`Motion` without frames."""
+    @property
+    def fps(self) -> float:
+        """Frames per second."""
+    @property
+    def heard_s(self) -> float:
+        """Seconds of the song heard so far."""
+    @property
+    def tempo_bpm(self) -> float:
+        """The tempo heard now, in beats per minute (0 before the beat tracker locks)."""
+
+def live(
+    path: _Path,
+    seed: int = 0,
+    metre: int = 4,
+    model: _Path | None = None,
+) -> LiveDance:
+    """A dance made while the song plays: an iterator of its frames (float64, shape
+    ``(channels,)``, 26 fps), the dance ``choreo live SONG --simulate -o OUT.bvh`` writes."""
 
 def dance(
     path: _Path,
