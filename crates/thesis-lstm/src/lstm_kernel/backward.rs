@@ -127,27 +127,42 @@ fn backward_part(
         let d_gates = d_projected.view((rows.start * time + t) * g, rows.len(), g, time * g);
         // What the next step's gate pass reads and writes comes from memory meanwhile.
         if t > 0 {
-            for b in rows.clone() {
-                let row = b * time + t - 1;
-                let span = 3 * hidden + u;
-                prefetch(forward.activations.as_ptr(), row * g + units.start, span);
-                prefetch(d_projected.ptr, row * g + units.start, span);
-                prefetch(d_states.as_ptr(), row * s + units.start, hidden + u);
-                prefetch(forward.states.as_ptr(), row * s + hidden + units.start, u);
-                if t > 1 {
-                    prefetch(
-                        forward.states.as_ptr(),
-                        (row - 1) * s + hidden + units.start,
-                        u,
-                    );
-                }
-            }
+            prefetch_step(dims, part, t - 1, forward, d_states, d_projected);
         }
         // SAFETY: `dh` is this thread's own; step t of `d_projected` is complete (the barrier,
         // or its rows are this thread's) and nobody writes it any more.
         unsafe { product_into(&mut dh, d_gates, &weights) };
     }
     (dh, dc)
+}
+
+/// Asks for what the gate pass of step `t` reads and writes in `part`'s rows and units.
+fn prefetch_step(
+    dims: Dims,
+    part: &Part,
+    t: usize,
+    forward: &Forward,
+    d_states: &[f32],
+    d_projected: Shared,
+) {
+    let Dims { time, hidden, .. } = dims;
+    let Part { rows, units } = part;
+    let (g, s, u) = (dims.gates(), 2 * hidden, units.len());
+    for b in rows.clone() {
+        let row = b * time + t;
+        let span = 3 * hidden + u;
+        prefetch(forward.activations.as_ptr(), row * g + units.start, span);
+        prefetch(d_projected.ptr, row * g + units.start, span);
+        prefetch(d_states.as_ptr(), row * s + units.start, hidden + u);
+        prefetch(forward.states.as_ptr(), row * s + hidden + units.start, u);
+        if t > 0 {
+            prefetch(
+                forward.states.as_ptr(),
+                (row - 1) * s + hidden + units.start,
+                u,
+            );
+        }
+    }
 }
 
 /// `dW = Σ_t h_{t-1}ᵀ dG_t`, as one product over all (batch, step) rows.
