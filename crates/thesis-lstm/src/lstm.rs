@@ -81,7 +81,8 @@ impl KerasLstm {
         }
         let [batch, time, _] = input.dims();
         let hidden = self.hidden_size();
-        let projected = self.project(input);
+        // The bias is added in the kernel (see `lstm_op`).
+        let projected = self.input_product(input);
         let device = projected.device();
         let LstmState {
             hidden: h0,
@@ -96,7 +97,13 @@ impl KerasLstm {
                 },
             );
         }
-        let states = lstm_states(projected, self.recurrent_kernel.val(), h0, c0);
+        let states = lstm_states(
+            projected,
+            self.recurrent_kernel.val(),
+            self.bias.val(),
+            h0,
+            c0,
+        );
         let output = states.clone().slice([0..batch, 0..time, 0..hidden]);
         let last = |range: std::ops::Range<usize>| {
             states
@@ -114,12 +121,16 @@ impl KerasLstm {
     /// The input projection of every frame plus the bias: the gates' pre-activations without
     /// the recurrent term, `[batch, time, 4 * hidden]`.
     fn project(&self, input: Tensor<3>) -> Tensor<3> {
+        self.input_product(input) + self.bias.val().unsqueeze::<3>()
+    }
+
+    /// The input projection of every frame, `input · kernel`, `[batch, time, 4 * hidden]`.
+    fn input_product(&self, input: Tensor<3>) -> Tensor<3> {
         let [batch, time, features] = input.dims();
-        let projected = input
+        let product = input
             .reshape([batch * time, features])
-            .matmul(self.kernel.val())
-            + self.bias.val().unsqueeze_dim::<2>(0);
-        projected.reshape([batch, time, 4 * self.hidden_size()])
+            .matmul(self.kernel.val());
+        product.reshape([batch, time, 4 * self.hidden_size()])
     }
 
     /// [`forward`](Self::forward) composed of burn tensor operations, one small graph per step

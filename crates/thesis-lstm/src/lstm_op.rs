@@ -1,8 +1,10 @@
 //! The fused LSTM recurrence ([`crate::lstm_kernel`]) as a burn operation with its own
 //! backward pass, through burn's backend-extension mechanism.
 //!
-//! `lstm_states(projected [B, T, 4H], recurrent [H, 4H], hidden0 [B, H], cell0 [B, H])`
-//! returns `[B, T, 2H]`, every step's hidden state then cell state. Returning the cell states
+//! `lstm_states(projected [B, T, 4H], recurrent [H, 4H], bias [4H], hidden0 [B, H],
+//! cell0 [B, H])` returns `[B, T, 2H]`, every step's hidden state then cell state. The bias is
+//! added in the kernel's gate pass (and its gradient summed in the recurrent kernel's), not by
+//! a tensor op of its own: that took a pass over `[B, T, 4H]` each way. Returning the cell states
 //! too keeps the operation single-output (what burn's `Backward` supports) while still giving
 //! the caller the final state for chunked generation.
 
@@ -16,7 +18,7 @@ use burn::backend::tensor::FloatTensor;
 use burn::backend::{Backend, Dispatch, DispatchDevice, TensorMetadata, backend_extension};
 use burn::tensor::{Device, Tensor, TensorData, read_sync};
 
-use crate::lstm_kernel::{self, Dims, Forward};
+use crate::lstm_kernel::{self, Dims, Initial};
 
 /// Backends that run the fused LSTM recurrence: the CPU ones (see [`runs_on`]).
 #[backend_extension(
@@ -29,11 +31,13 @@ pub trait LstmBackend: Backend {
     fn lstm_states(
         projected: FloatTensor<Self>,
         recurrent: FloatTensor<Self>,
+        bias: FloatTensor<Self>,
         hidden0: FloatTensor<Self>,
         cell0: FloatTensor<Self>,
     ) -> FloatTensor<Self> {
-        let (inputs, forward) = Inputs::<Self>::read(projected, recurrent, hidden0, cell0).run();
-        inputs.states_tensor(forward.states)
+        Inputs::<Self>::read(projected, recurrent, bias, hidden0, cell0)
+            .run()
+            .0
     }
 }
 
@@ -47,28 +51,31 @@ impl<B: Backend, C: CheckpointStrategy> LstmBackend for Autodiff<B, C> {
     fn lstm_states(
         projected: FloatTensor<Self>,
         recurrent: FloatTensor<Self>,
+        bias: FloatTensor<Self>,
         hidden0: FloatTensor<Self>,
         cell0: FloatTensor<Self>,
     ) -> FloatTensor<Self> {
         let nodes = [
             projected.node(),
             recurrent.node(),
+            bias.node(),
             hidden0.node(),
             cell0.node(),
         ];
         let inputs = Inputs::<B>::read(
             projected.into_primitive(),
             recurrent.into_primitive(),
+            bias.into_primitive(),
             hidden0.into_primitive(),
             cell0.into_primitive(),
         );
-        let (inputs, forward) = inputs.run();
-        let output = inputs.states_tensor(forward.states.clone());
+        let (output, inputs) = inputs.run();
         match LstmBackward.prepare::<C>(nodes).compute_bound().stateful() {
             OpsKind::Tracked(prep) => prep.finish(
                 LstmState {
                     dims: inputs.dims,
-                    forward: Arc::new(forward),
+                    states: output.clone(),
+                    activations: Arc::new(inputs.gates),
                     recurrent: Arc::new(inputs.recurrent),
                     hidden0: Arc::new(inputs.hidden0),
                     cell0: Arc::new(inputs.cell0),
@@ -82,9 +89,13 @@ impl<B: Backend, C: CheckpointStrategy> LstmBackend for Autodiff<B, C> {
 
 /// What the backward pass keeps of the forward pass (shared, never copied).
 #[derive(Clone, Debug)]
-struct LstmState {
+struct LstmState<B: Backend> {
     dims: Dims,
-    forward: Arc<Forward>,
+    /// The operation's output `[B, T, 2H]` itself (a handle, not a copy): by the backward pass
+    /// nothing else holds it as a rule, so it is read then without a copy either.
+    states: FloatTensor<B>,
+    /// `[B, T, 4H]`: the activations, in the memory of the pre-activations' tensor.
+    activations: Arc<TensorData>,
     recurrent: Arc<Vec<f32>>,
     hidden0: Arc<Vec<f32>>,
     cell0: Arc<Vec<f32>>,
@@ -93,26 +104,38 @@ struct LstmState {
 #[derive(Debug)]
 struct LstmBackward;
 
-impl<B: Backend> Backward<B, 4> for LstmBackward {
-    type State = LstmState;
+impl<B: Backend> Backward<B, 5> for LstmBackward {
+    type State = LstmState<B>;
 
-    fn backward(self, ops: Ops<Self::State, 4>, grads: &mut Gradients, _: &mut Checkpointer) {
+    fn backward(self, ops: Ops<Self::State, 5>, grads: &mut Gradients, _: &mut Checkpointer) {
         let d_states = grads.consume::<B>(&ops.node);
         let device = d_states.device();
-        let d_states = to_vec::<B>(d_states);
+        let d_states = read::<B>(d_states);
         let LstmState {
             dims,
-            forward,
+            states,
+            activations,
             recurrent,
             hidden0,
             cell0,
         } = ops.state;
+        let states = read::<B>(states);
+        let initial = Initial {
+            recurrent: &recurrent,
+            hidden0: &hidden0,
+            cell0: &cell0,
+        };
         let threads = lstm_kernel::threads_for(dims);
-        let g = lstm_kernel::backward(
-            dims, &forward, &recurrent, &hidden0, &cell0, &d_states, threads,
+        let g = lstm_kernel::backward_from(
+            dims,
+            f32s(&states),
+            f32s(&activations),
+            &initial,
+            f32s(&d_states),
+            threads,
         );
         let (b, t, h) = (dims.batch, dims.time, dims.hidden);
-        let [projected, recurrent, hidden0, cell0] = ops.parents;
+        let [projected, recurrent, bias, hidden0, cell0] = ops.parents;
         if let Some(node) = projected {
             grads.register::<B>(
                 node.id,
@@ -121,6 +144,9 @@ impl<B: Backend> Backward<B, 4> for LstmBackward {
         }
         if let Some(node) = recurrent {
             grads.register::<B>(node.id, to_tensor::<B, _>(g.recurrent, [h, 4 * h], &device));
+        }
+        if let Some(node) = bias {
+            grads.register::<B>(node.id, to_tensor::<B, _>(g.bias, [4 * h], &device));
         }
         if let Some(node) = hidden0 {
             grads.register::<B>(node.id, to_tensor::<B, _>(g.hidden0, [b, h], &device));
@@ -131,12 +157,16 @@ impl<B: Backend> Backward<B, 4> for LstmBackward {
     }
 }
 
-/// The four inputs as `f32` buffers, with their sizes checked against each other.
+/// The five inputs as `f32` buffers, with their sizes checked against each other. The
+/// pre-activations stay in their tensor's memory (`gates`), which the kernel turns into the
+/// activations in place: a tensor's memory is aligned for SIMD, so a `Vec<f32>` of it would be
+/// a copy (20 MB per layer at batch 16).
 struct Inputs<B: Backend> {
     dims: Dims,
     device: B::Device,
-    projected: Vec<f32>,
+    gates: TensorData,
     recurrent: Vec<f32>,
+    bias: Vec<f32>,
     hidden0: Vec<f32>,
     cell0: Vec<f32>,
 }
@@ -145,6 +175,7 @@ impl<B: Backend> Inputs<B> {
     fn read(
         projected: FloatTensor<B>,
         recurrent: FloatTensor<B>,
+        bias: FloatTensor<B>,
         hidden0: FloatTensor<B>,
         cell0: FloatTensor<B>,
     ) -> Self {
@@ -162,46 +193,55 @@ impl<B: Backend> Inputs<B> {
                 hidden: gates / 4,
             },
             device,
-            projected: to_vec::<B>(projected),
+            gates: read::<B>(projected),
             recurrent: to_vec::<B>(recurrent),
+            bias: to_vec::<B>(bias),
             hidden0: to_vec::<B>(hidden0),
             cell0: to_vec::<B>(cell0),
         }
     }
-}
 
-impl<B: Backend> Inputs<B> {
-    /// Runs the forward kernel: the inputs it keeps for the backward pass (`projected` becomes
-    /// the activations) and the kernel's results.
-    fn run(mut self) -> (Self, Forward) {
-        let threads = lstm_kernel::threads_for(self.dims);
-        let forward = lstm_kernel::forward(
-            self.dims,
-            std::mem::take(&mut self.projected),
-            &self.recurrent,
-            &self.hidden0,
-            &self.cell0,
-            threads,
-        );
-        (self, forward)
-    }
-
-    /// The kernel's `[B, T, 2H]` states as a tensor on the inputs' device.
-    fn states_tensor(&self, states: Vec<f32>) -> FloatTensor<B> {
+    /// Runs the forward kernel: the `[B, T, 2H]` states as a tensor on the inputs' device, and
+    /// the inputs the backward pass needs (`gates` now holding the activations).
+    fn run(mut self) -> (FloatTensor<B>, Self) {
         let Dims {
             batch,
             time,
             hidden,
         } = self.dims;
-        to_tensor::<B, _>(states, [batch, time, 2 * hidden], &self.device)
+        let mut states = vec![0.0f32; batch * time * 2 * hidden];
+        let initial = Initial {
+            recurrent: &self.recurrent,
+            hidden0: &self.hidden0,
+            cell0: &self.cell0,
+        };
+        let gates = self
+            .gates
+            .as_mut_slice::<f32>()
+            .expect("converted to f32 when read");
+        let threads = lstm_kernel::threads_for(self.dims);
+        lstm_kernel::forward_into(self.dims, gates, &mut states, &self.bias, &initial, threads);
+        let states = to_tensor::<B, _>(states, [batch, time, 2 * hidden], &self.device);
+        (states, self)
     }
 }
 
+/// A CPU tensor's values as `f32`, in its own memory where it was not shared.
+fn read<B: Backend>(tensor: FloatTensor<B>) -> TensorData {
+    read_sync(B::float_into_data(tensor))
+        .expect("reading a CPU tensor cannot fail")
+        .convert::<f32>()
+}
+
+/// The values of data [`read`] returned.
+fn f32s(data: &TensorData) -> &[f32] {
+    data.as_slice::<f32>().expect("converted to f32 when read")
+}
+
 fn to_vec<B: Backend>(tensor: FloatTensor<B>) -> Vec<f32> {
-    let data = read_sync(B::float_into_data(tensor)).expect("reading a CPU tensor cannot fail");
-    data.convert::<f32>()
+    read::<B>(tensor)
         .try_into_vec::<f32>()
-        .expect("converted to f32 above")
+        .expect("converted to f32 when read")
 }
 
 fn to_tensor<B: Backend, const D: usize>(
@@ -230,12 +270,14 @@ pub fn runs_on(device: &Device) -> bool {
 pub fn lstm_states(
     projected: Tensor<3>,
     recurrent: Tensor<2>,
+    bias: Tensor<1>,
     hidden0: Tensor<2>,
     cell0: Tensor<2>,
 ) -> Tensor<3> {
     Tensor::from_dispatch(<Dispatch as LstmBackend>::lstm_states(
         projected.into_dispatch(),
         recurrent.into_dispatch(),
+        bias.into_dispatch(),
         hidden0.into_dispatch(),
         cell0.into_dispatch(),
     ))

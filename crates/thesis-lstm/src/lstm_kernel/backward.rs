@@ -19,6 +19,28 @@ pub fn backward(
     d_states: &[f32],
     threads: usize,
 ) -> Gradients {
+    let initial = Initial {
+        recurrent,
+        hidden0,
+        cell0,
+    };
+    let Forward {
+        states,
+        activations,
+    } = forward;
+    backward_from(dims, states, activations, &initial, d_states, threads)
+}
+
+/// [`backward`] from the `states [B, T, 2H]` and `activations [B, T, 4H]` that
+/// [`forward_into`](super::forward_into) left in buffers the caller owns.
+pub fn backward_from(
+    dims: Dims,
+    states: &[f32],
+    activations: &[f32],
+    initial: &Initial<'_>,
+    d_states: &[f32],
+    threads: usize,
+) -> Gradients {
     let Dims {
         batch,
         time,
@@ -30,21 +52,24 @@ pub fn backward(
         batch * time * 2 * hidden,
         "d_states [B, T, 2H]"
     );
-    assert_eq!(forward.states.len(), d_states.len(), "forward states");
-    assert_eq!(forward.activations.len(), batch * time * g, "activations");
-    assert_eq!(recurrent.len(), hidden * g, "recurrent kernel [H, 4H]");
-    assert_eq!(cell0.len(), batch * hidden, "cell0 [B, H]");
+    assert_eq!(states.len(), d_states.len(), "forward states");
+    assert_eq!(activations.len(), batch * time * g, "activations");
+    assert_eq!(
+        initial.recurrent.len(),
+        hidden * g,
+        "recurrent kernel [H, 4H]"
+    );
+    assert_eq!(initial.cell0.len(), batch * hidden, "cell0 [B, H]");
 
+    let forward = Saved {
+        states,
+        activations,
+    };
     let mut d_projected = vec![0.0f32; batch * time * g];
     let (parts, parties) = plan(dims, threads);
     let shared = Shared::new(&mut d_projected);
-    let inputs = Initial {
-        recurrent,
-        hidden0,
-        cell0,
-    };
     let carried = run_parts(&parts, parties, |part, barrier| {
-        backward_part(dims, part, &inputs, forward, d_states, shared, barrier)
+        backward_part(dims, part, initial, &forward, d_states, shared, barrier)
     });
     let mut d_hidden0 = vec![0.0f32; batch * hidden];
     let mut d_cell0 = vec![0.0f32; batch * hidden];
@@ -56,13 +81,21 @@ pub fn backward(
             d_cell0[own].copy_from_slice(&dc[r * u..(r + 1) * u]);
         }
     }
-    let d_recurrent = recurrent_gradient(dims, forward, hidden0, &d_projected, threads);
+    let (d_recurrent, d_bias) =
+        weight_gradients(dims, &forward, initial.hidden0, &d_projected, threads);
     Gradients {
         projected: d_projected,
         recurrent: d_recurrent,
+        bias: d_bias,
         hidden0: d_hidden0,
         cell0: d_cell0,
     }
+}
+
+/// What the backward pass reads of the forward pass's results.
+struct Saved<'a> {
+    states: &'a [f32],
+    activations: &'a [f32],
 }
 
 /// One thread's share of the backward pass: the gate gradients of its batch rows and hidden
@@ -72,7 +105,7 @@ fn backward_part(
     dims: Dims,
     part: &Part,
     inputs: &Initial<'_>,
-    forward: &Forward,
+    forward: &Saved<'_>,
     d_states: &[f32],
     d_projected: Shared,
     barrier: &SpinBarrier,
@@ -141,7 +174,7 @@ fn prefetch_step(
     dims: Dims,
     part: &Part,
     t: usize,
-    forward: &Forward,
+    forward: &Saved<'_>,
     d_states: &[f32],
     d_projected: Shared,
 ) {
@@ -165,24 +198,26 @@ fn prefetch_step(
     }
 }
 
-/// `dW = Σ_t h_{t-1}ᵀ dG_t`, as one product over all (batch, step) rows.
-fn recurrent_gradient(
+/// The recurrent kernel's gradient `dW = Σ_t h_{t-1}ᵀ dG_t` and the bias's `Σ_t dG_t`, as one
+/// product over all (batch, step) rows: a column of ones after `h_{t-1}` makes the bias's the
+/// product's last row, so the gradients are summed in one pass over `dG`, not two.
+fn weight_gradients(
     dims: Dims,
-    forward: &Forward,
+    forward: &Saved<'_>,
     hidden0: &[f32],
     d_projected: &[f32],
     threads: usize,
-) -> Vec<f32> {
+) -> (Vec<f32>, Vec<f32>) {
     let Dims {
         batch,
         time,
         hidden,
     } = dims;
-    let (g, s) = (dims.gates(), 2 * hidden);
-    let mut hidden_prev = vec![0.0f32; batch * time * hidden];
+    let (g, s, k) = (dims.gates(), 2 * hidden, hidden + 1);
+    let mut hidden_prev = vec![1.0f32; batch * time * k];
     for b in 0..batch {
         for t in 0..time {
-            let dst = &mut hidden_prev[(b * time + t) * hidden..(b * time + t + 1) * hidden];
+            let dst = &mut hidden_prev[(b * time + t) * k..][..hidden];
             if t == 0 {
                 dst.copy_from_slice(&hidden0[b * hidden..(b + 1) * hidden]);
             } else {
@@ -191,19 +226,24 @@ fn recurrent_gradient(
             }
         }
     }
-    let mut d_recurrent = vec![0.0f32; hidden * g];
+    let mut d_recurrent = vec![0.0f32; k * g];
     matmul_add(
         &mut d_recurrent,
-        View::rows(&hidden_prev, batch * time, hidden).transposed(),
+        View::rows(&hidden_prev, batch * time, k).transposed(),
         View::rows(d_projected, batch * time, g),
         threads,
     );
-    d_recurrent
+    let d_bias = d_recurrent.split_off(hidden * g);
+    (d_recurrent, d_bias)
 }
 
 /// The rows of `units` of the recurrent kernel `[H, 4H]`, transposed to a row-major
 /// `[4H, u]` matrix: the layout `gemm` reads without packing for `dG_t · Wᵀ`.
-pub(super) fn gate_columns_transposed(recurrent: &[f32], hidden: usize, units: Range<usize>) -> Vec<f32> {
+pub(super) fn gate_columns_transposed(
+    recurrent: &[f32],
+    hidden: usize,
+    units: Range<usize>,
+) -> Vec<f32> {
     let (g, u) = (4 * hidden, units.len());
     let mut transposed = vec![0.0f32; g * u];
     for (jj, j) in units.enumerate() {

@@ -9,8 +9,8 @@ use super::threads::{Shared, SpinBarrier, run_parts};
 use super::{Dims, Forward, Initial, Part, plan};
 
 /// Runs the recurrence from the initial states `hidden0`, `cell0` (`[B, H]` each) on
-/// `threads` threads. `projected [B, T, 4H]` is taken by value: its memory becomes the
-/// activations.
+/// `threads` threads. `projected [B, T, 4H]` (the pre-activations without the recurrent term,
+/// bias included) is taken by value: its memory becomes the activations.
 pub fn forward(
     dims: Dims,
     projected: Vec<f32>,
@@ -19,34 +19,65 @@ pub fn forward(
     cell0: &[f32],
     threads: usize,
 ) -> Forward {
+    let mut activations = projected;
+    let mut states = vec![0.0f32; dims.batch * dims.time * 2 * dims.hidden];
+    // Adding zero changes no bits (a -0.0 becomes 0.0, which the sum that follows takes alike).
+    let zero = vec![0.0f32; dims.gates()];
+    let initial = Initial {
+        recurrent,
+        hidden0,
+        cell0,
+    };
+    forward_into(
+        dims,
+        &mut activations,
+        &mut states,
+        &zero,
+        &initial,
+        threads,
+    );
+    Forward {
+        states,
+        activations,
+    }
+}
+
+/// [`forward`] on buffers the caller owns, such as a tensor's: `gates [B, T, 4H]` holds the
+/// pre-activations without the recurrent term and without `bias [4H]`, and is left holding
+/// the activations; `states [B, T, 2H]` is overwritten with every step's `h_t` and `c_t`. Each
+/// step's gate pass adds the bias, which gives the bits of [`forward`] on the pre-activations
+/// plus the bias without a pass over `[B, T, 4H]` to make that sum first.
+pub fn forward_into(
+    dims: Dims,
+    gates: &mut [f32],
+    states: &mut [f32],
+    bias: &[f32],
+    initial: &Initial<'_>,
+    threads: usize,
+) {
     let Dims {
         batch,
         time,
         hidden,
     } = dims;
     let g = dims.gates();
-    assert_eq!(projected.len(), batch * time * g, "projected [B, T, 4H]");
-    assert_eq!(recurrent.len(), hidden * g, "recurrent kernel [H, 4H]");
-    assert_eq!(hidden0.len(), batch * hidden, "hidden0 [B, H]");
-    assert_eq!(cell0.len(), batch * hidden, "cell0 [B, H]");
+    assert_eq!(gates.len(), batch * time * g, "gates [B, T, 4H]");
+    assert_eq!(states.len(), batch * time * 2 * hidden, "states [B, T, 2H]");
+    assert_eq!(bias.len(), g, "bias [4H]");
+    assert_eq!(
+        initial.recurrent.len(),
+        hidden * g,
+        "recurrent kernel [H, 4H]"
+    );
+    assert_eq!(initial.hidden0.len(), batch * hidden, "hidden0 [B, H]");
+    assert_eq!(initial.cell0.len(), batch * hidden, "cell0 [B, H]");
 
     // Each step turns its pre-activations into activations in place.
-    let mut activations = projected;
-    let mut states = vec![0.0f32; batch * time * 2 * hidden];
     let (parts, parties) = plan(dims, threads);
-    let shared = (Shared::new(&mut activations), Shared::new(&mut states));
-    let inputs = Initial {
-        recurrent,
-        hidden0,
-        cell0,
-    };
+    let shared = (Shared::new(gates), Shared::new(states));
     run_parts(&parts, parties, |part, barrier| {
-        forward_part(dims, part, &inputs, shared.0, shared.1, barrier)
+        forward_part(dims, part, initial, bias, shared.0, shared.1, barrier)
     });
-    Forward {
-        states,
-        activations,
-    }
 }
 
 /// One thread's share of the forward pass: its batch rows and hidden units of every step.
@@ -54,6 +85,7 @@ fn forward_part(
     dims: Dims,
     part: &Part,
     inputs: &Initial<'_>,
+    bias: &[f32],
     activations: Shared,
     states: Shared,
     barrier: &SpinBarrier,
@@ -71,6 +103,8 @@ fn forward_part(
         4 * u,
         rows.len(),
     );
+    // This part's units of the four gates' biases, side by side like the product's columns.
+    let bias = gate_columns(bias, hidden, units.clone());
     let mut product = vec![0.0f32; rows.len() * 4 * u];
     for t in 0..time {
         // product = h_{t-1} · W for this part's rows and units.
@@ -114,7 +148,7 @@ fn forward_part(
                 )
             };
             let recurrent = &product[r * 4 * u..(r + 1) * 4 * u];
-            cell_forward(gates, recurrent, cell_prev, hidden_out, cell_out);
+            cell_forward(gates, &bias, recurrent, cell_prev, hidden_out, cell_out);
         }
         barrier.wait();
     }
@@ -134,10 +168,12 @@ pub(super) fn gate_columns(recurrent: &[f32], hidden: usize, units: Range<usize>
 }
 
 /// One step of the LSTM equations for some hidden units of one batch row. `gates` hold the
-/// pre-activations without the recurrent term, which `recurrent` holds (`[i | f | c | o]`,
-/// `u` each), and are overwritten with the activations; writes `h_t` and `c_t`.
+/// pre-activations without the bias and the recurrent term, which `bias` and `recurrent` hold
+/// (`[i | f | c | o]`, `u` each), and are overwritten with the activations; writes `h_t` and
+/// `c_t`.
 fn cell_forward(
     gates: [&mut [f32]; 4],
+    bias: &[f32],
     recurrent: &[f32],
     cell_prev: &[f32],
     hidden: &mut [f32],
@@ -146,14 +182,14 @@ fn cell_forward(
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx512f") {
         // SAFETY: the CPU has the features the function is compiled for.
-        return unsafe { cell_forward_avx512(gates, recurrent, cell_prev, hidden, cell) };
+        return unsafe { cell_forward_avx512(gates, bias, recurrent, cell_prev, hidden, cell) };
     }
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has the features the function is compiled for.
-        return unsafe { cell_forward_avx2(gates, recurrent, cell_prev, hidden, cell) };
+        return unsafe { cell_forward_avx2(gates, bias, recurrent, cell_prev, hidden, cell) };
     }
-    cell_forward_body(gates, recurrent, cell_prev, hidden, cell)
+    cell_forward_body(gates, bias, recurrent, cell_prev, hidden, cell)
 }
 
 /// [`cell_forward_body`] compiled for AVX-512: sixteen units per instruction.
@@ -161,12 +197,13 @@ fn cell_forward(
 #[target_feature(enable = "avx512f,avx2,fma")]
 fn cell_forward_avx512(
     gates: [&mut [f32]; 4],
+    bias: &[f32],
     recurrent: &[f32],
     cell_prev: &[f32],
     hidden: &mut [f32],
     cell: &mut [f32],
 ) {
-    cell_forward_body(gates, recurrent, cell_prev, hidden, cell)
+    cell_forward_body(gates, bias, recurrent, cell_prev, hidden, cell)
 }
 
 /// [`cell_forward_body`] compiled for AVX2: eight units per instruction.
@@ -174,17 +211,19 @@ fn cell_forward_avx512(
 #[target_feature(enable = "avx2,fma")]
 fn cell_forward_avx2(
     gates: [&mut [f32]; 4],
+    bias: &[f32],
     recurrent: &[f32],
     cell_prev: &[f32],
     hidden: &mut [f32],
     cell: &mut [f32],
 ) {
-    cell_forward_body(gates, recurrent, cell_prev, hidden, cell)
+    cell_forward_body(gates, bias, recurrent, cell_prev, hidden, cell)
 }
 
 #[inline(always)]
 fn cell_forward_body(
     gates: [&mut [f32]; 4],
+    bias: &[f32],
     recurrent: &[f32],
     cell_prev: &[f32],
     hidden: &mut [f32],
@@ -193,15 +232,16 @@ fn cell_forward_body(
     let u = hidden.len();
     let [i, f, c, o] = gates;
     assert!(i.len() == u && f.len() == u && c.len() == u && o.len() == u);
-    assert!(recurrent.len() == 4 * u && cell_prev.len() == u && cell.len() == u);
-    let (ri, rest) = recurrent.split_at(u);
-    let (rf, rest) = rest.split_at(u);
-    let (rc, ro) = rest.split_at(u);
+    assert!(bias.len() == 4 * u && recurrent.len() == 4 * u);
+    assert!(cell_prev.len() == u && cell.len() == u);
+    let [bi, bf, bc, bo] = quarters(bias);
+    let [ri, rf, rc, ro] = quarters(recurrent);
     for j in 0..u {
-        let ig = sigmoid(i[j] + ri[j]);
-        let fg = sigmoid(f[j] + rf[j]);
-        let cand = tanh(c[j] + rc[j]);
-        let og = sigmoid(o[j] + ro[j]);
+        // The bias first: the sum the input projection plus bias gave, then the recurrent term.
+        let ig = sigmoid((i[j] + bi[j]) + ri[j]);
+        let fg = sigmoid((f[j] + bf[j]) + rf[j]);
+        let cand = tanh((c[j] + bc[j]) + rc[j]);
+        let og = sigmoid((o[j] + bo[j]) + ro[j]);
         let new_cell = flush(fg * cell_prev[j] + ig * cand);
         i[j] = flush(ig);
         f[j] = flush(fg);
@@ -210,4 +250,14 @@ fn cell_forward_body(
         cell[j] = new_cell;
         hidden[j] = flush(og * tanh(new_cell));
     }
+}
+
+/// `[i | f | c | o]` cut into its four gates.
+#[inline(always)]
+fn quarters(values: &[f32]) -> [&[f32]; 4] {
+    let u = values.len() / 4;
+    let (i, rest) = values.split_at(u);
+    let (f, rest) = rest.split_at(u);
+    let (c, o) = rest.split_at(u);
+    [i, f, c, o]
 }

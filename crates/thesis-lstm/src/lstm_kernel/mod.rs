@@ -22,8 +22,8 @@
 //! thread pool either way.
 //!
 //! Layout (Keras): gates `i, f, c, o` side by side in the last dimension, pre-activations
-//! `projected [B, T, 4H]` (input projection plus bias, computed outside), recurrent kernel
-//! `[H, 4H]`, row-major everywhere.
+//! `projected [B, T, 4H]` (the input projection, computed outside; the bias [`forward`] finds
+//! in it or [`forward_into`] adds), recurrent kernel `[H, 4H]`, row-major everywhere.
 //!
 //! Files: [`forward`](fn@forward) and [`backward`](fn@backward) with their gate passes in `forward.rs` and
 //! `backward.rs`; the per-step and large matrix products in `products.rs`, their AVX-512 and
@@ -42,8 +42,8 @@ mod simd;
 mod tests;
 mod threads;
 
-pub use backward::backward;
-pub use forward::forward;
+pub use backward::{backward, backward_from};
+pub use forward::{forward, forward_into};
 pub use threads::{reset_threads_chosen, set_threads, threads_chosen, threads_for};
 
 /// Sizes of one recurrence.
@@ -79,6 +79,9 @@ pub struct Gradients {
     pub projected: Vec<f32>,
     /// `[H, 4H]`: of the recurrent kernel.
     pub recurrent: Vec<f32>,
+    /// `[4H]`: of the bias [`forward_into`] adds (the sum of `projected`'s over the batch and
+    /// the steps).
+    pub bias: Vec<f32>,
     /// `[B, H]`: of the initial hidden state.
     pub hidden0: Vec<f32>,
     /// `[B, H]`: of the initial cell state.
@@ -86,10 +89,14 @@ pub struct Gradients {
 }
 
 /// The recurrent kernel and the initial state, as both passes read them.
-struct Initial<'a> {
-    recurrent: &'a [f32],
-    hidden0: &'a [f32],
-    cell0: &'a [f32],
+#[derive(Clone, Copy, Debug)]
+pub struct Initial<'a> {
+    /// `[H, 4H]`: the recurrent kernel.
+    pub recurrent: &'a [f32],
+    /// `[B, H]`: the initial hidden state.
+    pub hidden0: &'a [f32],
+    /// `[B, H]`: the initial cell state.
+    pub cell0: &'a [f32],
 }
 
 /// The share of one thread: some batch rows and some hidden units of every step.

@@ -93,8 +93,7 @@ fn products_agree_in_both_layouts_of_the_right_factor() {
         );
         for r in 0..m {
             for c in 0..29 {
-                let want: f32 =
-                    0.5 + (0..37).map(|k| a[r * 37 + k] * w[k * 29 + c]).sum::<f32>();
+                let want: f32 = 0.5 + (0..37).map(|k| a[r * 37 + k] * w[k * 29 + c]).sum::<f32>();
                 assert!((fast[r * 29 + c] - want).abs() < 1e-4, "m {m}");
                 assert!((via_transpose[r * 29 + c] - want).abs() < 1e-4, "m {m}");
             }
@@ -338,8 +337,7 @@ fn backward_matches_finite_differences_on_one_and_two_threads() {
         let eps = 1e-3f32;
         let check = |name: &str, analytic: &[f32], perturb: &dyn Fn(usize, f32) -> f64| {
             for (index, &a) in analytic.iter().enumerate() {
-                let numeric =
-                    (perturb(index, eps) - perturb(index, -eps)) / (2.0 * f64::from(eps));
+                let numeric = (perturb(index, eps) - perturb(index, -eps)) / (2.0 * f64::from(eps));
                 assert!(
                     (numeric - f64::from(a)).abs() < 2e-3 * (1.0 + numeric.abs()),
                     "{name}[{index}] ({threads} threads): numeric {numeric}, analytic {a}"
@@ -363,5 +361,64 @@ fn backward_matches_finite_differences_on_one_and_two_threads() {
         check("cell0", &grads.cell0, &|i, d| {
             loss(dims, &p, &w, &h0, &bumped(&c0, i, d), &weights, threads)
         });
+    }
+}
+
+/// A bias added in the gate pass gives the bits of the same bias added to the pre-activations
+/// first, and its gradient is the pre-activations' summed over the batch and the steps.
+#[test]
+fn a_bias_added_in_the_gate_pass_is_one_added_to_the_pre_activations() {
+    for (batch, time, hidden, threads) in
+        [(3, 7, 5, 1), (3, 7, 5, 2), (1, 6, 70, 2), (16, 4, 33, 2)]
+    {
+        let dims = Dims {
+            batch,
+            time,
+            hidden,
+        };
+        let g = 4 * hidden;
+        let (p, w, h0, c0) = setup(dims);
+        let bias = pseudo_random(g, 17, 0.5);
+        let biased: Vec<f32> = p
+            .chunks_exact(g)
+            .flat_map(|row| row.iter().zip(&bias).map(|(x, b)| x + b))
+            .collect();
+        let added = forward(dims, biased, &w, &h0, &c0, threads);
+        let mut in_gates = Forward {
+            activations: p,
+            states: vec![f32::NAN; batch * time * 2 * hidden],
+        };
+        let initial = Initial {
+            recurrent: &w,
+            hidden0: &h0,
+            cell0: &c0,
+        };
+        let Forward {
+            states,
+            activations,
+        } = &mut in_gates;
+        forward_into(dims, activations, states, &bias, &initial, threads);
+        let bits = |v: &[f32]| v.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&in_gates.states), bits(&added.states), "{dims:?}");
+        assert_eq!(
+            bits(&in_gates.activations),
+            bits(&added.activations),
+            "{dims:?}"
+        );
+
+        let d_states = pseudo_random(batch * time * 2 * hidden, 18, 1.0);
+        let grads = backward(dims, &in_gates, &w, &h0, &c0, &d_states, threads);
+        for n in 0..g {
+            let want: f64 = grads
+                .projected
+                .chunks_exact(g)
+                .map(|row| f64::from(row[n]))
+                .sum();
+            let got = f64::from(grads.bias[n]);
+            assert!(
+                (got - want).abs() < 1e-5 * (1.0 + want.abs()),
+                "{dims:?} [{n}]: {got} vs {want}"
+            );
+        }
     }
 }
