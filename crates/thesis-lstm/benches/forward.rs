@@ -29,6 +29,8 @@ fn forward(c: &mut Criterion) {
 }
 
 fn train_step(c: &mut Criterion) {
+    // As `train` does.
+    thesis_lstm::allocator::keep_freed_memory();
     let device = default_device().autodiff();
     device.seed(0);
     let config = ModelConfig::new();

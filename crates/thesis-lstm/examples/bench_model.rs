@@ -59,6 +59,8 @@ fn inference(device: &Device, config: &ModelConfig, repeats: usize) -> f64 {
 }
 
 fn training_step(device: &Device, config: &ModelConfig, shape: [usize; 2], repeats: usize) -> f64 {
+    // As `train` does.
+    thesis_lstm::allocator::keep_freed_memory();
     let device = device.clone().autodiff();
     let mut model = DanceModel::new(config, &device);
     let mut optimizer = AdamConfig::new().with_epsilon(1e-7).init();

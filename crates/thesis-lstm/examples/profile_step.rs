@@ -47,6 +47,8 @@ fn main() {
     let time = argument(&args, "--time").unwrap_or(256);
     let repeats = argument(&args, "--repeats").unwrap_or(7usize).max(1);
     lstm_kernel::set_threads(argument(&args, "--threads").unwrap_or(0));
+    // As `train` does.
+    thesis_lstm::allocator::keep_freed_memory();
     let config = ModelConfig::new();
     let device = default_device();
     device.seed(0);

@@ -85,6 +85,8 @@ fn cli_path(config: &ChoreoConfig, data: &TrainingData, steps: usize) -> (f64, V
 
 /// `bench_model`'s training step on the same model and shape, `steps` times after a warm-up.
 fn bench_path(config: &ChoreoConfig, steps: usize) -> Vec<f64> {
+    // As `train` does (and `bench_model`).
+    thesis_lstm::allocator::keep_freed_memory();
     let device = default_device().autodiff();
     device.seed(config.training.seed);
     let model_config = &config.model;

@@ -45,6 +45,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod allocator;
 pub mod config;
 pub mod data;
 pub mod error;

@@ -143,6 +143,7 @@ pub fn train(
     mut on_progress: impl FnMut(&TrainProgress) -> ControlFlow<()>,
 ) -> Result<TrainSummary> {
     std::fs::create_dir_all(dir).map_err(|e| ThesisError::io(dir, e))?;
+    crate::allocator::keep_freed_memory();
     let device = options.device.clone().autodiff();
     let resumed = if options.resume {
         Some(load_snapshot(dir, Pointer::Checkpoint, &device)?)
