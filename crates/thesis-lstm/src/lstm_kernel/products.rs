@@ -2,6 +2,7 @@
 //! packed once per recurrence), the large products through `gemm` ([`matmul`]), and the
 //! views both read.
 
+use std::cell::Cell;
 use std::marker::PhantomData;
 
 /// A read-only matrix view with element `(r, c)` at `ptr + r * row_stride + c * col_stride`.
@@ -90,10 +91,17 @@ pub(super) const PANEL: usize = 48;
 
 /// A row-major `[k, n]` matrix cut into panels of [`PANEL`] columns, each stored as `k` rows of
 /// `PANEL` contiguous values (the last panel zero-padded): what [`packed_product`] streams.
+///
+/// Each product streams the panels in the opposite order from the one before (`reversed`).
+/// The thesis's `[300, 1200]` weights (1.4 MB) do not fit a Zen 5 core's 1 MB L2 cache: in
+/// one order every step, each step found none of them there, its last panels having evicted
+/// its first. Reversed, a step starts with the panels the last one ended with, still cached.
+/// The order changes no result: each column's sums are the same either way.
 pub(super) struct Packed {
     pub(super) data: Vec<f32>,
     pub(super) k: usize,
     pub(super) n: usize,
+    pub(super) reversed: Cell<bool>,
 }
 
 impl Packed {
@@ -106,7 +114,12 @@ impl Packed {
                 row[..width].copy_from_slice(&plain[kk * n + start..kk * n + start + width]);
             }
         }
-        Self { data, k, n }
+        Self {
+            data,
+            k,
+            n,
+            reversed: Cell::new(false),
+        }
     }
 }
 

@@ -12,7 +12,10 @@ use super::products::{PANEL, Packed, View};
 #[target_feature(enable = "avx512f")]
 pub(super) unsafe fn product_avx512(dst: &mut [f32], lhs: View<'_>, packed: &Packed) {
     let (m, k, n) = (lhs.rows, packed.k, packed.n);
-    for p in 0..n.div_ceil(PANEL) {
+    let panels = n.div_ceil(PANEL);
+    let reversed = packed.reversed.replace(!packed.reversed.get());
+    for i in 0..panels {
+        let p = if reversed { panels - 1 - i } else { i };
         let start = p * PANEL;
         let width = PANEL.min(n - start);
         // Lanes of each of the panel's three vectors that hold columns of the product.
