@@ -9,6 +9,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use thesis_lstm::{DanceModel, ModelConfig, default_device};
 
 fn forward(c: &mut Criterion) {
+    // As `ThesisNetwork::predict` does.
+    thesis_lstm::allocator::keep_freed_memory();
     let device = default_device();
     device.seed(0);
     let config = ModelConfig::new();

@@ -50,6 +50,8 @@ fn flops(config: &ModelConfig, batch: usize, time: usize, train: bool) -> f64 {
 }
 
 fn inference(device: &Device, config: &ModelConfig, repeats: usize) -> f64 {
+    // As `ThesisNetwork::predict` does.
+    thesis_lstm::allocator::keep_freed_memory();
     let model = DanceModel::new(config, device);
     let x = Tensor::<3>::random([1, 1299, config.input_dim], Distribution::Default, device);
     time_it(repeats, || {

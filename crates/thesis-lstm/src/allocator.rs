@@ -1,4 +1,4 @@
-//! Freed memory kept for reuse while training.
+//! Freed memory kept for reuse while training and generating.
 //!
 //! A training step allocates and frees tensors of up to 20 MB (at batch 16 and 256 steps, the
 //! `[4096, 1200]` pre-activations of each LSTM layer, their gradients, burn's matrix-product
@@ -10,8 +10,9 @@
 //! reuses the memory the last one freed (70 000 faults in all, model construction included).
 
 /// Makes this process's `malloc` keep freed blocks of up to 32 MB for reuse rather than
-/// return them to the system: called where training starts. The process then keeps the
-/// memory of its largest step until it exits. A setting of glibc's, on Linux; elsewhere
+/// return them to the system: called where training starts and where a network generates (an
+/// inference pass over 1299 frames took 56 000 page faults, 11 000 after a first pass this
+/// way). The process then keeps the memory of its largest step until it exits. A setting of glibc's, on Linux; elsewhere
 /// nothing is done.
 pub fn keep_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]

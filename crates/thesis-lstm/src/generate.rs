@@ -123,6 +123,8 @@ impl ThesisNetwork {
                 format!("{} values", features.len()),
             ));
         }
+        // Each chunk's tensors reuse the memory of the last one's (see `allocator`).
+        crate::allocator::keep_freed_memory();
         let frames = features.len() / dim;
         let mut output = Vec::with_capacity(frames * self.config.model.output_dim());
         let mut states = None;
