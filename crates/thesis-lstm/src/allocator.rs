@@ -12,8 +12,8 @@
 /// Makes this process's `malloc` keep freed blocks of up to 32 MB for reuse rather than
 /// return them to the system: called where training starts and where a network generates (an
 /// inference pass over 1299 frames took 56 000 page faults, 11 000 after a first pass this
-/// way). The process then keeps the memory of its largest step until it exits. A setting of glibc's, on Linux; elsewhere
-/// nothing is done.
+/// way). The process then keeps the memory of its largest step until it exits. A setting of
+/// glibc's, on Linux; elsewhere nothing is done.
 pub fn keep_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: `mallopt` only changes malloc's tuning parameters, under its own lock.

@@ -25,10 +25,10 @@
 //! `projected [B, T, 4H]` (the input projection, computed outside; the bias [`forward`] finds
 //! in it or [`forward_into`] adds), recurrent kernel `[H, 4H]`, row-major everywhere.
 //!
-//! Files: [`forward`](fn@forward) and [`backward`](fn@backward) with their gate passes in `forward.rs` and
-//! `backward.rs`; the per-step and large matrix products in `products.rs`, their AVX-512 and
-//! AVX2 kernels in `simd.rs`; the fast `exp`, `sigmoid` and `tanh` in `math.rs`; the thread
-//! count, the threads' barrier and shared buffers in `threads.rs`.
+//! Files: [`forward`](fn@forward) and [`backward`](fn@backward) with their gate passes in
+//! `forward.rs` and `backward.rs`; the per-step and large matrix products in `products.rs`,
+//! their AVX-512 and AVX2 kernels in `simd.rs`; the fast `exp`, `sigmoid` and `tanh` in
+//! `math.rs`; the thread count, the threads' barrier and shared buffers in `threads.rs`.
 
 use std::ops::Range;
 
