@@ -9,6 +9,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use thesis_lstm::{DanceModel, ModelConfig, default_device};
 
 fn forward(c: &mut Criterion) {
+    // As `ThesisNetwork::predict` does.
+    thesis_lstm::allocator::keep_freed_memory();
     let device = default_device();
     device.seed(0);
     let config = ModelConfig::new();
@@ -29,6 +31,8 @@ fn forward(c: &mut Criterion) {
 }
 
 fn train_step(c: &mut Criterion) {
+    // As `train` does.
+    thesis_lstm::allocator::keep_freed_memory();
     let device = default_device().autodiff();
     device.seed(0);
     let config = ModelConfig::new();

@@ -50,6 +50,8 @@ fn flops(config: &ModelConfig, batch: usize, time: usize, train: bool) -> f64 {
 }
 
 fn inference(device: &Device, config: &ModelConfig, repeats: usize) -> f64 {
+    // As `ThesisNetwork::predict` does.
+    thesis_lstm::allocator::keep_freed_memory();
     let model = DanceModel::new(config, device);
     let x = Tensor::<3>::random([1, 1299, config.input_dim], Distribution::Default, device);
     time_it(repeats, || {
@@ -59,6 +61,8 @@ fn inference(device: &Device, config: &ModelConfig, repeats: usize) -> f64 {
 }
 
 fn training_step(device: &Device, config: &ModelConfig, shape: [usize; 2], repeats: usize) -> f64 {
+    // As `train` does.
+    thesis_lstm::allocator::keep_freed_memory();
     let device = device.clone().autodiff();
     let mut model = DanceModel::new(config, &device);
     let mut optimizer = AdamConfig::new().with_epsilon(1e-7).init();
