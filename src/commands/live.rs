@@ -11,7 +11,7 @@ use choreo_model::audio_features::{
     DecodeOptions, PcmFormat, PcmToMono, StreamResampler, load_mono,
 };
 use choreo_model::bvh::{Bvh, WriteOptions};
-use choreo_model::choreography::live::{LiveDance, LiveSession};
+use choreo_model::choreography::live::LiveSession;
 use choreo_model::{Choreographer, Method};
 use clap::Args;
 use std::io::{Read, Seek, SeekFrom, Write};
@@ -21,8 +21,6 @@ use std::time::{Duration, Instant};
 
 /// Samples per block fed to the tracker: 23 ms at 22.05 kHz, a sound card's usual period.
 const BLOCK: usize = 512;
-/// Frames a second of the live dance (the built-in library's).
-const FPS: f64 = 26.0;
 
 #[derive(Args)]
 pub struct LiveArgs {
@@ -103,11 +101,9 @@ pub fn run(args: LiveArgs) -> Result<()> {
             Choreographer::builtin(Method::Choreography).context("loading the built-in model")?
         }
     };
-    let Choreographer::Choreography(library) = &generator else {
-        bail!("live dancing needs a choreography library");
-    };
     let mut music = Music::open(&args)?;
-    let dance = LiveDance::new(library, usize::from(args.metre), args.seed, FPS)?;
+    let dance = generator.live(usize::from(args.metre), args.seed)?;
+    let fps = dance.fps();
     let skeleton = dance.skeleton()?;
     let mut session = LiveSession::new(dance, ANALYSIS_SAMPLE_RATE);
     let mut stdout = std::io::stdout().lock();
@@ -116,7 +112,7 @@ pub fn run(args: LiveArgs) -> Result<()> {
         let duration_s = music
             .duration_s()
             .context("a stream's length is --seconds")?;
-        let total_frames = (duration_s * FPS).floor() as usize + 1;
+        let total_frames = (duration_s * fps).floor() as usize + 1;
         stdout.write_all(stream_header(&skeleton, total_frames)?.as_bytes())?;
     }
     // Before the output file exists, so that a signal from then on finishes it.
@@ -179,7 +175,7 @@ pub fn run(args: LiveArgs) -> Result<()> {
     if let (Some(path), Some(file)) = (&args.output, file) {
         let frames = file.finish()?;
         let line = format!(
-            "wrote {} ({frames} frames at {FPS} fps, live)",
+            "wrote {} ({frames} frames at {fps} fps, live)",
             path.display()
         );
         if args.bvh_stream {

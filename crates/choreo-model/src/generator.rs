@@ -6,6 +6,7 @@ use std::path::Path;
 
 use audio_features::{DecodeOptions, resample, stft_features};
 use bvh::Bvh;
+use choreography::live::LiveDance;
 use choreography::{
     DanceOptions, Direction, GraphOptions, GraphStats, Library, Step, TrainingPair,
 };
@@ -156,6 +157,48 @@ impl Choreographer {
         }
     }
 
+    /// The choreography library, when this is the default generator.
+    pub fn library(&self) -> Option<&Library> {
+        match self {
+            Choreographer::Choreography(library) => Some(library),
+            Choreographer::Thesis(_) => None,
+        }
+    }
+
+    /// A dancer that dances while the music plays ([`choreography::live`]; feed it through a
+    /// [`LiveSession`](choreography::live::LiveSession)), in `metre` beats a bar, at the frame
+    /// rate of [`DanceOptions::default`].
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidConfig`] for the thesis network, which dances whole songs; the
+    /// choreography crate's error for a library without units in `metre`.
+    pub fn live(&self, metre: usize, seed: u64) -> Result<LiveDance<'_>> {
+        let library = self.library().ok_or_else(not_live)?;
+        Ok(LiveDance::new(
+            library,
+            metre,
+            seed,
+            DanceOptions::default().fps,
+        )?)
+    }
+
+    /// [`Choreographer::live`] on a dancer that keeps the library, so that it can outlive this
+    /// value's owner (a Python iterator).
+    ///
+    /// # Errors
+    /// As [`Choreographer::live`].
+    pub fn into_live(self, metre: usize, seed: u64) -> Result<LiveDance<'static>> {
+        let Choreographer::Choreography(library) = self else {
+            return Err(not_live());
+        };
+        Ok(LiveDance::owning(
+            *library,
+            metre,
+            seed,
+            DanceOptions::default().fps,
+        )?)
+    }
+
     /// Which generator this is.
     pub fn method(&self) -> Method {
         match self {
@@ -282,6 +325,12 @@ impl Choreographer {
             }
         }
     }
+}
+
+fn not_live() -> ModelError {
+    ModelError::InvalidConfig(
+        "live dancing needs a choreography library (the thesis network dances whole songs)".into(),
+    )
 }
 
 fn name_song(error: ModelError, audio: &Path) -> ModelError {

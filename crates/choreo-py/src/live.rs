@@ -8,8 +8,8 @@ use std::path::PathBuf;
 use choreo_model::audio_features::rhythm::ANALYSIS_SAMPLE_RATE;
 use choreo_model::audio_features::{DecodeOptions, load_mono};
 use choreo_model::bvh::Bvh;
-use choreo_model::choreography::live::{LiveDance as Dancer, LiveSession};
-use choreo_model::{Choreographer, Method, ModelError};
+use choreo_model::choreography::live::LiveSession;
+use choreo_model::{Method, ModelError};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -21,8 +21,6 @@ use crate::motion::Motion;
 
 /// Samples per block fed to the dancer: 23 ms at 22.05 kHz, as `choreo live` feeds them.
 const BLOCK: usize = 512;
-/// Frames a second of the live dance (the built-in library's).
-const FPS: f64 = 26.0;
 
 /// A dance made while a song plays: iterate over it for its frames, each made when the music
 /// up to it has been heard. Made by :func:`choreo.live`.
@@ -152,17 +150,13 @@ pub fn live(
         Some(dir) => Model::from_dir(py, dir, Some(Method::Choreography))?,
         None => Model::builtin(py, Method::Choreography)?,
     };
-    let Choreographer::Choreography(library) = model.into_generator() else {
-        return Err(model_input_error(
-            py,
-            "live dancing needs a choreography library".into(),
-        ));
-    };
     let (audio, _) = detached(py, || {
         load_mono(&song, Some(ANALYSIS_SAMPLE_RATE), &DecodeOptions::default())
     })?;
-    let dance = Dancer::owning(*library, metre, seed, FPS)
-        .map_err(|error| to_exception(py, ModelError::from(error)))?;
+    let dance = model
+        .into_generator()
+        .into_live(metre, seed)
+        .map_err(|error| to_exception(py, error))?;
     let skeleton = dance
         .skeleton()
         .map_err(|error| to_exception(py, ModelError::from(error)))?;

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 
@@ -17,6 +18,16 @@ def test_the_measure_sees_a_held_gil() -> None:
     # The reference: builtin `sum` runs in C and keeps the GIL for the whole call.
     ticks, seconds = ticks_during(lambda: sum(range(3 * 10**7)))
     assert seconds > 0.1 and ticks < MIN_TICKS, (ticks, seconds)
+
+
+def lasting(call, seconds: float = 0.3):
+    """`call` repeated often enough to last about `seconds` on this machine (one call timed
+    first): a fixed workload that is long enough on one machine is too short on a faster one."""
+    start = time.perf_counter()
+    call()
+    once = time.perf_counter() - start
+    repeats = max(1, math.ceil(seconds / max(once, 1e-4)))
+    return lambda: [call() for _ in range(repeats)]
 
 
 def ticks_during(call) -> tuple[int, float]:
@@ -42,10 +53,10 @@ def ticks_during(call) -> tuple[int, float]:
 
 
 def test_audio_features_lets_other_threads_run() -> None:
-    # Ten minutes of noise at 16 kHz, three times: long enough to measure on a quiet machine
-    # (the features run at about 1000x real time), short enough for a test.
+    # Ten minutes of noise at 16 kHz, as often as lasts 0.3 s: the features run at thousands
+    # of times real time, and three calls took 0.09 s on a Zen 5.
     y = np.random.default_rng(0).standard_normal(16_000 * 600).astype(np.float32)
-    ticks, seconds = ticks_during(lambda: [choreo.audio_features(y) for _ in range(3)])
+    ticks, seconds = ticks_during(lasting(lambda: choreo.audio_features(y)))
     # With the GIL held the ticker cannot run during the call (a C call that holds it, such as
     # `sum(range(3 * 10**7))` for a second, lets through at most the one stamp at its start);
     # released, it ticks every 2 ms, or every 20 ms on a machine whose cores are all busy.
@@ -55,7 +66,7 @@ def test_audio_features_lets_other_threads_run() -> None:
 
 def test_time_stretch_lets_other_threads_run() -> None:
     y = np.random.default_rng(0).standard_normal(22_050 * 120).astype(np.float32)
-    ticks, seconds = ticks_during(lambda: [choreo.time_stretch(y, 1.1) for _ in range(2)])
+    ticks, seconds = ticks_during(lasting(lambda: choreo.time_stretch(y, 1.1)))
     assert seconds > 0.1, "the call is too short to measure"
     assert ticks >= MIN_TICKS, (ticks, seconds)
 
@@ -64,6 +75,6 @@ def test_generate_lets_other_threads_run() -> None:
     model = choreo.Model.default(method="thesis")
     # Two minutes of random features at 26 fps: the LSTM over 3120 frames.
     features = np.random.default_rng(0).standard_normal((26 * 120, 755)).astype(np.float32)
-    ticks, seconds = ticks_during(lambda: model.generate(features))
+    ticks, seconds = ticks_during(lasting(lambda: model.generate(features)))
     assert seconds > 0.1, "the call is too short to measure"
     assert ticks >= MIN_TICKS, (ticks, seconds)
