@@ -73,19 +73,7 @@ fn inputs_not_built_and_missing_songs_are_clear_errors() {
 fn a_signal_leaves_a_whole_bvh_file_of_the_frames_made() {
     let dir = tempfile::tempdir().unwrap();
     let song = backbeat(dir.path(), 30.0);
-    let whole = dir.path().join("whole.bvh");
-    let output = Command::new(CHOREO)
-        .args(["live", "--simulate", "-o"])
-        .arg(&whole)
-        .arg(&song)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let whole = bvh::Bvh::from_path(&whole).unwrap();
+    let whole = simulated_dance(&song, &dir.path().join("whole.bvh"));
     assert_eq!(whole.motion.frame_count(), 30 * 26 + 1);
     for signal in [libc::SIGINT, libc::SIGTERM] {
         let cut = dir.path().join(format!("cut-{signal}.bvh"));
@@ -168,6 +156,19 @@ fn speed_paces_the_song_and_is_checked() {
     assert!(refused(&["live", "--speed", "2", "-o", "x.bvh"]).contains("--simulate"));
 }
 
+/// `choreo live SONG --simulate -o OUT` (which must succeed), read back.
+fn simulated_dance(song: &std::path::Path, out: &std::path::Path) -> bvh::Bvh {
+    let output = Command::new(CHOREO)
+        .args(["live", "--simulate", "-o"])
+        .arg(out)
+        .arg(song)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    bvh::Bvh::from_path(out).unwrap()
+}
+
 /// Runs `choreo live ARGS` with `input` piped to its standard input.
 fn live_with_stdin(args: &[&str], input: &[u8]) -> std::process::Output {
     use std::io::Write;
@@ -198,19 +199,7 @@ fn raw_pcm_on_standard_input_dances_as_the_file_does() {
     let song = synthesize(&SongSpec::steady(Groove::Backbeat, 116.0, 12.0), 22_050);
     let wav = dir.path().join("song.wav");
     test_support::write_wav_f32(&wav, 22_050, 1, &song.samples);
-    let from_file = dir.path().join("file.bvh");
-    let output = Command::new(CHOREO)
-        .args(["live", "--simulate", "-o"])
-        .arg(&from_file)
-        .arg(&wav)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let from_file = bvh::Bvh::from_path(&from_file).unwrap();
+    let from_file = simulated_dance(&wav, &dir.path().join("file.bvh"));
 
     let piped = dir.path().join("piped.bvh");
     let bytes: Vec<u8> = song.samples.iter().flat_map(|s| s.to_le_bytes()).collect();
@@ -244,18 +233,7 @@ fn raw_pcm_on_standard_input_dances_as_the_file_does() {
         .collect();
     let wav = dir.path().join("stereo.wav");
     test_support::write_wav_i16(&wav, 44_100, 2, &stereo);
-    let from_file = dir.path().join("stereo-file.bvh");
-    let output = Command::new(CHOREO)
-        .args(["live", "--simulate", "-o"])
-        .arg(&from_file)
-        .arg(&wav)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    let from_file = simulated_dance(&wav, &dir.path().join("stereo-file.bvh"));
     let bytes: Vec<u8> = stereo.iter().flat_map(|s| s.to_le_bytes()).collect();
     let output = live_with_stdin(
         &[
@@ -274,10 +252,7 @@ fn raw_pcm_on_standard_input_dances_as_the_file_does() {
         "{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    assert_eq!(
-        bvh::Bvh::from_path(&piped).unwrap(),
-        bvh::Bvh::from_path(&from_file).unwrap()
-    );
+    assert_eq!(bvh::Bvh::from_path(&piped).unwrap(), from_file);
 }
 
 /// What standard input can do wrong: close at once, end inside a frame, carry a NaN; and a
