@@ -45,6 +45,13 @@ fi
 
 # The shared data imported once; the pairs listed 4 and 16 times (the motions shared).
 "$choreo" dataset import dance-with-melody "$data/dance-with-melody" "$work/dwm" >/dev/null
+growth=$target/release/examples/graph_growth
+if [ -x "$growth" ]; then
+  echo "the transition graph alone (build_graph, median of 3) of the units listed N times:"
+  "$growth" "$work/dwm" $times | sed 's/^/  /'
+else
+  echo "  (no graph growth: cargo build --release --workspace --examples)"
+fi
 python3 - "$work" $times <<'EOF'
 import pathlib, sys
 work = pathlib.Path(sys.argv[1])

@@ -15,7 +15,7 @@ use std::collections::HashMap;
 
 use rotations::DVec3;
 
-use crate::units::{Boundary, Unit, VELOCITY_HORIZON_S, boundary_distance_within};
+use crate::units::{Boundary, Unit, VELOCITY_HORIZON_S};
 
 /// How the graph is built.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -88,18 +88,22 @@ pub fn build_graph(
 /// the bound by this much is surely out.
 const ROUNDING_MARGIN: f64 = 0.01;
 
-/// What the search for every unit's edges shares: the units by metre and bar position, and
-/// each boundary's centroids, from which a lower bound of [`boundary_distance`] is cheap.
+/// What the search for every unit's edges shares: the units that may follow each bar
+/// position, and each boundary's centroids, from which a lower bound of
+/// [`boundary_distance`] is cheap.
 ///
 /// [`boundary_distance`]: crate::units::boundary_distance
 struct EdgeSearch<'a> {
     units: &'a [Unit],
     boundaries: &'a [(Boundary, Boundary)],
     options: &'a GraphOptions,
-    /// Units of each `(beats_per_bar, bar_position)`, in increasing order.
-    by_position: HashMap<(usize, usize), Vec<usize>>,
+    /// The units of each `(beats_per_bar, bar_position)`.
+    by_position: HashMap<(usize, usize), Followers>,
     /// Centroids of the start and of the end boundary of each unit (as `boundaries`).
     centroids: Vec<(Centroid, Centroid)>,
+    /// The boundaries' points, those whose start positions vary most over the library first:
+    /// the order in which a sum of their distances passes a limit soonest.
+    point_order: Vec<usize>,
 }
 
 /// The mean position and the mean velocity of a boundary's points.
@@ -129,6 +133,115 @@ impl Centroid {
         (self.position - start.position).length()
             + VELOCITY_HORIZON_S * (self.velocity - start.velocity).length()
     }
+
+    /// The position and the velocity (times [`VELOCITY_HORIZON_S`]) as six coordinates: two
+    /// centroids differ in any one of them by at most their [`Centroid::lower_bound`].
+    fn coordinates(&self) -> [f64; 6] {
+        let v = self.velocity * VELOCITY_HORIZON_S;
+        [
+            self.position.x,
+            self.position.y,
+            self.position.z,
+            v.x,
+            v.y,
+            v.z,
+        ]
+    }
+}
+
+/// The units that may follow one bar position, sorted along the centroid coordinate in which
+/// their start boundaries spread most: a sorted projection. The units whose start is within
+/// `t` of an end lie within `t` of it along that coordinate, so a search outwards from the
+/// end's own coordinate stops at the first unit farther than `t`.
+struct Followers {
+    /// Which of [`Centroid::coordinates`] the units are sorted by.
+    axis: usize,
+    /// `(coordinate, unit)`, by coordinate.
+    sorted: Vec<(f64, usize)>,
+}
+
+impl Followers {
+    fn new(units: Vec<usize>, centroids: &[(Centroid, Centroid)]) -> Followers {
+        let coordinates: Vec<[f64; 6]> = units
+            .iter()
+            .map(|&u| centroids[u].0.coordinates())
+            .collect();
+        let spread = |axis: usize| {
+            let mean = coordinates.iter().map(|c| c[axis]).sum::<f64>() / units.len() as f64;
+            coordinates
+                .iter()
+                .map(|c| (c[axis] - mean).powi(2))
+                .sum::<f64>()
+        };
+        let axis = (0..6)
+            .max_by(|&x, &y| spread(x).total_cmp(&spread(y)))
+            .unwrap_or(0);
+        let mut sorted: Vec<(f64, usize)> = coordinates
+            .iter()
+            .zip(units)
+            .map(|(c, u)| (c[axis], u))
+            .collect();
+        sorted.sort_by(|x, y| x.0.total_cmp(&y.0));
+        Followers { axis, sorted }
+    }
+
+    /// The units in order of their distance along the axis from `end`'s coordinate, each
+    /// with that distance (at most its [`Centroid::lower_bound`] to `end`).
+    fn outwards_from(&self, end: &Centroid) -> impl Iterator<Item = (f64, usize)> + '_ {
+        let here = end.coordinates()[self.axis];
+        let split = self.sorted.partition_point(|&(c, _)| c < here);
+        let (mut left, mut right) = (split, split);
+        std::iter::from_fn(move || {
+            let gap_left = left.checked_sub(1).map(|l| here - self.sorted[l].0);
+            let gap_right = self.sorted.get(right).map(|&(c, _)| c - here);
+            let take_left = match (gap_left, gap_right) {
+                (Some(l), Some(r)) => l <= r,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (None, None) => return None,
+            };
+            if take_left {
+                left -= 1;
+                gap_left.map(|gap| (gap, self.sorted[left].1))
+            } else {
+                right += 1;
+                gap_right.map(|gap| (gap, self.sorted[right - 1].1))
+            }
+        })
+    }
+}
+
+/// The `capacity` nearest edges offered so far, by distance and then by unit (the order of
+/// a stable sort of the units in index order).
+struct Nearest {
+    capacity: usize,
+    edges: Vec<Edge>,
+}
+
+impl Nearest {
+    fn offer(&mut self, edge: Edge) {
+        let key = |e: &Edge| (e.distance, e.to);
+        let at = self.edges.partition_point(|e| key(e) < key(&edge));
+        if at < self.capacity {
+            self.edges.insert(at, edge);
+            self.edges.truncate(self.capacity);
+        }
+    }
+
+    /// The largest distance a unit may have and still be kept, given `bound`: once full, a
+    /// unit farther than the last kept one (beyond rounding) cannot enter; with no room,
+    /// none can.
+    fn threshold(&self, bound: f64) -> f64 {
+        match self
+            .capacity
+            .checked_sub(1)
+            .map(|last| self.edges.get(last))
+        {
+            None => f64::NEG_INFINITY,
+            Some(Some(last)) => bound.min(f64::from(last.distance) + ROUNDING_MARGIN),
+            Some(None) => bound,
+        }
+    }
 }
 
 impl<'a> EdgeSearch<'a> {
@@ -137,16 +250,20 @@ impl<'a> EdgeSearch<'a> {
         boundaries: &'a [(Boundary, Boundary)],
         options: &'a GraphOptions,
     ) -> Self {
-        let mut by_position: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
+        let centroids: Vec<(Centroid, Centroid)> = boundaries
+            .iter()
+            .map(|(start, end)| (Centroid::of(start), Centroid::of(end)))
+            .collect();
+        let mut by_unit_position: HashMap<(usize, usize), Vec<usize>> = HashMap::new();
         for (index, unit) in units.iter().enumerate() {
-            by_position
+            by_unit_position
                 .entry((unit.beats_per_bar, unit.bar_position))
                 .or_default()
                 .push(index);
         }
-        let centroids = boundaries
-            .iter()
-            .map(|(start, end)| (Centroid::of(start), Centroid::of(end)))
+        let by_position = by_unit_position
+            .into_iter()
+            .map(|(position, members)| (position, Followers::new(members, &centroids)))
             .collect();
         EdgeSearch {
             units,
@@ -154,46 +271,81 @@ impl<'a> EdgeSearch<'a> {
             options,
             by_position,
             centroids,
+            point_order: points_by_spread(boundaries),
         }
     }
 
+    /// Whether the [`boundary_distance`] of `end` and `start` is surely more than `limit`:
+    /// summed point by point, the points that vary most over the library first, and
+    /// stopped as soon as the sum is past it. (Summed in another order than
+    /// `boundary_distance` sums, it may differ in the last bits; the limits carry
+    /// [`ROUNDING_MARGIN`], far more than that.)
+    ///
+    /// [`boundary_distance`]: crate::units::boundary_distance
+    fn exceeds(&self, end: &Boundary, start: &Boundary, limit: f64) -> bool {
+        let limit = limit * end.positions.len().max(1) as f64;
+        let mut sum = 0.0;
+        for &i in &self.point_order {
+            sum += (end.positions[i] - start.positions[i]).length()
+                + VELOCITY_HORIZON_S * (end.velocities[i] - start.velocities[i]).length();
+            if sum > limit {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Whether `b` may follow `a` by a jump (its bar position aside): not `a` itself, nor its
+    /// natural successor, nor a unit within two bars of it in its own dance.
+    fn may_jump(&self, a: usize, b: usize) -> bool {
+        let (unit, other) = (&self.units[a], &self.units[b]);
+        b != a
+            && Some(b) != unit.next
+            && !(other.clip == unit.clip
+                && (other.start_s - unit.end_s).abs()
+                    < 2.0 * unit.beats_per_bar as f64 * (unit.end_s - unit.start_s))
+    }
+
     /// The edges out of unit `a`: its natural successor, then the nearest units that may
-    /// follow it.
+    /// follow it. The search goes outwards from `a`'s end along the followers' sorted
+    /// coordinate and stops where no unit left can be nearer than the last of those kept, so
+    /// the edges are those of comparing every pair (the same distances, ties kept by unit
+    /// order), for a fraction of the comparisons.
     fn edges_of(&self, a: usize) -> Vec<Edge> {
         let unit = &self.units[a];
         let want = (unit.bar_position + 1) % unit.beats_per_bar;
         let bound = self.options.max_distance + ROUNDING_MARGIN;
         let end = &self.boundaries[a].1;
         let end_centroid = &self.centroids[a].1;
-        let followers = self
-            .by_position
-            .get(&(unit.beats_per_bar, want))
-            .map_or(&[][..], Vec::as_slice);
-        let mut candidates: Vec<Edge> = followers
-            .iter()
-            .copied()
-            .filter(|&b| {
-                let other = &self.units[b];
-                b != a
-                    && Some(b) != unit.next
-                    && !(other.clip == unit.clip
-                        && (other.start_s - unit.end_s).abs()
-                            < 2.0 * unit.beats_per_bar as f64 * (unit.end_s - unit.start_s))
-                    && end_centroid.lower_bound(&self.centroids[b].0) <= bound
-            })
-            .filter_map(|b| {
-                let distance = boundary_distance_within(end, &self.boundaries[b].0, bound)?;
-                Some(Edge {
-                    to: b,
-                    distance: crate::units::round_to(distance, 2) as f32,
-                })
-            })
-            .filter(|e| f64::from(e.distance) <= self.options.max_distance)
-            .collect();
-        candidates.sort_by(|x, y| x.distance.total_cmp(&y.distance));
-        candidates.truncate(self.options.max_edges);
+        let mut nearest = Nearest {
+            capacity: self.options.max_edges,
+            edges: Vec::with_capacity(self.options.max_edges + 1),
+        };
+        let followers = self.by_position.get(&(unit.beats_per_bar, want));
+        for (gap, b) in followers
+            .into_iter()
+            .flat_map(|f| f.outwards_from(end_centroid))
+        {
+            let threshold = nearest.threshold(bound);
+            if gap > threshold {
+                break;
+            }
+            if !self.may_jump(a, b) || end_centroid.lower_bound(&self.centroids[b].0) > threshold {
+                continue;
+            }
+            let start = &self.boundaries[b].0;
+            if self.exceeds(end, start, threshold) {
+                continue;
+            }
+            let distance = crate::units::boundary_distance(end, start);
+            let distance = crate::units::round_to(distance, 2) as f32;
+            if f64::from(distance) <= self.options.max_distance {
+                nearest.offer(Edge { to: b, distance });
+            }
+        }
+        let mut edges = nearest.edges;
         if let Some(next) = unit.next {
-            candidates.insert(
+            edges.insert(
                 0,
                 Edge {
                     to: next,
@@ -201,8 +353,32 @@ impl<'a> EdgeSearch<'a> {
                 },
             );
         }
-        candidates
+        edges
     }
+}
+
+/// The boundaries' points, by how far their start positions spread over the library (the
+/// summed distance to their mean), most first.
+fn points_by_spread(boundaries: &[(Boundary, Boundary)]) -> Vec<usize> {
+    let points = boundaries
+        .first()
+        .map_or(0, |(start, _)| start.positions.len());
+    let spread: Vec<f64> = (0..points)
+        .map(|i| {
+            let mean = boundaries
+                .iter()
+                .map(|(s, _)| s.positions[i])
+                .sum::<DVec3>()
+                / boundaries.len() as f64;
+            boundaries
+                .iter()
+                .map(|(s, _)| (s.positions[i] - mean).length())
+                .sum()
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..points).collect();
+    order.sort_by(|&x, &y| spread[y].total_cmp(&spread[x]));
+    order
 }
 
 impl Graph {
@@ -403,6 +579,10 @@ mod tests {
                 max_distance: 12.0,
                 max_edges: 3,
             },
+            GraphOptions {
+                max_distance: 12.0,
+                max_edges: 1,
+            },
         ] {
             let reference = all_pairs_graph(&units, &boundaries, &options);
             // The case must test something: some units have jumps, some candidates are out.
@@ -414,17 +594,56 @@ mod tests {
     }
 
     #[test]
-    fn the_centroid_bound_never_exceeds_the_distance() {
-        let (_, boundaries) = random_units(200);
+    fn ties_and_no_room_end_as_in_the_all_pairs_search() {
+        // Twenty boundaries repeated over 300 units (a data set that lists its pairs several
+        // times): many candidates at exactly the same distance, kept by unit order.
+        let (units, mut boundaries) = random_units(300);
+        for i in 20..boundaries.len() {
+            boundaries[i] = boundaries[i % 20].clone();
+        }
+        for max_edges in [0, 2, 24] {
+            let options = GraphOptions {
+                max_distance: 20.0,
+                max_edges,
+            };
+            let reference = all_pairs_graph(&units, &boundaries, &options);
+            let tied = reference.edges.iter().any(|edges| {
+                edges
+                    .windows(2)
+                    .any(|w| w[0].distance == w[1].distance && w[0].distance > 0.0)
+            });
+            assert_eq!(tied, max_edges > 1, "ties among the kept edges");
+            assert_eq!(build_graph(&units, &boundaries, &options), reference);
+        }
+    }
+
+    #[test]
+    fn the_bounds_never_exceed_the_distance() {
+        let (units, boundaries) = random_units(200);
+        let options = GraphOptions::default();
+        let search = EdgeSearch::new(&units, &boundaries, &options);
         for (a, (_, end)) in boundaries.iter().enumerate() {
             for (start, _) in &boundaries[a..(a + 20).min(boundaries.len())] {
                 let distance = crate::units::boundary_distance(end, start);
                 let bound = Centroid::of(end).lower_bound(&Centroid::of(start));
                 assert!(bound <= distance + 1e-9, "{bound} > {distance}");
-                // And the early exit answers as the full sum does (away from the bound, where
+                // The sorted coordinates differ by no more than the bound.
+                let (x, y) = (
+                    Centroid::of(end).coordinates(),
+                    Centroid::of(start).coordinates(),
+                );
+                for (x, y) in x.iter().zip(&y) {
+                    assert!((x - y).abs() <= bound + 1e-9, "{x} - {y} > {bound}");
+                }
+                // And the early exit answers as the full sum does (away from the limit, where
                 // the two orders of summation may round differently).
                 for limit in [distance * 0.9, distance * 1.1] {
-                    let within = boundary_distance_within(end, start, limit);
+                    assert_eq!(
+                        search.exceeds(end, start, limit),
+                        distance > limit,
+                        "{limit}"
+                    );
+                    let within = crate::units::boundary_distance_within(end, start, limit);
                     assert_eq!(within, (distance <= limit).then_some(distance), "{limit}");
                 }
             }
