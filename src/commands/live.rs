@@ -122,7 +122,7 @@ pub fn run(args: LiveArgs) -> Result<()> {
         .as_deref()
         .map(|path| GrowingBvh::create(path, &skeleton))
         .transpose()?;
-    let mut block_ms: Vec<f64> = Vec::new();
+    let mut block_times = BlockTimes::default();
     let started = Instant::now();
     let block_s = BLOCK as f64 / f64::from(ANALYSIS_SAMPLE_RATE);
     let mut stopped = false;
@@ -154,13 +154,13 @@ pub fn run(args: LiveArgs) -> Result<()> {
         if args.bvh_stream {
             stdout.flush()?;
         }
-        block_ms.push(arrived.elapsed().as_secs_f64() * 1000.0);
+        block_times.add(arrived.elapsed());
     }
     let heard_s = session.heard_s();
     if args.verbose {
         report_cost(
             &music.name(),
-            &mut block_ms,
+            &block_times,
             heard_s,
             started.elapsed(),
             session.dance().units_danced(),
@@ -187,22 +187,69 @@ pub fn run(args: LiveArgs) -> Result<()> {
     Ok(())
 }
 
+/// Each block's time from its arrival to its frames, as a histogram of
+/// [`BlockTimes::BUCKET_US`]-wide buckets: memory that stays flat however long the music
+/// plays (a list of every block's time grew by 1.2 MB an hour).
+struct BlockTimes {
+    counts: Vec<u64>,
+    /// Blocks past the last bucket.
+    over: u64,
+    blocks: u64,
+}
+
+impl Default for BlockTimes {
+    fn default() -> Self {
+        BlockTimes {
+            counts: vec![0; Self::BUCKETS],
+            over: 0,
+            blocks: 0,
+        }
+    }
+}
+
+impl BlockTimes {
+    const BUCKET_US: u64 = 10;
+    /// Up to a second.
+    const BUCKETS: usize = 100_000;
+
+    fn add(&mut self, time: Duration) {
+        let bucket = (time.as_micros() / u128::from(Self::BUCKET_US)) as usize;
+        match self.counts.get_mut(bucket) {
+            Some(count) => *count += 1,
+            None => self.over += 1,
+        }
+        self.blocks += 1;
+    }
+
+    /// The time, ms, that the share `q` of the blocks took at most (to the bucket's upper
+    /// edge; infinite when it lies past the last bucket).
+    fn quantile_ms(&self, q: f64) -> f64 {
+        let rank = ((self.blocks.saturating_sub(1)) as f64 * q).round() as u64;
+        let mut seen = 0;
+        for (bucket, count) in self.counts.iter().enumerate() {
+            seen += count;
+            if seen > rank {
+                return ((bucket as u64 + 1) * Self::BUCKET_US) as f64 / 1000.0;
+            }
+        }
+        f64::INFINITY
+    }
+}
+
 /// `-v`: each block's time from its arrival to its frames, and the share of a core.
-fn report_cost(name: &str, block_ms: &mut [f64], heard_s: f64, busy: Duration, units: u64) {
-    if block_ms.is_empty() {
+fn report_cost(name: &str, times: &BlockTimes, heard_s: f64, busy: Duration, units: u64) {
+    if times.blocks == 0 {
         eprintln!("{name}: no music arrived");
         return;
     }
-    block_ms.sort_by(f64::total_cmp);
-    let at = |q: f64| block_ms[((block_ms.len() - 1) as f64 * q).round() as usize];
     let busy_s = busy.as_secs_f64();
     eprintln!(
         "{name}: {} blocks of {BLOCK} samples, each from its arrival to its frames: median \
          {:.2} ms, 99th percentile {:.2} ms; {heard_s:.1} s of music in {busy_s:.2} s ({:.0}x \
          real time, {:.1} % of one core); {units} units danced",
-        block_ms.len(),
-        at(0.5),
-        at(0.99),
+        times.blocks,
+        times.quantile_ms(0.5),
+        times.quantile_ms(0.99),
         heard_s / busy_s.max(1e-9),
         100.0 * busy_s / heard_s.max(1e-9),
     );
@@ -466,4 +513,36 @@ fn frame_line(skeleton: &Bvh, frame: &[f64]) -> Result<String> {
     let text = one.to_bvh_string(&WriteOptions::default())?;
     let line = text.lines().last().unwrap_or_default();
     Ok(format!("{line}\n"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn block_time_quantiles_are_those_of_the_sorted_times_to_a_bucket() {
+        // Times from 3 µs to about 40 ms, spread unevenly, against the sorted list's quantiles.
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut times: Vec<Duration> = (0..5001)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
+                Duration::from_secs_f64(3e-6 + 0.04 * unit.powi(3))
+            })
+            .collect();
+        let mut histogram = BlockTimes::default();
+        times.iter().for_each(|&t| histogram.add(t));
+        times.sort();
+        for q in [0.0, 0.5, 0.9, 0.99, 1.0] {
+            let exact = times[((times.len() - 1) as f64 * q).round() as usize];
+            let exact_ms = exact.as_secs_f64() * 1000.0;
+            let got = histogram.quantile_ms(q);
+            assert!(got >= exact_ms && got - exact_ms <= 0.010 + 1e-9, "q {q}: {got} vs {exact_ms}");
+        }
+        // Past the last bucket, the quantile says so rather than a wrong time.
+        histogram.add(Duration::from_secs(2));
+        assert_eq!(histogram.quantile_ms(1.0), f64::INFINITY);
+    }
 }
