@@ -124,6 +124,7 @@ pub fn run(args: LiveArgs) -> Result<()> {
         .transpose()?;
     let mut block_times = BlockTimes::default();
     let started = Instant::now();
+    let cpu_at_start = cpu_time_s();
     let block_s = BLOCK as f64 / f64::from(ANALYSIS_SAMPLE_RATE);
     let mut stopped = false;
     let mut index = 0;
@@ -163,6 +164,7 @@ pub fn run(args: LiveArgs) -> Result<()> {
             &block_times,
             heard_s,
             started.elapsed(),
+            cpu_time_s() - cpu_at_start,
             session.dance().units_danced(),
         );
     }
@@ -236,23 +238,44 @@ impl BlockTimes {
     }
 }
 
-/// `-v`: each block's time from its arrival to its frames, and the share of a core.
-fn report_cost(name: &str, times: &BlockTimes, heard_s: f64, busy: Duration, units: u64) {
+/// `-v`: each block's time from its arrival to its frames, and the share of a core the
+/// process used for each second of music (its CPU time, not the wall time, which at `--speed
+/// 1` is the music's own length).
+fn report_cost(
+    name: &str,
+    times: &BlockTimes,
+    heard_s: f64,
+    wall: Duration,
+    cpu_s: f64,
+    units: u64,
+) {
     if times.blocks == 0 {
         eprintln!("{name}: no music arrived");
         return;
     }
-    let busy_s = busy.as_secs_f64();
+    let wall_s = wall.as_secs_f64();
     eprintln!(
         "{name}: {} blocks of {BLOCK} samples, each from its arrival to its frames: median \
-         {:.2} ms, 99th percentile {:.2} ms; {heard_s:.1} s of music in {busy_s:.2} s ({:.0}x \
-         real time, {:.1} % of one core); {units} units danced",
+         {:.2} ms, 99th percentile {:.2} ms; {heard_s:.1} s of music in {wall_s:.2} s ({:.0}x \
+         real time), {cpu_s:.2} s of CPU ({:.1} % of one core at real time); {units} units \
+         danced",
         times.blocks,
         times.quantile_ms(0.5),
         times.quantile_ms(0.99),
-        heard_s / busy_s.max(1e-9),
-        100.0 * busy_s / heard_s.max(1e-9),
+        heard_s / wall_s.max(1e-9),
+        100.0 * cpu_s / heard_s.max(1e-9),
     );
+}
+
+/// Seconds of CPU the process has used (user and system, all threads).
+fn cpu_time_s() -> f64 {
+    // SAFETY: getrusage only writes the struct it is given.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) } != 0 {
+        return 0.0;
+    }
+    let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 / 1e6;
+    seconds(usage.ru_utime) + seconds(usage.ru_stime)
 }
 
 /// Where the music comes from: blocks of mono samples at the analysis rate, at most
@@ -539,7 +562,10 @@ mod tests {
             let exact = times[((times.len() - 1) as f64 * q).round() as usize];
             let exact_ms = exact.as_secs_f64() * 1000.0;
             let got = histogram.quantile_ms(q);
-            assert!(got >= exact_ms && got - exact_ms <= 0.010 + 1e-9, "q {q}: {got} vs {exact_ms}");
+            assert!(
+                got >= exact_ms && got - exact_ms <= 0.010 + 1e-9,
+                "q {q}: {got} vs {exact_ms}"
+            );
         }
         // Past the last bucket, the quantile says so rather than a wrong time.
         histogram.add(Duration::from_secs(2));
