@@ -1,8 +1,9 @@
-//! `choreo live`: dance to music as it comes. Today the music is a file fed as if it played
+//! `choreo live`: dance to music as it comes. The music is a file fed as if it played
 //! (`--simulate`: block by block, as fast as the machine goes or at `--speed` times real
-//! time), through the online beat tracker and the live dancer; the frames go to standard
-//! output as they are made (`--bvh-stream`) and/or into a BVH file that is whole when the
-//! program stops: at the song's end, and on Ctrl-C or SIGTERM with the frames made until then.
+//! time) or raw PCM on standard input, through the online beat tracker and the live dancer; the frames go to standard
+//! output as they are made (`--bvh-stream`), into a BVH file that is whole when the program
+//! stops (at the song's end, and on Ctrl-C or SIGTERM with the frames made until then), and/or
+//! to a page that draws them (`--serve`, [`super::live_page`]).
 
 use anyhow::{Context, Result, bail};
 use choreo_model::atomic_file::AtomicFile;
@@ -12,9 +13,13 @@ use choreo_model::audio_features::{
 };
 use choreo_model::bvh::{Bvh, WriteOptions};
 use choreo_model::choreography::live::LiveSession;
+use choreo_model::render::{Figure, RenderOptions, Scene, live_player_page};
 use choreo_model::{Choreographer, Method};
 use clap::Args;
+
+use super::live_page::{FRAMES_PATH, PageServer};
 use std::io::{Read, Seek, SeekFrom, Write};
+use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -73,6 +78,18 @@ pub struct LiveArgs {
     /// Beats a bar to dance in (the online tracker hears beats, not bars).
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u8).range(2..=4))]
     metre: u8,
+    /// Serve a page (at http://127.0.0.1:8025/, or --listen) that draws the dancer as the
+    /// frames are made. With --simulate the song then plays in real time, unless --speed
+    /// says otherwise.
+    #[arg(long)]
+    serve: bool,
+    /// With --serve: the address and port to listen on; loopback unless you say otherwise
+    /// (0.0.0.0:8025 for every network of the machine; port 0 picks a free one).
+    #[arg(long, value_name = "ADDR:PORT", default_value = "127.0.0.1:8025")]
+    listen: SocketAddr,
+    /// With --serve: the most pages that may watch at once.
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    max_clients: u16,
     /// Say how long each block took, from its arrival to the frames that use it.
     #[arg(short, long)]
     verbose: bool,
@@ -86,8 +103,8 @@ pub fn run(args: LiveArgs) -> Result<()> {
              with --stdin; a microphone and a player are not built)"
         );
     }
-    if !args.bvh_stream && args.output.is_none() {
-        bail!("say where the dance goes: --bvh-stream, -o OUT.bvh, or both");
+    if !args.bvh_stream && args.output.is_none() && !args.serve {
+        bail!("say where the dance goes: --bvh-stream, -o OUT.bvh, --serve, or several");
     }
     if args.stdin && args.bvh_stream && args.seconds.is_none() {
         bail!(
@@ -106,6 +123,12 @@ pub fn run(args: LiveArgs) -> Result<()> {
     let fps = dance.fps();
     let skeleton = dance.skeleton()?;
     let mut session = LiveSession::new(dance, ANALYSIS_SAMPLE_RATE);
+    let server = args
+        .serve
+        .then(|| serve_page(&skeleton, &args))
+        .transpose()?;
+    // A page is watched in real time: a simulated song plays at its own pace there.
+    let speed = args.speed.or((args.serve && args.simulate).then_some(1.0));
     let mut stdout = std::io::stdout().lock();
     if args.bvh_stream {
         // Frames are given out while the time heard is at most the music's length.
@@ -133,7 +156,7 @@ pub fn run(args: LiveArgs) -> Result<()> {
             stopped = true;
             break;
         }
-        if let Some(speed) = args.speed {
+        if let Some(speed) = speed {
             // The block arrives when it would have been heard at `speed` times real time.
             let due = Duration::from_secs_f64(index as f64 * block_s / speed);
             std::thread::sleep(due.saturating_sub(started.elapsed()));
@@ -151,6 +174,9 @@ pub fn run(args: LiveArgs) -> Result<()> {
             if let Some(file) = &mut file {
                 file.push(&skeleton, frame)?;
             }
+            if let Some(server) = &server {
+                server.send(&frame_points(&skeleton, frame)?);
+            }
         }
         if args.bvh_stream {
             stdout.flush()?;
@@ -158,6 +184,9 @@ pub fn run(args: LiveArgs) -> Result<()> {
         block_times.add(arrived.elapsed());
     }
     let heard_s = session.heard_s();
+    if let Some(server) = server {
+        server.finish();
+    }
     if args.verbose {
         report_cost(
             &music.name(),
@@ -515,6 +544,32 @@ impl GrowingBvh {
         self.file.commit().with_context(context)?;
         Ok(self.frames)
     }
+}
+
+/// Starts `--serve`'s page: the player's figure of `skeleton` (measured in its rest pose),
+/// drawing the frames that [`PageServer::send`] gives it.
+fn serve_page(skeleton: &Bvh, args: &LiveArgs) -> Result<PageServer> {
+    let mut rest = skeleton.clone();
+    rest.motion.values = vec![0.0; rest.motion.channels];
+    let figure = Figure::from_bvh(&rest)?;
+    let page = live_player_page(Scene::from(&figure), &RenderOptions::default(), FRAMES_PATH)?;
+    let server = PageServer::start(args.listen, page, usize::from(args.max_clients))?;
+    let address = server.address();
+    if !address.ip().is_loopback() {
+        eprintln!("note: listening on {address}: other machines can watch the dance");
+    }
+    eprintln!("serving the live dance at http://{address}/");
+    Ok(server)
+}
+
+/// The points (joints and end sites) of one frame, as the page's figure has them.
+fn frame_points(skeleton: &Bvh, frame: &[f64]) -> Result<Vec<[f32; 3]>> {
+    let mut one = Bvh {
+        skeleton: skeleton.skeleton.clone(),
+        motion: skeleton.motion.clone(),
+    };
+    one.motion.values = frame.to_vec();
+    Ok(Figure::from_bvh(&one)?.frame(0).to_vec())
 }
 
 /// The BVH text up to the first frame, its frame count `frames`.

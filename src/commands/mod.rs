@@ -5,6 +5,7 @@ pub mod bvh;
 pub mod dataset;
 pub mod direct;
 pub mod live;
+pub mod live_page;
 pub mod model;
 pub mod render;
 pub mod retarget;

@@ -40,8 +40,13 @@
   }
   function normalize(a) { const l = Math.hypot(a[0], a[1], a[2]); return [a[0] / l, a[1] / l, a[2] / l]; }
 
+  // A live page's camera target and floor, set from each frame as it arrives (see `live`).
+  let liveTarget = null;
+  let liveFloor = null;
+
   // CameraPath::at: the target moves linearly between the per-frame targets.
   function cameraAt(seconds) {
+    if (liveTarget) return Object.assign({}, data.camera, { target: liveTarget });
     const count = cameraTargets.length / 3;
     if (count === 0) return data.camera;
     const last = count - 1;
@@ -58,6 +63,7 @@
 
   // FrameRenderer::floor_at
   function floorAt(seconds) {
+    if (liveFloor !== null) return liveFloor;
     const last = floors.length - 1;
     const place = Math.min(Math.max(seconds * data.cameraFramesPerSecond, 0), last);
     const index = Math.min(Math.floor(place), last);
@@ -342,6 +348,63 @@
       }
     }
   }
+
+  // A live page: no clock of its own; each frame the WebSocket sends is drawn as it comes, the
+  // camera following the dancer (its points' centre, eased) over the floor under its lowest
+  // point. `window.choreoLive` counts what arrived, for whoever drives the page.
+  const LIVE_ZOOM_OUT = 1.6;
+  function live() {
+    playButton.hidden = true;
+    slider.hidden = true;
+    // The camera was fitted to one pose; a dancer reaches and steps beyond it.
+    data.camera = Object.assign({}, data.camera, { distance: data.camera.distance * LIVE_ZOOM_OUT });
+    const figure = figures[0];
+    const stats = { frames: 0, longestGapMs: 0, ended: false };
+    window.choreoLive = stats;
+    let last = null;
+    let drawn = true;
+    const started = performance.now();
+    function follow(values) {
+      let centre = [0, 0, 0];
+      let lowest = Infinity;
+      for (let p = 0; p < figure.points; p++) {
+        for (let k = 0; k < 3; k++) centre[k] += values[3 * p + k] / figure.points;
+        lowest = Math.min(lowest, values[3 * p + 1]);
+      }
+      const ease = liveTarget ? 0.1 : 1;
+      liveTarget = liveTarget
+        ? liveTarget.map(function (c, k) { return c + (centre[k] - c) * ease; }) : centre;
+      liveFloor = liveFloor === null ? lowest : liveFloor + (lowest - liveFloor) * 0.05;
+    }
+    function frame() {
+      drawn = true;
+      draw((performance.now() - started) / 1000);
+      counter.textContent = "live \u00b7 frame " + stats.frames;
+    }
+    const scheme = window.location.protocol === "https:" ? "wss://" : "ws://";
+    const socket = new WebSocket(scheme + window.location.host + data.live.socket);
+    socket.binaryType = "arraybuffer";
+    socket.addEventListener("message", function (event) {
+      if (!(event.data instanceof ArrayBuffer)) return;
+      const values = new Float32Array(event.data);
+      if (values.length !== 3 * figure.points) return;
+      const now = performance.now();
+      if (last !== null) stats.longestGapMs = Math.max(stats.longestGapMs, now - last);
+      last = now;
+      stats.frames += 1;
+      figure.positions = values;
+      figure.frames = 1;
+      follow(values);
+      if (drawn) { drawn = false; requestAnimationFrame(frame); }
+    });
+    socket.addEventListener("close", function () {
+      stats.ended = true;
+      counter.textContent = "live \u00b7 " + stats.frames + " frames \u00b7 the music has ended";
+    });
+    counter.textContent = "live \u00b7 waiting for the music";
+    draw(0);
+  }
+  if (data.live) { live(); return; }
 
   // The clock: the audio's own time while it plays (so sound and picture stay together),
   // otherwise wall time since the (virtual) start.

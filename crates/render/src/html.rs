@@ -50,6 +50,16 @@ struct PlayerData<'a> {
     line_width: f32,
     audio_start: f64,
     figures: Vec<FigureData<'a>>,
+    /// Where a live page's frames come from; `None` for a player of a whole dance.
+    live: Option<LiveData<'a>>,
+}
+
+/// A live page's source of frames: a WebSocket at `socket` (a path on the page's own host)
+/// that sends each frame as the figure's points, little-endian `f32` x, y, z.
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct LiveData<'a> {
+    socket: &'a str,
 }
 
 #[derive(Serialize)]
@@ -124,6 +134,35 @@ pub fn html_player(
     audio: Option<&AudioClip>,
     options: &RenderOptions,
 ) -> Result<String> {
+    page_of(scene, audio, options, None)
+}
+
+/// The page of a dance that arrives as it is made: the player's figure, body and shading,
+/// measured on `scene` (a pose or a stretch of the dancer's motion), drawing each frame the
+/// WebSocket at `socket` (a path on the page's own host, e.g. `/frames`) sends, as the
+/// scene's points in little-endian `f32` x, y, z; the camera follows the dancer. The page
+/// keeps its figures in `window.choreoLive` (frames drawn, the longest gap between two, ms,
+/// and whether the stream has ended) for whoever drives it.
+///
+/// ```
+/// use choreo_render::{Figure, RenderOptions, Scene, live_player_page};
+///
+/// let figure = Figure::new(30.0, vec!["hip".into(), "head".into()], vec![None, Some(0)],
+///     vec![[0.0, 1.0, 0.0], [0.0, 1.8, 0.0]])?;
+/// let page = live_player_page(Scene::from(&figure), &RenderOptions::default(), "/frames")?;
+/// assert!(page.contains(r#""live":{"socket":"/frames"}"#));
+/// # Ok::<(), choreo_render::RenderError>(())
+/// ```
+pub fn live_player_page(scene: Scene<'_>, options: &RenderOptions, socket: &str) -> Result<String> {
+    page_of(scene, None, options, Some(LiveData { socket }))
+}
+
+fn page_of(
+    scene: Scene<'_>,
+    audio: Option<&AudioClip>,
+    options: &RenderOptions,
+    live: Option<LiveData<'_>>,
+) -> Result<String> {
     let renderer = FrameRenderer::new(scene, options)?;
     let grid: Vec<f32> = renderer
         .grid()
@@ -197,6 +236,7 @@ pub fn html_player(
         line_width: renderer.line_width(),
         audio_start: audio.map_or(0.0, AudioClip::start_seconds),
         figures,
+        live,
     };
     // Serialising plain numbers, strings and lists cannot fail.
     let json = serde_json::to_string(&data).unwrap_or_default();

@@ -58,7 +58,8 @@ pub use error::{RenderError, Result};
 pub use figure::Figure;
 pub use gif_file::{GIF_MAX_FRAMES_PER_SECOND, delay_hundredths, gif_frame_rate, write_gif};
 pub use html::{
-    PLAYER_SAMPLE_RATE, html_player, player_page, write_html_player, write_player_page,
+    PLAYER_SAMPLE_RATE, html_player, live_player_page, player_page, write_html_player,
+    write_player_page,
 };
 pub use plot::{LinePlot, MarkerStyle, Markers, Series};
 pub use rhythm_plot::{ReferenceBeats, rhythm_plot, write_rhythm_plot};
