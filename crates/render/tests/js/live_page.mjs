@@ -6,22 +6,11 @@
 // Watches the page for SECONDS, then writes OUT_DIR/live.png (the canvas). Meanwhile a second
 // page watches too and leaves early, and a third socket sends garbage, so that the faults of a
 // client are seen while the first page dances.
-import { chromium } from "playwright-core";
-import { existsSync } from "node:fs";
+import { launchChromium } from "./browser.mjs";
 import { join } from "node:path";
 
 const [url, seconds, out_dir] = process.argv.slice(2);
-const executable = process.env.CHROMIUM ??
-  (existsSync("/usr/lib/chromium/chromium") ? "/usr/lib/chromium/chromium" : "/usr/bin/chromium");
-
-const browser = await chromium.launch({
-  executablePath: executable,
-  headless: true,
-  args: [
-    "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-  ],
-});
+const browser = await launchChromium();
 const report = { errors: [] };
 try {
   const page = await browser.newPage();

@@ -5,24 +5,12 @@
 //
 // Writes OUT_DIR/start.png (the canvas as the page opens) and OUT_DIR/later.png (after moving
 // the time slider to 60 % of the dance), then presses Play for a moment.
-import { chromium } from "playwright-core";
-import { existsSync } from "node:fs";
+import { launchChromium } from "./browser.mjs";
 import { join, resolve } from "node:path";
 import { pathToFileURL } from "node:url";
 
 const [page_path, out_dir] = process.argv.slice(2);
-const executable = process.env.CHROMIUM ??
-  (existsSync("/usr/lib/chromium/chromium") ? "/usr/lib/chromium/chromium" : "/usr/bin/chromium");
-
-const browser = await chromium.launch({
-  executablePath: executable,
-  headless: true,
-  args: [
-    "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--autoplay-policy=no-user-gesture-required",
-  ],
-});
+const browser = await launchChromium(["--autoplay-policy=no-user-gesture-required"]);
 const report = { errors: [], requests: [] };
 try {
   const page = await browser.newPage();
