@@ -327,3 +327,80 @@ fn standard_input_that_ends_early_or_carries_garbage_is_handled() {
     let streamed = bvh::Bvh::parse(&String::from_utf8_lossy(&output.stdout)).unwrap();
     assert_eq!(streamed.motion.frame_count(), 2 * 26 + 1);
 }
+
+/// ALSA's null input (part of every alsa-lib's configuration): it "generates zero samples".
+#[cfg(all(feature = "microphone", target_os = "linux"))]
+const NULL_INPUT: &str = "Discard all samples (playback) or generate zero samples (capture)";
+
+/// `--mic` on an input that is not there, or a machine without one: a clear message naming the
+/// input and what to do, no panic, nothing written.
+#[cfg(feature = "microphone")]
+#[test]
+fn a_missing_audio_input_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("mic.bvh");
+    let output = Command::new(CHOREO)
+        .args(["live", "--mic", "--device", "no such input", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("no audio input named \"no such input\"; the inputs here:"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    // The default input: a dance where there is one, else an error that says which input
+    // failed and how (never a panic, exit 101).
+    let output = Command::new(CHOREO)
+        .args(["live", "--mic", "--seconds", "1", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    match output.status.code() {
+        Some(0) => assert!(out.exists(), "{stderr}"),
+        Some(1) => {
+            assert!(stderr.contains("audio input"), "{stderr}");
+            assert!(!out.exists());
+        }
+        other => panic!("exit {other:?}: {stderr}"),
+    }
+}
+
+/// A real input stream (ALSA's null device, which gives silence as fast as it is read): the
+/// dance of `--seconds` of it is written whole.
+#[cfg(all(feature = "microphone", target_os = "linux"))]
+#[test]
+fn an_audio_input_dances_its_seconds() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("mic.bvh");
+    let output = Command::new(CHOREO)
+        .args([
+            "live",
+            "--mic",
+            "--device",
+            NULL_INPUT,
+            "--seconds",
+            "2",
+            "-o",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    if !output.status.success() && stderr.contains("no audio input named") {
+        // An alsa-lib without its usual configuration.
+        assert!(!test_support::in_ci(), "{stderr}");
+        eprintln!("skipped: no ALSA null input here: {stderr}");
+        return;
+    }
+    assert!(output.status.success(), "{stderr}");
+    assert!(
+        stderr.contains(&format!("listening to {NULL_INPUT}")),
+        "{stderr}"
+    );
+    let dance = bvh::Bvh::from_path(&out).unwrap();
+    assert_eq!(dance.motion.frame_count(), 2 * 26 + 1);
+}

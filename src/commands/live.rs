@@ -29,9 +29,16 @@ const BLOCK: usize = 512;
 
 #[derive(Args)]
 pub struct LiveArgs {
-    /// The song (wav, mp3, flac or ogg), fed with --simulate; or --stdin instead.
-    #[arg(required_unless_present = "stdin", conflicts_with = "stdin")]
+    /// The song (wav, mp3, flac or ogg), fed with --simulate; or --stdin or --mic instead.
+    #[arg(required_unless_present_any = ["stdin", "mic"], conflicts_with_all = ["stdin", "mic"])]
     audio: Option<PathBuf>,
+    /// Dance to the machine's audio input (a microphone, a line in) as it is heard; it ends
+    /// with Ctrl-C, --seconds, or when the device goes away.
+    #[arg(long, conflicts_with = "stdin")]
+    mic: bool,
+    /// With --mic: the input to listen to, by its name (the default input when absent).
+    #[arg(long, value_name = "NAME", requires = "mic")]
+    device: Option<String>,
     /// Feed the song as if it played, block by block of 512 samples, as fast as the machine
     /// goes (or at --speed).
     #[arg(long, requires = "audio")]
@@ -99,16 +106,17 @@ pub struct LiveArgs {
 pub fn run(args: LiveArgs) -> Result<()> {
     if args.audio.is_some() && !args.simulate {
         bail!(
-            "choreo live plays files only as a simulation yet: add --simulate (or pipe raw PCM \
-             with --stdin; a microphone and a player are not built)"
+            "choreo live plays files only as a simulation yet: add --simulate (or listen with \
+             --mic, or pipe raw PCM with --stdin; a player to the speakers is not built)"
         );
     }
     if !args.bvh_stream && args.output.is_none() && !args.serve {
         bail!("say where the dance goes: --bvh-stream, -o OUT.bvh, --serve, or several");
     }
-    if args.stdin && args.bvh_stream && args.seconds.is_none() {
+    if (args.stdin || args.mic) && args.bvh_stream && args.seconds.is_none() {
         bail!(
-            "--stdin --bvh-stream needs --seconds: a BVH stream's header carries its frame count"
+            "{} --bvh-stream needs --seconds: a BVH stream's header carries its frame count",
+            if args.mic { "--mic" } else { "--stdin" }
         );
     }
     let generator = match &args.model {
@@ -324,6 +332,9 @@ enum Source {
     },
     /// Raw PCM on standard input, resampled as it arrives.
     Stdin(Box<PipedPcm>),
+    /// The machine's audio input.
+    #[cfg(feature = "microphone")]
+    Microphone(Box<super::microphone::Microphone>),
 }
 
 /// Raw PCM arriving on standard input, and the samples made of it not given out yet.
@@ -340,6 +351,12 @@ impl Music {
         let limit = args
             .seconds
             .map(|s| (s * f64::from(ANALYSIS_SAMPLE_RATE)).round() as usize);
+        if args.mic {
+            return Ok(Music {
+                source: open_microphone(args.device.as_deref())?,
+                left: limit,
+            });
+        }
         let source = match (&args.audio, args.rate) {
             (Some(path), _) => {
                 let (audio, _) =
@@ -369,7 +386,7 @@ impl Music {
             Source::File { samples, .. } => {
                 Some(limit.map_or(samples.len(), |l| l.min(samples.len())))
             }
-            Source::Stdin(_) => limit,
+            _ => limit,
         };
         Ok(Music { source, left })
     }
@@ -378,6 +395,8 @@ impl Music {
         match &self.source {
             Source::File { path, .. } => path.display().to_string(),
             Source::Stdin(_) => "<standard input>".to_string(),
+            #[cfg(feature = "microphone")]
+            Source::Microphone(microphone) => microphone.name().to_string(),
         }
     }
 
@@ -432,6 +451,11 @@ impl Music {
                 let take = want.min(ready.len());
                 ready.drain(..take).collect()
             }
+            #[cfg(feature = "microphone")]
+            Source::Microphone(microphone) => match microphone.next(want, stop_on_signals()) {
+                Some(block) => block,
+                None => return Ok(None),
+            },
         };
         if let Some(left) = &mut self.left {
             *left -= block.len();
@@ -446,9 +470,28 @@ impl Music {
                 "<standard input>: the input ended inside a frame ({} bytes left over)",
                 piped.pcm.leftover()
             )),
+            #[cfg(feature = "microphone")]
+            Source::Microphone(microphone) => microphone.dropped_note(),
             _ => None,
         }
     }
+}
+
+/// `--mic`'s source.
+#[cfg(feature = "microphone")]
+fn open_microphone(device: Option<&str>) -> Result<Source> {
+    let microphone = super::microphone::Microphone::open(device)?;
+    eprintln!("listening to {}", microphone.name());
+    Ok(Source::Microphone(Box::new(microphone)))
+}
+
+#[cfg(not(feature = "microphone"))]
+fn open_microphone(_: Option<&str>) -> Result<Source> {
+    bail!(
+        "this choreo was built without its microphone (the cargo feature `microphone`, which \
+         needs ALSA's libasound2-dev on Linux): feed a file with --simulate, or pipe raw PCM in \
+         with --stdin"
+    )
 }
 
 /// `--speed`: a finite number of times real time above zero.

@@ -6,6 +6,8 @@ pub mod dataset;
 pub mod direct;
 pub mod live;
 pub mod live_page;
+#[cfg(feature = "microphone")]
+pub mod microphone;
 pub mod model;
 pub mod render;
 pub mod retarget;

@@ -1,0 +1,208 @@
+//! `choreo live --mic`: the music from an audio input (through cpal: ALSA on Linux, CoreAudio,
+//! WASAPI), mixed to mono and resampled to the analysis rate as it arrives. The device's own
+//! thread hands its buffers over a bounded channel, so a dance that falls behind drops sound
+//! (and says so) rather than growing a queue; a device that fails or goes away ends the music
+//! as if it had stopped, and the dance is written up to then.
+
+use anyhow::{Context, Result, anyhow};
+use choreo_model::audio_features::StreamResampler;
+use choreo_model::audio_features::rhythm::ANALYSIS_SAMPLE_RATE;
+use cpal::traits::{DeviceTrait, HostTrait, StreamTrait};
+use cpal::{FromSample, SampleFormat, SizedSample};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// Device buffers held while the dance catches up (some seconds at the usual 10-20 ms each).
+const QUEUE: usize = 512;
+/// How long a read waits for the device before it looks at the stop flag again.
+const WAIT: Duration = Duration::from_millis(200);
+
+/// An open input stream and the samples it gave that the dance has not taken yet.
+pub struct Microphone {
+    /// Kept open while the dance listens (dropping it stops the device).
+    _stream: cpal::Stream,
+    name: String,
+    buffers: Receiver<Vec<f32>>,
+    resampler: StreamResampler,
+    ready: Vec<f32>,
+    /// The device's error, once it reported one.
+    failure: Arc<Mutex<Option<String>>>,
+    /// Device buffers dropped because the dance fell behind.
+    dropped: Arc<AtomicU64>,
+}
+
+impl Microphone {
+    /// Opens `device` (by its name), or the machine's default input.
+    ///
+    /// # Errors
+    /// No such device (naming the ones there are), no input device at all, or one that
+    /// refuses a stream.
+    pub fn open(device: Option<&str>) -> Result<Microphone> {
+        let host = cpal::default_host();
+        let device = match device {
+            None => host.default_input_device().ok_or_else(|| {
+                anyhow!(
+                    "no audio input (microphone) on this machine: feed a file with --simulate, \
+                     or pipe raw PCM in with --stdin"
+                )
+            })?,
+            Some(wanted) => {
+                let mut names = Vec::new();
+                let found = host
+                    .input_devices()
+                    .context("listing the audio inputs")?
+                    .find(|device| {
+                        let name = device_name(device);
+                        names.push(name.clone());
+                        name == wanted
+                    });
+                found.ok_or_else(|| {
+                    anyhow!(
+                        "no audio input named {wanted:?}; the inputs here: {}",
+                        if names.is_empty() {
+                            "none".into()
+                        } else {
+                            names.join(", ")
+                        }
+                    )
+                })?
+            }
+        };
+        let name = device_name(&device);
+        let config = device
+            .default_input_config()
+            .with_context(|| format!("the audio input {name:?} has no usable format"))?;
+        let (sender, buffers) = sync_channel(QUEUE);
+        let failure = Arc::new(Mutex::new(None));
+        let dropped = Arc::new(AtomicU64::new(0));
+        let feed = Feed {
+            sender,
+            channels: usize::from(config.channels()).max(1),
+            dropped: Arc::clone(&dropped),
+        };
+        let on_error = {
+            let failure = Arc::clone(&failure);
+            move |error: cpal::Error| {
+                if let Ok(mut failure) = failure.lock() {
+                    failure.get_or_insert_with(|| error.to_string());
+                }
+            }
+        };
+        let stream_config = config.config();
+        let stream = match config.sample_format() {
+            SampleFormat::F32 => build::<f32, _>(&device, &stream_config, feed, on_error),
+            SampleFormat::I16 => build::<i16, _>(&device, &stream_config, feed, on_error),
+            SampleFormat::I32 => build::<i32, _>(&device, &stream_config, feed, on_error),
+            SampleFormat::U16 => build::<u16, _>(&device, &stream_config, feed, on_error),
+            SampleFormat::U8 => build::<u8, _>(&device, &stream_config, feed, on_error),
+            other => {
+                return Err(anyhow!(
+                    "the audio input {name:?} gives {other} samples, which choreo does not read"
+                ));
+            }
+        }
+        .with_context(|| format!("opening the audio input {name:?}"))?;
+        stream
+            .play()
+            .with_context(|| format!("starting the audio input {name:?}"))?;
+        let resampler = StreamResampler::new(config.sample_rate(), ANALYSIS_SAMPLE_RATE)
+            .with_context(|| format!("the audio input's rate, {} Hz", config.sample_rate()))?;
+        Ok(Microphone {
+            _stream: stream,
+            name,
+            buffers,
+            resampler,
+            ready: Vec::new(),
+            failure,
+            dropped,
+        })
+    }
+
+    /// The device's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The next `want` samples, mono at the analysis rate, as they are heard; `None` once the
+    /// device failed or went away (said on standard error), or once `stop` is set.
+    pub fn next(&mut self, want: usize, stop: &AtomicBool) -> Option<Vec<f32>> {
+        while self.ready.len() < want {
+            if stop.load(Ordering::Relaxed) {
+                return None;
+            }
+            match self.buffers.recv_timeout(WAIT) {
+                Ok(mono) => {
+                    self.resampler.push(&mono);
+                    self.ready.extend(self.resampler.take_output());
+                }
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Some(failure) = self.failure.lock().ok().and_then(|f| f.clone()) {
+                        eprintln!("{}: the audio input stopped: {failure}", self.name);
+                        return None;
+                    }
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    eprintln!("{}: the audio input went away", self.name);
+                    return None;
+                }
+            }
+        }
+        Some(self.ready.drain(..want).collect())
+    }
+
+    /// What was lost because the dance fell behind, if anything.
+    pub fn dropped_note(&self) -> Option<String> {
+        let dropped = self.dropped.load(Ordering::Relaxed);
+        (dropped > 0).then(|| {
+            format!(
+                "{}: {dropped} buffers of sound were dropped while the dance caught up",
+                self.name
+            )
+        })
+    }
+}
+
+fn device_name(device: &cpal::Device) -> String {
+    device
+        .description()
+        .map(|d| d.name().to_string())
+        .unwrap_or_else(|_| "an unnamed input".into())
+}
+
+/// What the device's thread needs: where the mono buffers go.
+struct Feed {
+    sender: SyncSender<Vec<f32>>,
+    channels: usize,
+    dropped: Arc<AtomicU64>,
+}
+
+fn build<T, E>(
+    device: &cpal::Device,
+    config: &cpal::StreamConfig,
+    feed: Feed,
+    on_error: E,
+) -> std::result::Result<cpal::Stream, cpal::Error>
+where
+    T: SizedSample,
+    f32: FromSample<T>,
+    E: FnMut(cpal::Error) + Send + 'static,
+{
+    device.build_input_stream::<T, _, _>(
+        *config,
+        move |data: &[T], _: &cpal::InputCallbackInfo| {
+            let mono: Vec<f32> = data
+                .chunks(feed.channels)
+                .map(|frame| {
+                    frame.iter().map(|s| s.to_sample::<f32>()).sum::<f32>() / frame.len() as f32
+                })
+                .collect();
+            if let Err(TrySendError::Full(_)) = feed.sender.try_send(mono) {
+                feed.dropped.fetch_add(1, Ordering::Relaxed);
+            }
+        },
+        on_error,
+        None,
+    )
+}
