@@ -328,13 +328,14 @@ fn standard_input_that_ends_early_or_carries_garbage_is_handled() {
     assert_eq!(streamed.motion.frame_count(), 2 * 26 + 1);
 }
 
-/// ALSA's null input (part of every alsa-lib's configuration): it "generates zero samples".
-#[cfg(all(feature = "microphone", target_os = "linux"))]
-const NULL_INPUT: &str = "Discard all samples (playback) or generate zero samples (capture)";
+/// ALSA's null device (part of every alsa-lib's configuration): as an input it "generates
+/// zero samples", as an output it discards them.
+#[cfg(all(feature = "audio-devices", target_os = "linux"))]
+const NULL_DEVICE: &str = "Discard all samples (playback) or generate zero samples (capture)";
 
 /// `--mic` on an input that is not there, or a machine without one: a clear message naming the
 /// input and what to do, no panic, nothing written.
-#[cfg(feature = "microphone")]
+#[cfg(feature = "audio-devices")]
 #[test]
 fn a_missing_audio_input_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
@@ -347,7 +348,7 @@ fn a_missing_audio_input_is_a_clear_error() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(
-        stderr.contains("no audio input named \"no such input\"; the inputs here:"),
+        stderr.contains("no audio input named \"no such input\"; the audio inputs here:"),
         "{stderr}"
     );
     assert!(!out.exists());
@@ -371,7 +372,7 @@ fn a_missing_audio_input_is_a_clear_error() {
 
 /// A real input stream (ALSA's null device, which gives silence as fast as it is read): the
 /// dance of `--seconds` of it is written whole.
-#[cfg(all(feature = "microphone", target_os = "linux"))]
+#[cfg(all(feature = "audio-devices", target_os = "linux"))]
 #[test]
 fn an_audio_input_dances_its_seconds() {
     let dir = tempfile::tempdir().unwrap();
@@ -381,7 +382,7 @@ fn an_audio_input_dances_its_seconds() {
             "live",
             "--mic",
             "--device",
-            NULL_INPUT,
+            NULL_DEVICE,
             "--seconds",
             "2",
             "-o",
@@ -398,9 +399,64 @@ fn an_audio_input_dances_its_seconds() {
     }
     assert!(output.status.success(), "{stderr}");
     assert!(
-        stderr.contains(&format!("listening to {NULL_INPUT}")),
+        stderr.contains(&format!("listening to {NULL_DEVICE}")),
         "{stderr}"
     );
     let dance = bvh::Bvh::from_path(&out).unwrap();
     assert_eq!(dance.motion.frame_count(), 2 * 26 + 1);
+}
+
+/// `--play` on an output that is not there: a clear message naming it, nothing written.
+#[cfg(feature = "audio-devices")]
+#[test]
+fn a_missing_audio_output_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let song = backbeat(dir.path(), 3.0);
+    let out = dir.path().join("played.bvh");
+    let output = Command::new(CHOREO)
+        .args(["live", "--play", "--device", "no such output", "-o"])
+        .arg(&out)
+        .arg(&song)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("no audio output named \"no such output\"; the audio outputs here:"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}
+
+/// `--play` on a real output stream (ALSA's null device, which discards what it is given):
+/// the song plays in real time and the dance is the one of the same song simulated.
+#[cfg(all(feature = "audio-devices", target_os = "linux"))]
+#[test]
+fn a_played_song_dances_in_real_time_as_the_simulated_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let song = backbeat(dir.path(), 2.5);
+    let played = dir.path().join("played.bvh");
+    let started = std::time::Instant::now();
+    let output = Command::new(CHOREO)
+        .args(["live", "--play", "--device", NULL_DEVICE, "-o"])
+        .arg(&played)
+        .arg(&song)
+        .output()
+        .unwrap();
+    let took = started.elapsed().as_secs_f64();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    if !output.status.success() && stderr.contains("no audio output named") {
+        assert!(!test_support::in_ci(), "{stderr}");
+        eprintln!("skipped: no ALSA null output here: {stderr}");
+        return;
+    }
+    assert!(output.status.success(), "{stderr}");
+    assert!(
+        stderr.contains(&format!("playing on {NULL_DEVICE}")),
+        "{stderr}"
+    );
+    // Paced by the song's own length, not as fast as the machine goes.
+    assert!(took >= 2.3, "{took} s for a 2.5-s song");
+    let simulated = simulated_dance(&song, &dir.path().join("simulated.bvh"));
+    assert_eq!(bvh::Bvh::from_path(&played).unwrap(), simulated);
 }

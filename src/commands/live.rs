@@ -36,8 +36,13 @@ pub struct LiveArgs {
     /// with Ctrl-C, --seconds, or when the device goes away.
     #[arg(long, conflicts_with = "stdin")]
     mic: bool,
-    /// With --mic: the input to listen to, by its name (the default input when absent).
-    #[arg(long, value_name = "NAME", requires = "mic")]
+    /// Play the song to the speakers (the default audio output, or --device) and dance to it
+    /// as it plays, in real time.
+    #[arg(long, requires = "audio", conflicts_with_all = ["simulate", "speed"])]
+    play: bool,
+    /// With --mic, the input to listen to; with --play, the output to play on; by its name
+    /// (the default device when absent).
+    #[arg(long, value_name = "NAME")]
     device: Option<String>,
     /// Feed the song as if it played, block by block of 512 samples, as fast as the machine
     /// goes (or at --speed).
@@ -104,11 +109,14 @@ pub struct LiveArgs {
 
 /// Runs `choreo live`.
 pub fn run(args: LiveArgs) -> Result<()> {
-    if args.audio.is_some() && !args.simulate {
+    if args.audio.is_some() && !args.simulate && !args.play {
         bail!(
-            "choreo live plays files only as a simulation yet: add --simulate (or listen with \
-             --mic, or pipe raw PCM with --stdin; a player to the speakers is not built)"
+            "say how the song plays: --play (to the speakers) or --simulate (fed as if it \
+             played); or listen with --mic, or pipe raw PCM with --stdin"
         );
+    }
+    if args.device.is_some() && !args.mic && !args.play {
+        bail!("--device names the input of --mic or the output of --play");
     }
     if !args.bvh_stream && args.output.is_none() && !args.serve {
         bail!("say where the dance goes: --bvh-stream, -o OUT.bvh, --serve, or several");
@@ -135,8 +143,17 @@ pub fn run(args: LiveArgs) -> Result<()> {
         .serve
         .then(|| serve_page(&skeleton, &args))
         .transpose()?;
-    // A page is watched in real time: a simulated song plays at its own pace there.
-    let speed = args.speed.or((args.serve && args.simulate).then_some(1.0));
+    // A song played, or a page watched, goes in real time.
+    let speed = args
+        .speed
+        .or((args.play || (args.serve && args.simulate)).then_some(1.0));
+    let mut speaker = args
+        .play
+        .then(|| Speaker::open(args.device.as_deref()))
+        .transpose()?;
+    if let Some(speaker) = &speaker {
+        eprintln!("playing on {}", speaker.name());
+    }
     let mut stdout = std::io::stdout().lock();
     if args.bvh_stream {
         // Frames are given out while the time heard is at most the music's length.
@@ -173,6 +190,13 @@ pub fn run(args: LiveArgs) -> Result<()> {
             break;
         };
         index += 1;
+        if let Some(playing) = &mut speaker
+            && let Err(error) = playing.play(&block)
+        {
+            // The dance goes on without its sound.
+            eprintln!("{error:#}; the dance goes on without the sound");
+            speaker = None;
+        }
         let arrived = Instant::now();
         let frames = session.hear(&block)?;
         for frame in &frames {
@@ -333,8 +357,8 @@ enum Source {
     /// Raw PCM on standard input, resampled as it arrives.
     Stdin(Box<PipedPcm>),
     /// The machine's audio input.
-    #[cfg(feature = "microphone")]
-    Microphone(Box<super::microphone::Microphone>),
+    #[cfg(feature = "audio-devices")]
+    Microphone(Box<super::audio_devices::microphone::Microphone>),
 }
 
 /// Raw PCM arriving on standard input, and the samples made of it not given out yet.
@@ -395,7 +419,7 @@ impl Music {
         match &self.source {
             Source::File { path, .. } => path.display().to_string(),
             Source::Stdin(_) => "<standard input>".to_string(),
-            #[cfg(feature = "microphone")]
+            #[cfg(feature = "audio-devices")]
             Source::Microphone(microphone) => microphone.name().to_string(),
         }
     }
@@ -451,7 +475,7 @@ impl Music {
                 let take = want.min(ready.len());
                 ready.drain(..take).collect()
             }
-            #[cfg(feature = "microphone")]
+            #[cfg(feature = "audio-devices")]
             Source::Microphone(microphone) => match microphone.next(want, stop_on_signals()) {
                 Some(block) => block,
                 None => return Ok(None),
@@ -470,27 +494,53 @@ impl Music {
                 "<standard input>: the input ended inside a frame ({} bytes left over)",
                 piped.pcm.leftover()
             )),
-            #[cfg(feature = "microphone")]
+            #[cfg(feature = "audio-devices")]
             Source::Microphone(microphone) => microphone.dropped_note(),
             _ => None,
         }
     }
 }
 
+#[cfg(feature = "audio-devices")]
+use super::audio_devices::speaker::Speaker;
+
+/// `--play` where the audio devices are not built: refused, saying why.
+#[cfg(not(feature = "audio-devices"))]
+struct Speaker;
+
+#[cfg(not(feature = "audio-devices"))]
+impl Speaker {
+    fn open(_: Option<&str>) -> Result<Speaker> {
+        bail!(
+            "this choreo was built without its audio devices (the cargo feature \
+             `audio-devices`, which needs ALSA's libasound2-dev on Linux): dance to the song \
+             with --simulate --speed 1 instead"
+        )
+    }
+
+    fn name(&self) -> &str {
+        ""
+    }
+
+    fn play(&mut self, _: &[f32]) -> Result<()> {
+        Ok(())
+    }
+}
+
 /// `--mic`'s source.
-#[cfg(feature = "microphone")]
+#[cfg(feature = "audio-devices")]
 fn open_microphone(device: Option<&str>) -> Result<Source> {
-    let microphone = super::microphone::Microphone::open(device)?;
+    let microphone = super::audio_devices::microphone::Microphone::open(device)?;
     eprintln!("listening to {}", microphone.name());
     Ok(Source::Microphone(Box::new(microphone)))
 }
 
-#[cfg(not(feature = "microphone"))]
+#[cfg(not(feature = "audio-devices"))]
 fn open_microphone(_: Option<&str>) -> Result<Source> {
     bail!(
-        "this choreo was built without its microphone (the cargo feature `microphone`, which \
-         needs ALSA's libasound2-dev on Linux): feed a file with --simulate, or pipe raw PCM in \
-         with --stdin"
+        "this choreo was built without its audio devices (the cargo feature `audio-devices`, \
+         which needs ALSA's libasound2-dev on Linux): feed a file with --simulate, or pipe raw \
+         PCM in with --stdin"
     )
 }
 

@@ -1,13 +1,13 @@
 //! One module per top-level subcommand.
 
 pub mod audio;
+#[cfg(feature = "audio-devices")]
+pub mod audio_devices;
 pub mod bvh;
 pub mod dataset;
 pub mod direct;
 pub mod live;
 pub mod live_page;
-#[cfg(feature = "microphone")]
-pub mod microphone;
 pub mod model;
 pub mod render;
 pub mod retarget;

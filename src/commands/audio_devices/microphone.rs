@@ -7,7 +7,7 @@
 use anyhow::{Context, Result, anyhow};
 use choreo_model::audio_features::StreamResampler;
 use choreo_model::audio_features::rhythm::ANALYSIS_SAMPLE_RATE;
-use cpal::traits::{DeviceTrait, HostTrait, StreamTrait};
+use cpal::traits::{DeviceTrait, StreamTrait};
 use cpal::{FromSample, SampleFormat, SizedSample};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
@@ -40,37 +40,8 @@ impl Microphone {
     /// No such device (naming the ones there are), no input device at all, or one that
     /// refuses a stream.
     pub fn open(device: Option<&str>) -> Result<Microphone> {
-        let host = cpal::default_host();
-        let device = match device {
-            None => host.default_input_device().ok_or_else(|| {
-                anyhow!(
-                    "no audio input (microphone) on this machine: feed a file with --simulate, \
-                     or pipe raw PCM in with --stdin"
-                )
-            })?,
-            Some(wanted) => {
-                let mut names = Vec::new();
-                let found = host
-                    .input_devices()
-                    .context("listing the audio inputs")?
-                    .find(|device| {
-                        let name = device_name(device);
-                        names.push(name.clone());
-                        name == wanted
-                    });
-                found.ok_or_else(|| {
-                    anyhow!(
-                        "no audio input named {wanted:?}; the inputs here: {}",
-                        if names.is_empty() {
-                            "none".into()
-                        } else {
-                            names.join(", ")
-                        }
-                    )
-                })?
-            }
-        };
-        let name = device_name(&device);
+        let device = super::find_device(device, super::Direction::Input)?;
+        let name = super::device_name(&device);
         let config = device
             .default_input_config()
             .with_context(|| format!("the audio input {name:?} has no usable format"))?;
@@ -162,13 +133,6 @@ impl Microphone {
             )
         })
     }
-}
-
-fn device_name(device: &cpal::Device) -> String {
-    device
-        .description()
-        .map(|d| d.name().to_string())
-        .unwrap_or_else(|_| "an unnamed input".into())
 }
 
 /// What the device's thread needs: where the mono buffers go.

@@ -1,0 +1,150 @@
+//! `choreo live --play`: the song to an audio output while the dancer dances to it. The blocks
+//! the dance hears go, resampled to the device's rate, over a bounded queue to the device's
+//! thread, which plays them on every channel; when the queue runs dry it plays silence, and a
+//! full queue drops a block rather than growing. The device's own buffer (tens of
+//! milliseconds) delays the sound behind the dance by as much.
+
+use anyhow::{Context, Result, anyhow};
+use choreo_model::audio_features::StreamResampler;
+use choreo_model::audio_features::rhythm::ANALYSIS_SAMPLE_RATE;
+use cpal::traits::{DeviceTrait, StreamTrait};
+use cpal::{FromSample, SampleFormat, SizedSample};
+use std::collections::VecDeque;
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+use std::sync::{Arc, Mutex};
+
+/// Blocks queued for the device (a few seconds of 23-ms blocks).
+const QUEUE: usize = 128;
+
+/// An open output stream.
+pub struct Speaker {
+    /// Kept open while the song plays (dropping it stops the device).
+    _stream: cpal::Stream,
+    name: String,
+    blocks: SyncSender<Vec<f32>>,
+    resampler: StreamResampler,
+    failure: Arc<Mutex<Option<String>>>,
+}
+
+impl Speaker {
+    /// Opens `device` (by its name), or the machine's default output.
+    ///
+    /// # Errors
+    /// No such device, no output at all, or one that refuses a stream.
+    pub fn open(device: Option<&str>) -> Result<Speaker> {
+        let device = super::find_device(device, super::Direction::Output)?;
+        let name = super::device_name(&device);
+        let config = device
+            .default_output_config()
+            .with_context(|| format!("the audio output {name:?} has no usable format"))?;
+        let (blocks, queued) = sync_channel(QUEUE);
+        let failure = Arc::new(Mutex::new(None));
+        let on_error = {
+            let failure = Arc::clone(&failure);
+            move |error: cpal::Error| {
+                if let Ok(mut failure) = failure.lock() {
+                    failure.get_or_insert_with(|| error.to_string());
+                }
+            }
+        };
+        let feed = Feed {
+            queued,
+            playing: VecDeque::new(),
+            channels: usize::from(config.channels()).max(1),
+        };
+        let stream_config = config.config();
+        let stream = match config.sample_format() {
+            SampleFormat::F32 => build::<f32, _>(&device, &stream_config, feed, on_error),
+            SampleFormat::I16 => build::<i16, _>(&device, &stream_config, feed, on_error),
+            SampleFormat::I32 => build::<i32, _>(&device, &stream_config, feed, on_error),
+            SampleFormat::U16 => build::<u16, _>(&device, &stream_config, feed, on_error),
+            SampleFormat::U8 => build::<u8, _>(&device, &stream_config, feed, on_error),
+            other => {
+                return Err(anyhow!(
+                    "the audio output {name:?} takes {other} samples, which choreo does not write"
+                ));
+            }
+        }
+        .with_context(|| format!("opening the audio output {name:?}"))?;
+        stream
+            .play()
+            .with_context(|| format!("starting the audio output {name:?}"))?;
+        let resampler = StreamResampler::new(ANALYSIS_SAMPLE_RATE, config.sample_rate())
+            .with_context(|| format!("the audio output's rate, {} Hz", config.sample_rate()))?;
+        Ok(Speaker {
+            _stream: stream,
+            name,
+            blocks,
+            resampler,
+            failure,
+        })
+    }
+
+    /// The device's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Plays `block` (mono, at the analysis rate) after what is queued.
+    ///
+    /// # Errors
+    /// The device failed or went away.
+    pub fn play(&mut self, block: &[f32]) -> Result<()> {
+        if let Some(failure) = self.failure.lock().ok().and_then(|f| f.clone()) {
+            return Err(anyhow!(
+                "{}: the audio output stopped: {failure}",
+                self.name
+            ));
+        }
+        self.resampler.push(block);
+        match self.blocks.try_send(self.resampler.take_output()) {
+            Ok(()) | Err(TrySendError::Full(_)) => Ok(()),
+            Err(TrySendError::Disconnected(_)) => {
+                Err(anyhow!("{}: the audio output went away", self.name))
+            }
+        }
+    }
+}
+
+/// What the device's thread plays from.
+struct Feed {
+    queued: Receiver<Vec<f32>>,
+    playing: VecDeque<f32>,
+    channels: usize,
+}
+
+impl Feed {
+    fn next_sample(&mut self) -> f32 {
+        while self.playing.is_empty() {
+            match self.queued.try_recv() {
+                Ok(block) => self.playing.extend(block),
+                Err(_) => return 0.0,
+            }
+        }
+        self.playing.pop_front().unwrap_or(0.0)
+    }
+}
+
+fn build<T, E>(
+    device: &cpal::Device,
+    config: &cpal::StreamConfig,
+    mut feed: Feed,
+    on_error: E,
+) -> std::result::Result<cpal::Stream, cpal::Error>
+where
+    T: SizedSample + FromSample<f32>,
+    E: FnMut(cpal::Error) + Send + 'static,
+{
+    device.build_output_stream::<T, _, _>(
+        *config,
+        move |data: &mut [T], _: &cpal::OutputCallbackInfo| {
+            let channels = feed.channels;
+            for frame in data.chunks_mut(channels) {
+                let sample = T::from_sample(feed.next_sample());
+                frame.fill(sample);
+            }
+        },
+        on_error,
+        None,
+    )
+}
