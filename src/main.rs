@@ -34,8 +34,9 @@ enum Command {
     /// Dance to a song: write a BVH file (with the built-in model unless --model is given).
     Dance(commands::model::DanceArgs),
     /// Dance to music as it comes: the online beat tracker and the live dancer, frames given
-    /// out as they are made (from a file fed as if it played, --simulate, or raw PCM on
-    /// standard input), as BVH and on a page in the browser (--serve).
+    /// out as they are made (to a song played, --play, or fed as if it played, --simulate; to
+    /// the microphone, --mic; or to raw PCM on standard input), as BVH and on a page in the
+    /// browser (--serve).
     Live(commands::live::LiveArgs),
     /// Put a BVH dance on another skeleton (a Mixamo, CMU, Rigify, SMPL or any rig).
     Retarget(commands::retarget::RetargetArgs),
