@@ -8,10 +8,10 @@ use anyhow::{Context, Result, anyhow};
 use choreo_model::audio_features::StreamResampler;
 use choreo_model::audio_features::rhythm::ANALYSIS_SAMPLE_RATE;
 use cpal::traits::{DeviceTrait, StreamTrait};
-use cpal::{FromSample, SampleFormat, SizedSample};
+use cpal::{FromSample, SizedSample};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
-use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 /// Device buffers held while the dance catches up (some seconds at the usual 10-20 ms each).
@@ -28,7 +28,7 @@ pub struct Microphone {
     resampler: StreamResampler,
     ready: Vec<f32>,
     /// The device's error, once it reported one.
-    failure: Arc<Mutex<Option<String>>>,
+    failure: super::Failure,
     /// Device buffers dropped because the dance fell behind.
     dropped: Arc<AtomicU64>,
 }
@@ -46,34 +46,22 @@ impl Microphone {
             .default_input_config()
             .with_context(|| format!("the audio input {name:?} has no usable format"))?;
         let (sender, buffers) = sync_channel(QUEUE);
-        let failure = Arc::new(Mutex::new(None));
+        let (failure, on_error) = super::failure_recorder();
         let dropped = Arc::new(AtomicU64::new(0));
         let feed = Feed {
             sender,
             channels: usize::from(config.channels()).max(1),
             dropped: Arc::clone(&dropped),
         };
-        let on_error = {
-            let failure = Arc::clone(&failure);
-            move |error: cpal::Error| {
-                if let Ok(mut failure) = failure.lock() {
-                    failure.get_or_insert_with(|| error.to_string());
-                }
-            }
-        };
         let stream_config = config.config();
-        let stream = match config.sample_format() {
-            SampleFormat::F32 => build::<f32, _>(&device, &stream_config, feed, on_error),
-            SampleFormat::I16 => build::<i16, _>(&device, &stream_config, feed, on_error),
-            SampleFormat::I32 => build::<i32, _>(&device, &stream_config, feed, on_error),
-            SampleFormat::U16 => build::<u16, _>(&device, &stream_config, feed, on_error),
-            SampleFormat::U8 => build::<u8, _>(&device, &stream_config, feed, on_error),
-            other => {
-                return Err(anyhow!(
-                    "the audio input {name:?} gives {other} samples, which choreo does not read"
-                ));
-            }
-        }
+        let format = config.sample_format();
+        let stream = super::by_sample_format!(
+            format,
+            build(&device, &stream_config, feed, on_error)
+        )
+        .ok_or_else(|| {
+            anyhow!("the audio input {name:?} gives {format} samples, which choreo does not read")
+        })?
         .with_context(|| format!("opening the audio input {name:?}"))?;
         stream
             .play()
@@ -109,7 +97,7 @@ impl Microphone {
                     self.ready.extend(self.resampler.take_output());
                 }
                 Err(RecvTimeoutError::Timeout) => {
-                    if let Some(failure) = self.failure.lock().ok().and_then(|f| f.clone()) {
+                    if let Some(failure) = super::failure_of(&self.failure) {
                         eprintln!("{}: the audio input stopped: {failure}", self.name);
                         return None;
                     }

@@ -6,6 +6,45 @@ pub mod speaker;
 
 use anyhow::{Context, Result, anyhow};
 use cpal::traits::{DeviceTrait, HostTrait};
+use std::sync::{Arc, Mutex};
+
+/// The first error a device's thread reported, once it reported one.
+pub type Failure = Arc<Mutex<Option<String>>>;
+
+/// A [`Failure`] and the error callback that fills it.
+fn failure_recorder() -> (Failure, impl FnMut(cpal::Error) + Send + 'static) {
+    let failure: Failure = Arc::new(Mutex::new(None));
+    let recorder = {
+        let failure = Arc::clone(&failure);
+        move |error: cpal::Error| {
+            if let Ok(mut failure) = failure.lock() {
+                failure.get_or_insert_with(|| error.to_string());
+            }
+        }
+    };
+    (failure, recorder)
+}
+
+/// What a [`Failure`] holds now.
+fn failure_of(failure: &Failure) -> Option<String> {
+    failure.lock().ok().and_then(|f| f.clone())
+}
+
+/// `$build::<T, _>($args...)` for the sample type of `$format` (the formats both directions
+/// convert from and to `f32`); `None` for another.
+macro_rules! by_sample_format {
+    ($format:expr, $build:ident($($arg:expr),*)) => {
+        match $format {
+            cpal::SampleFormat::F32 => Some($build::<f32, _>($($arg),*)),
+            cpal::SampleFormat::I16 => Some($build::<i16, _>($($arg),*)),
+            cpal::SampleFormat::I32 => Some($build::<i32, _>($($arg),*)),
+            cpal::SampleFormat::U16 => Some($build::<u16, _>($($arg),*)),
+            cpal::SampleFormat::U8 => Some($build::<u8, _>($($arg),*)),
+            _ => None,
+        }
+    };
+}
+use by_sample_format;
 
 /// Which way a device goes.
 #[derive(Clone, Copy)]

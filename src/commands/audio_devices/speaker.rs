@@ -8,10 +8,9 @@ use anyhow::{Context, Result, anyhow};
 use choreo_model::audio_features::StreamResampler;
 use choreo_model::audio_features::rhythm::ANALYSIS_SAMPLE_RATE;
 use cpal::traits::{DeviceTrait, StreamTrait};
-use cpal::{FromSample, SampleFormat, SizedSample};
+use cpal::{FromSample, SizedSample};
 use std::collections::VecDeque;
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
-use std::sync::{Arc, Mutex};
 
 /// Blocks queued for the device (a few seconds of 23-ms blocks).
 const QUEUE: usize = 128;
@@ -23,7 +22,7 @@ pub struct Speaker {
     name: String,
     blocks: SyncSender<Vec<f32>>,
     resampler: StreamResampler,
-    failure: Arc<Mutex<Option<String>>>,
+    failure: super::Failure,
 }
 
 impl Speaker {
@@ -38,33 +37,21 @@ impl Speaker {
             .default_output_config()
             .with_context(|| format!("the audio output {name:?} has no usable format"))?;
         let (blocks, queued) = sync_channel(QUEUE);
-        let failure = Arc::new(Mutex::new(None));
-        let on_error = {
-            let failure = Arc::clone(&failure);
-            move |error: cpal::Error| {
-                if let Ok(mut failure) = failure.lock() {
-                    failure.get_or_insert_with(|| error.to_string());
-                }
-            }
-        };
+        let (failure, on_error) = super::failure_recorder();
         let feed = Feed {
             queued,
             playing: VecDeque::new(),
             channels: usize::from(config.channels()).max(1),
         };
         let stream_config = config.config();
-        let stream = match config.sample_format() {
-            SampleFormat::F32 => build::<f32, _>(&device, &stream_config, feed, on_error),
-            SampleFormat::I16 => build::<i16, _>(&device, &stream_config, feed, on_error),
-            SampleFormat::I32 => build::<i32, _>(&device, &stream_config, feed, on_error),
-            SampleFormat::U16 => build::<u16, _>(&device, &stream_config, feed, on_error),
-            SampleFormat::U8 => build::<u8, _>(&device, &stream_config, feed, on_error),
-            other => {
-                return Err(anyhow!(
-                    "the audio output {name:?} takes {other} samples, which choreo does not write"
-                ));
-            }
-        }
+        let format = config.sample_format();
+        let stream = super::by_sample_format!(
+            format,
+            build(&device, &stream_config, feed, on_error)
+        )
+        .ok_or_else(|| {
+            anyhow!("the audio output {name:?} takes {format} samples, which choreo does not write")
+        })?
         .with_context(|| format!("opening the audio output {name:?}"))?;
         stream
             .play()
@@ -90,7 +77,7 @@ impl Speaker {
     /// # Errors
     /// The device failed or went away.
     pub fn play(&mut self, block: &[f32]) -> Result<()> {
-        if let Some(failure) = self.failure.lock().ok().and_then(|f| f.clone()) {
+        if let Some(failure) = super::failure_of(&self.failure) {
             return Err(anyhow!(
                 "{}: the audio output stopped: {failure}",
                 self.name
