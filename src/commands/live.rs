@@ -12,7 +12,7 @@ use choreo_model::audio_features::{
     DecodeOptions, PcmFormat, PcmToMono, StreamResampler, load_mono,
 };
 use choreo_model::bvh::{Bvh, WriteOptions};
-use choreo_model::choreography::live::LiveSession;
+use choreo_model::choreography::live::{BLOCK, LiveSession};
 use choreo_model::render::{Figure, RenderOptions, Scene, live_player_page};
 use choreo_model::{Choreographer, Method};
 use clap::Args;
@@ -24,8 +24,6 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-/// Samples per block fed to the tracker: 23 ms at 22.05 kHz, a sound card's usual period.
-const BLOCK: usize = 512;
 
 #[derive(Args)]
 pub struct LiveArgs {

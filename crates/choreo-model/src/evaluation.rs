@@ -5,15 +5,15 @@
 use std::ops::ControlFlow;
 use std::path::Path;
 
-use choreo_evaluation::{Danced, Dancer, Generators};
+use choreo_evaluation::Generators;
 use choreography::{DanceOptions, Direction, TrainingPair};
 use dataset::Split;
 use metrics::style::StyleClassifier;
 use thesis_lstm::ThesisNetwork;
 
 pub use choreo_evaluation::{
-    DanceEvaluation, EvalProgress, NotScored, Novelty, evaluation_text, loss, report,
-    split_heading, thesis_scores,
+    DanceEvaluation, Danced, Dancer, EvalProgress, NotScored, Novelty, evaluation_text, loss,
+    report, split_heading, thesis_scores,
 };
 
 use crate::error::{ModelError, Result};
@@ -49,6 +49,55 @@ impl Dancer for Choreographer {
 
     fn thesis(&self) -> Option<&ThesisNetwork> {
         Choreographer::thesis(self)
+    }
+}
+
+/// The live dancer as a generator of whole songs: each song fed block by block, as `choreo
+/// live --simulate` feeds it ([`choreography::live::dance_recording`]), in `metre` beats a
+/// bar; for the tempo checks and scores of the offline dance on the live one.
+pub struct LiveDancer<'a> {
+    /// The choreography library it dances.
+    pub library: &'a choreography::Library,
+    /// Beats a bar.
+    pub metre: usize,
+}
+
+impl Dancer for LiveDancer<'_> {
+    type Error = ModelError;
+
+    /// Only the options' seed is used: the live dance has its own settings.
+    fn dance_samples(
+        &self,
+        samples: &[f32],
+        sample_rate: u32,
+        options: &DanceOptions,
+        direction: &Direction,
+    ) -> Result<Danced> {
+        if *direction != Direction::default() {
+            return Err(ModelError::InvalidConfig(
+                "the live dance takes no direction (style, energy, area or keys)".into(),
+            ));
+        }
+        let dance = choreography::live::dance_recording(
+            self.library,
+            samples,
+            sample_rate,
+            self.metre,
+            options.seed,
+        )?;
+        Ok(Danced {
+            motion: dance.motion,
+            steps: dance.steps,
+            beats_per_bar: dance.beats_per_bar,
+        })
+    }
+
+    fn is_style_metre(_: &ModelError) -> bool {
+        false
+    }
+
+    fn thesis(&self) -> Option<&ThesisNetwork> {
+        None
     }
 }
 

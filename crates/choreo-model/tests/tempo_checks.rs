@@ -3,6 +3,7 @@
 //! choreo-evaluation; the built-in model is the facade's).
 
 use choreo_model::choreography::DanceOptions;
+use choreo_model::evaluation::{Dancer, LiveDancer};
 use choreo_model::tempo_checks::{
     CHANGE_RATES, DRUM_BPM, drum_loop, tempo_checks, write_tempo_checks,
 };
@@ -10,13 +11,32 @@ use choreo_model::{Choreographer, Method};
 
 #[test]
 fn the_built_in_dance_follows_a_drum_loop_and_both_changes_of_tempo() {
+    let generator = Choreographer::builtin(Method::Choreography).unwrap();
+    follows_a_drum_loop_and_both_changes_of_tempo(&generator);
+}
+
+/// The same checks on the live dance, fed block by block as `choreo live --simulate` feeds it:
+/// it hears the change as it comes and must follow it within two bars too.
+#[test]
+fn the_live_dance_follows_a_drum_loop_and_both_changes_of_tempo() {
+    let generator = Choreographer::builtin(Method::Choreography).unwrap();
+    let live = LiveDancer {
+        library: generator.library().unwrap(),
+        metre: 4,
+    };
+    follows_a_drum_loop_and_both_changes_of_tempo(&live);
+}
+
+fn follows_a_drum_loop_and_both_changes_of_tempo<D: Dancer>(generator: &D)
+where
+    D::Error: std::fmt::Debug,
+{
     // A drum pattern at 100 bpm as "the song": its tempo is known, so each check's
     // figures have a reference outside the code under test.
-    let generator = Choreographer::builtin(Method::Choreography).unwrap();
     let rate = 22_050;
     let song = drum_loop(100.0, 55.0, rate);
     let checks = tempo_checks(
-        &generator,
+        generator,
         Some(("drums", &song, rate)),
         &DanceOptions::default(),
     )

@@ -1,10 +1,16 @@
-//! Dancing while the music plays (issue 25): the next motion unit is chosen while the current
-//! one plays, time-warped onto the beat the tracker predicts, and re-timed in flight when the
-//! prediction moves. The same library, transitions, placement on the floor and blends as the
-//! offline dance, and a causal smoothing in place of its centred one ([`SMOOTHING`]); what the
-//! offline dance has and this has not (yet): the beam search over the whole song with the music
-//! match, the foot lock, and bars that start on the music's downbeats (the online tracker gives
-//! beats, not bars).
+//! Dancing while the music plays (issue 25): the next motion unit is chosen when the current
+//! one ends, by the offline dance's own beam search and scores (music match, tempo, settling
+//! on beats, transitions, the training floor, no repeats) over the next
+//! [`LOOK_AHEAD_BEATS`] beats, the music expected to sound as its last beat did; it is
+//! time-warped onto the beat the tracker predicts, and re-timed in flight when the prediction
+//! moves. The same library, transitions, placement on the floor and blends as the offline
+//! dance, and a causal smoothing in place of its centred one ([`SMOOTHING`]). What the offline
+//! dance has and this has not: the search over the whole song, the foot lock, and bars that
+//! start on the music's downbeats (the online tracker gives beats, not bars).
+//!
+//! Before the look ahead, a chooser of its own (the natural successor half the time, else a
+//! random near jump that fits the tempo) left the dance's beat alignment below a swapped
+//! song's on two of three seeds of the validation songs; with it, it is above on all three.
 //!
 //! The caller owns the clock: after each block of audio it calls [`LiveDance::frames_until`]
 //! with the time heard so far and the tracker's prediction of the next beat, and gets the
@@ -21,7 +27,7 @@
 //! # Ok(()) }
 //! ```
 
-use audio_features::rhythm::OnlineBeatTracker;
+use audio_features::rhythm::{ANALYSIS_SAMPLE_RATE, OnlineBeatTracker};
 use rotations::{DQuat, DVec3, slerp};
 use std::borrow::Cow;
 
@@ -29,27 +35,18 @@ use crate::clip::yaw_rotation;
 use crate::error::{ChoreographyError, Result};
 use crate::library::Library;
 use crate::motion::{Placement, fade_weight, frame_values};
-use crate::synth::uniform;
+use crate::music::{BANDS, MUSIC_DIM, SongAnalysis, describe_interval, tempo_descriptor};
+use crate::search::{Standing, next_unit, open_clips, standing_at_start};
+use crate::synth::{Dance, DanceOptions, Step, uniform};
 
-/// Seconds over which a jump's pose difference fades out (the offline default).
-const BLEND_S: f64 = 0.3;
-/// Most bars of one training dance copied in a row (the offline default).
-const MAX_COPY_BARS: usize = 4;
-/// Chance of continuing the current dance where the graph allows it: about half the beats
-/// continue, as in the offline dances of the built-in model.
-const CONTINUE_CHANCE: f64 = 0.5;
-/// Of a unit's jumps, the nearest this many are the candidates.
-const NEAREST_JUMPS: usize = 6;
+/// Beats the dancer looks ahead when it chooses its next unit: the beam of the offline search
+/// over one bar of 4 (the beats it expects at the tempo heard, the music as it sounds now).
+pub const LOOK_AHEAD_BEATS: usize = 4;
 /// How far each frame moves from the last one shown toward its pose (1: no smoothing). It
 /// lags the motion by `(1 - SMOOTHING) / SMOOTHING` frames (1.5, 58 ms; see
 /// [`LiveDance::smoothing_lag_s`]). Timing the units that much before the beats, to make it
 /// up, made the validation dances worse (tried: speed 0.78x, spread 0.66x).
 pub const SMOOTHING: f64 = 0.4;
-/// A jump goes to a unit whose own length is within this factor of the beat it is danced on,
-/// where the graph offers one.
-const TEMPO_REACH: f64 = 1.2;
-/// Recent units not danced again (a repeated unit reads as a stutter).
-const RECENT: usize = 16;
 /// A unit is re-timed only when the prediction of its end moved by this much, seconds: the
 /// tracker's prediction wobbles by a frame or two from block to block, and following every
 /// wobble changes the motion's speed every block (the dance shakes).
@@ -57,6 +54,58 @@ const RETIME_AT_LEAST_S: f64 = 0.04;
 /// A predicted beat is the current unit's end when it lies within this share of a period of
 /// it; farther, it is another beat.
 const RETIME_REACH: f64 = 0.5;
+
+/// Samples a live dance hears at a time, at [`ANALYSIS_SAMPLE_RATE`]: 23 ms, a sound card's
+/// usual period (what `choreo live` feeds).
+pub const BLOCK: usize = 512;
+
+/// A whole recording danced live: resampled to [`ANALYSIS_SAMPLE_RATE`] and fed to a
+/// [`LiveSession`] block by block, as `choreo live --simulate` feeds it. The frames become one
+/// motion and the units danced its steps, so that the live dance can be scored as an offline
+/// one is (its steps are where each unit finally landed).
+///
+/// # Errors
+/// As [`LiveDance::new`]; a sample rate of 0 or samples that are not finite.
+pub fn dance_recording(
+    library: &Library,
+    samples: &[f32],
+    sample_rate: u32,
+    metre: usize,
+    seed: u64,
+) -> Result<Dance> {
+    if samples.iter().any(|s| !s.is_finite()) {
+        return Err(ChoreographyError::Song("non-finite samples".into()));
+    }
+    let resampled;
+    let samples = if sample_rate == ANALYSIS_SAMPLE_RATE {
+        samples
+    } else {
+        resampled = audio_features::resample(samples, sample_rate, ANALYSIS_SAMPLE_RATE)?;
+        &resampled
+    };
+    let dance = LiveDance::new(library, metre, seed, DanceOptions::default().fps)?;
+    let mut motion = dance.skeleton()?;
+    let mut session = LiveSession::new(dance, ANALYSIS_SAMPLE_RATE);
+    let mut steps: Vec<Step> = Vec::new();
+    for block in samples.chunks(BLOCK) {
+        for frame in session.hear(block)? {
+            motion.motion.values.extend(frame);
+        }
+        if let Some(step) = session.dance().current_step() {
+            // The same unit re-timed replaces its last record; a new one follows it.
+            match steps.last_mut() {
+                Some(last) if last.song_s[0] == step.song_s[0] => *last = step,
+                _ => steps.push(step),
+            }
+        }
+    }
+    Ok(Dance {
+        motion,
+        steps,
+        beats_per_bar: metre,
+        notes: vec![format!("danced live in {metre} beats a bar")],
+    })
+}
 
 /// A live dance listening through its own beat tracker: each block of the music in (mono, as
 /// it is heard), the frames made up to its end out. The one loop of `choreo live` and of
@@ -84,6 +133,11 @@ impl<'a> LiveSession<'a> {
         self.tracker.push(block);
         let tempo = self.tracker.tempo_bpm();
         let period = (tempo > 0.0).then(|| 60.0 / tempo);
+        if let Some(period) = period {
+            let (frames, frames_start_s) = self.tracker.recent_frames();
+            self.dance
+                .hear_music(frames, frames_start_s, self.tracker.time_s(), period);
+        }
         self.dance
             .frames_until(self.tracker.time_s(), self.tracker.next_beat(), period)
     }
@@ -118,6 +172,8 @@ struct Current {
     /// 1 at `end_s`.
     anchor_s: f64,
     anchor_phase: f64,
+    /// Whether it continues the previous unit's training dance unchanged.
+    continues: bool,
 }
 
 impl Current {
@@ -133,16 +189,19 @@ pub struct LiveDance<'a> {
     /// its caller's frame (a Python iterator's).
     library: Cow<'a, Library>,
     metre: usize,
-    seed: u64,
+    /// The offline dance's options (its seed, weights and beam); the frame rate is `fps`.
+    options: DanceOptions,
     fps: f64,
     /// Frames given out so far.
     frames: usize,
     current: Option<Current>,
     /// Steps danced so far (each unit is one).
     steps: u64,
-    /// Natural-successor steps in a row.
-    run: usize,
-    recent: std::collections::VecDeque<usize>,
+    /// Where the search sees the dancer: the unit danced now, where it ends, what was danced
+    /// lately.
+    standing: Option<Standing>,
+    /// What the music sounds like now (the descriptor of its last beat), once heard.
+    music: Option<[f32; MUSIC_DIM]>,
     /// The blend of the last jump: per-joint offsets and the root height's, from `blend_start`.
     offsets: Vec<DQuat>,
     height_offset: f64,
@@ -153,11 +212,6 @@ pub struct LiveDance<'a> {
     /// The median speed (motion descriptor 0) of the library's units of the metre: the dance
     /// starts on a unit at least this lively.
     median_speed: f32,
-    /// The 75th percentile of the units' travel (root displacement) of the metre, per second:
-    /// jumps go to units that travel no more where the graph offers one. Without it a dance
-    /// that travels keeps travelling (a travelling end is nearest to travelling starts) and
-    /// crosses the floor at twice the dancers' speed.
-    travel_cap: f64,
     /// The last frame given out, as rotations and root: what the next one is smoothed from.
     shown: Option<(Vec<DQuat>, DVec3)>,
     /// Song seconds a unit is danced in now (the heard beat times `beats_per_unit`).
@@ -192,47 +246,33 @@ impl<'a> LiveDance<'a> {
                 "the library has no units in {metre} beats a bar"
             )));
         }
-        let mut periods: Vec<f64> = library
-            .units
-            .iter()
-            .filter(|u| u.beats_per_bar == metre)
-            .map(|u| u.end_s - u.start_s)
-            .collect();
+        let of_metre = || library.units.iter().filter(|u| u.beats_per_bar == metre);
+        let mut periods: Vec<f64> = of_metre().map(|u| u.end_s - u.start_s).collect();
         periods.sort_by(f64::total_cmp);
         let unit_period_s = periods[periods.len() / 2];
-        let mut speeds: Vec<f32> = library
-            .units
-            .iter()
-            .filter(|u| u.beats_per_bar == metre)
-            .map(|u| u.motion[0])
-            .collect();
+        let mut speeds: Vec<f32> = of_metre().map(|u| u.motion[0]).collect();
         speeds.sort_by(f32::total_cmp);
         let median_speed = speeds[speeds.len() / 2];
-        let mut travels: Vec<f64> = library
-            .units
-            .iter()
-            .filter(|u| u.beats_per_bar == metre)
-            .map(travel_rate)
-            .collect();
-        travels.sort_by(f64::total_cmp);
-        let travel_cap = travels[travels.len() * 3 / 4];
         let joints = library.clips[0].joints;
         Ok(LiveDance {
             unit_period_s,
             median_speed,
-            travel_cap,
             period_s: unit_period_s,
             shown: None,
             beats_per_unit: 1.0,
             library,
             metre,
-            seed,
+            options: DanceOptions {
+                seed,
+                fps,
+                ..DanceOptions::default()
+            },
             fps,
             frames: 0,
             current: None,
             steps: 0,
-            run: 0,
-            recent: std::collections::VecDeque::new(),
+            standing: None,
+            music: None,
             offsets: vec![DQuat::IDENTITY; joints],
             height_offset: 0.0,
             blend_start: f64::NEG_INFINITY,
@@ -283,6 +323,21 @@ impl<'a> LiveDance<'a> {
     /// Frames given out so far.
     pub fn frame_count(&self) -> usize {
         self.frames
+    }
+
+    /// The unit danced now, as a step of an offline dance: its song span runs to the beat it
+    /// is timed to land on now (which a later prediction may still move). `None` before the
+    /// first frame.
+    pub fn current_step(&self) -> Option<Step> {
+        let current = self.current.as_ref()?;
+        let unit = &self.library.units[current.unit];
+        Some(Step {
+            unit: current.unit,
+            clip: self.library.clips[unit.clip].name.clone(),
+            source_s: [unit.start_s, unit.end_s],
+            song_s: [current.start_s, current.end_s],
+            continues: current.continues,
+        })
     }
 
     /// The frames (BVH channel values of the library's skeleton, root position included) from
@@ -338,24 +393,27 @@ impl<'a> LiveDance<'a> {
         Ok(out)
     }
 
-    /// Starts the dance at `t` on a downbeat unit chosen by the seed: a lively one with ways
-    /// on where there is one, else any unit of the metre (`new` checked there is one).
+    /// Starts the dance at `t` on a downbeat unit chosen by the seed: a lively one of a
+    /// training dance that the graph leads out of, where there is one, else any unit of the
+    /// metre (`new` checked there is one). A dance started in a dance no edge leaves (the one
+    /// tango) would stay in it to the end, as the offline search knows.
     fn start(&mut self, t: f64, next_beat: Option<f64>, period: Option<f64>) {
         let of_metre = |u: &usize| self.library.units[*u].beats_per_bar == self.metre;
+        let open = open_clips(&self.library);
         let mut candidates: Vec<usize> = (0..self.library.units.len())
             .filter(of_metre)
             .filter(|&u| {
                 let unit = &self.library.units[u];
                 unit.bar_position == 0
                     && unit.motion[0] >= self.median_speed
-                    && travel_rate(unit) <= self.travel_cap
+                    && open[unit.clip]
                     && self.library.graph.edges[u].len() > 1
             })
             .collect();
         if candidates.is_empty() {
             candidates = (0..self.library.units.len()).filter(of_metre).collect();
         }
-        let pick = (uniform(self.seed, 0, 0) * candidates.len() as f64) as usize;
+        let pick = (uniform(self.options.seed, 0, 0) * candidates.len() as f64) as usize;
         let unit = candidates[pick.min(candidates.len() - 1)];
         let u = &self.library.units[unit];
         let clip = &self.library.clips[u.clip];
@@ -379,8 +437,9 @@ impl<'a> LiveDance<'a> {
             end_s: end,
             anchor_s: t,
             anchor_phase: 0.0,
+            continues: false,
         });
-        self.recent.push_back(unit);
+        self.standing = Some(standing_at_start(&self.library, unit));
     }
 
     /// Moves on to the next unit, danced from `start` to `end`.
@@ -388,9 +447,9 @@ impl<'a> LiveDance<'a> {
         let Some(current) = self.current.take() else {
             return;
         };
+        let next = self.choose(start);
         let library: &Library = &self.library;
         let before = &library.units[current.unit];
-        let next = self.choose(current.unit);
         self.steps += 1;
         let unit = &library.units[next];
         let clip = &library.clips[unit.clip];
@@ -405,14 +464,11 @@ impl<'a> LiveDance<'a> {
             source_start: first.root,
             world_start: end_root,
         };
-        if before.next == Some(next) {
-            self.run += 1;
-        } else {
-            self.run = 0;
+        if before.next != Some(next) {
             // The jump: the previous unit's last pose as shown against the new first pose,
-            // faded out over BLEND_S (as the offline render does).
+            // faded out over the blend (as the offline render does).
             let (end_rotations, end_root) = current.placement.apply(&previous_end);
-            let fade = fade_weight(start - self.blend_start, BLEND_S);
+            let fade = fade_weight(start - self.blend_start, self.options.blend_s);
             let shown: Vec<DQuat> = end_rotations
                 .iter()
                 .zip(&self.offsets)
@@ -428,10 +484,6 @@ impl<'a> LiveDance<'a> {
             self.height_offset = shown_height - start_root.y;
             self.blend_start = start;
         }
-        self.recent.push_back(next);
-        if self.recent.len() > RECENT {
-            self.recent.pop_front();
-        }
         self.current = Some(Current {
             unit: next,
             placement,
@@ -440,60 +492,66 @@ impl<'a> LiveDance<'a> {
             end_s: end,
             anchor_s: start,
             anchor_phase: 0.0,
+            continues: before.next == Some(next),
         });
     }
 
-    /// The unit after `unit`: its natural successor about half the time (never more than
-    /// [`MAX_COPY_BARS`] bars in a row), else one of its nearest jumps not danced recently,
-    /// among the lively ones where there are any. Nearest alone is a trap: a still unit is near
-    /// every other still unit, and a dance of nearest jumps comes to a standstill (the offline
-    /// search avoids it by the music match and its variation terms).
-    fn choose(&self, unit: usize) -> usize {
+    /// The unit to dance from song time `start`: the offline search's choice over the next
+    /// [`LOOK_AHEAD_BEATS`] beats of the grid danced now, the music expected to sound as its
+    /// last beat did (a music of no character, the training mean, before any is heard).
+    fn choose(&mut self, start: f64) -> usize {
+        let standing = self.standing.take().expect("started before stepping");
         let library: &Library = &self.library;
-        let edges = &library.graph.edges[unit];
-        let in_tempo = |to: usize| {
-            let u = &library.units[to];
-            ((u.end_s - u.start_s) / self.period_s).ln().abs() < TEMPO_REACH.ln()
+        let position = (library.units[standing.unit].bar_position + 1) % self.metre;
+        let mut music = self.music.unwrap_or_else(|| {
+            std::array::from_fn(|d| library.matcher.music.mean.get(d).copied().unwrap_or(0.0))
+        });
+        music[BANDS + 2] = tempo_descriptor(self.period_s);
+        let ahead = SongAnalysis {
+            duration_s: start + self.period_s * LOOK_AHEAD_BEATS as f64,
+            tempo_bpm: 60.0 / self.period_s,
+            beats: (0..=LOOK_AHEAD_BEATS)
+                .map(|k| start + self.period_s * k as f64)
+                .collect(),
+            beats_per_bar: self.metre,
+            downbeat_phase: (self.metre - position) % self.metre,
+            metre_confidence: 0.0,
+            warnings: Vec::new(),
+            descriptors: vec![music; LOOK_AHEAD_BEATS],
         };
-        let natural = library.units[unit].next;
-        let may_continue =
-            natural.is_some_and(in_tempo) && self.run + 1 < MAX_COPY_BARS * self.metre;
-        let roll = uniform(self.seed, self.steps, 1);
-        if may_continue && roll < CONTINUE_CHANCE {
-            return natural.expect("checked");
+        let next = next_unit(
+            library,
+            &ahead,
+            self.metre,
+            &self.options,
+            &standing,
+            self.steps,
+        )
+        .unwrap_or(standing);
+        let unit = next.unit;
+        self.standing = Some(next);
+        unit
+    }
+
+    /// Hears what the music sounds like now: `frames` (from song time `frames_start_s`, as the
+    /// tracker keeps them) over the last beat of `period_s` before `now`. The next units are
+    /// chosen to suit it.
+    pub fn hear_music(
+        &mut self,
+        frames: &audio_features::rhythm::FrameFeatures,
+        frames_start_s: f64,
+        now: f64,
+        period_s: f64,
+    ) {
+        if frames.is_empty() || !(period_s.is_finite() && period_s > 0.0) {
+            return;
         }
-        let fresh: Vec<usize> = edges
-            .iter()
-            .map(|e| e.to)
-            .filter(|&to| Some(to) != natural && !self.recent.contains(&to))
-            .collect();
-        // Units of about the beat they are danced on: a unit of a slower dance warped onto a
-        // fast beat moves unnaturally fast (the offline search weighs the same by tempo).
-        let fitting: Vec<usize> = fresh
-            .iter()
-            .copied()
-            .filter(|&to| in_tempo(to) && travel_rate(&library.units[to]) <= self.travel_cap)
-            .collect();
-        let jumps: Vec<usize> = if fitting.is_empty() { fresh } else { fitting }
-            .into_iter()
-            .take(NEAREST_JUMPS)
-            .collect();
-        if jumps.is_empty() {
-            // Every jump was danced lately (a corner of the graph with few ways out): continue
-            // if the dance goes on, else the jump danced longest ago, so that the dance does
-            // not circle among the same few units.
-            if let Some(natural) = natural.filter(|n| !self.recent.contains(n)) {
-                return natural;
-            }
-            let last_danced = |to: usize| self.recent.iter().rposition(|&r| r == to);
-            return edges
-                .iter()
-                .map(|e| e.to)
-                .min_by_key(|&to| last_danced(to))
-                .unwrap_or(unit);
-        }
-        let pick = (uniform(self.seed, self.steps, 2) * jumps.len() as f64) as usize;
-        jumps[pick.min(jumps.len() - 1)]
+        self.music = Some(describe_interval(
+            frames,
+            frames_start_s,
+            now - period_s,
+            now,
+        ));
     }
 
     /// The frame at song time `t`: the current unit at its phase, placed and blended.
@@ -503,7 +561,7 @@ impl<'a> LiveDance<'a> {
         let clip = &self.library.clips[unit.clip];
         let source_time = unit.start_s + current.phase(t) * (unit.end_s - unit.start_s);
         let (mut pose, mut root) = current.placement.apply(&clip.sample(source_time));
-        let fade = fade_weight(t - self.blend_start, BLEND_S);
+        let fade = fade_weight(t - self.blend_start, self.options.blend_s);
         if fade > 0.0 {
             for (q, o) in pose.iter_mut().zip(&self.offsets) {
                 *q = slerp(DQuat::IDENTITY, *o, fade) * *q;
@@ -522,12 +580,6 @@ impl<'a> LiveDance<'a> {
         self.shown = Some((pose.clone(), root));
         frame_values(&self.library, pose, root, self.fps)
     }
-}
-
-/// How fast a unit's root travels over the floor, units a second.
-fn travel_rate(unit: &crate::units::Unit) -> f64 {
-    let [x, z] = unit.displacement;
-    (x * x + z * z).sqrt() / (unit.end_s - unit.start_s).max(1e-6)
 }
 
 /// Song beats per unit: of ½, 1 and 2, the one whose grid (`heard` seconds a beat times it)

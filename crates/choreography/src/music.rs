@@ -244,33 +244,47 @@ fn median_period(beats: &[f64]) -> Option<f64> {
     Some(periods[periods.len() / 2])
 }
 
-/// Descriptor of every interval of `beats`: mean log energy of [`BANDS`] bands, mean and peak
-/// onset strength, `log2(local tempo / 120 bpm)`.
+/// Descriptor of every interval of `beats`: see [`describe_interval`].
 fn describe_intervals(frames: &FrameFeatures, beats: &[f64]) -> Vec<[f32; MUSIC_DIM]> {
-    let count = frames.len().max(1);
     beats
         .windows(2)
-        .map(|w| {
-            let lo = ((w[0].max(0.0) * frames.frame_rate).round() as usize).min(count - 1);
-            let hi = ((w[1].max(0.0) * frames.frame_rate).round() as usize).clamp(lo + 1, count);
-            let mut descriptor = [0.0f32; MUSIC_DIM];
-            if !frames.is_empty() {
-                let span = (hi - lo) as f32;
-                for frame in lo..hi {
-                    let frame = frame.min(frames.len() - 1);
-                    for (band, value) in frames.timbre[frame].iter().enumerate() {
-                        descriptor[band] += value / span;
-                    }
-                    let strength = frames.mean_db[frame];
-                    descriptor[BANDS] += strength / span;
-                    descriptor[BANDS + 1] = descriptor[BANDS + 1].max(strength);
-                }
-            }
-            let period = (w[1] - w[0]).max(1e-3);
-            descriptor[BANDS + 2] = (60.0 / period / 120.0).log2() as f32;
-            descriptor
-        })
+        .map(|w| describe_interval(frames, 0.0, w[0], w[1]))
         .collect()
+}
+
+/// Descriptor of the music from `start_s` to `end_s` of song time, `frames` starting at
+/// `frames_start_s`: mean log energy of [`BANDS`] bands, mean and peak onset strength,
+/// `log2(local tempo / 120 bpm)` with the interval as the beat.
+pub(crate) fn describe_interval(
+    frames: &FrameFeatures,
+    frames_start_s: f64,
+    start_s: f64,
+    end_s: f64,
+) -> [f32; MUSIC_DIM] {
+    let count = frames.len().max(1);
+    let index = |t: f64| ((t - frames_start_s).max(0.0) * frames.frame_rate).round() as usize;
+    let lo = index(start_s).min(count - 1);
+    let hi = index(end_s).clamp(lo + 1, count);
+    let mut descriptor = [0.0f32; MUSIC_DIM];
+    if !frames.is_empty() {
+        let span = (hi - lo) as f32;
+        for frame in lo..hi {
+            let frame = frame.min(frames.len() - 1);
+            for (band, value) in frames.timbre[frame].iter().enumerate() {
+                descriptor[band] += value / span;
+            }
+            let strength = frames.mean_db[frame];
+            descriptor[BANDS] += strength / span;
+            descriptor[BANDS + 1] = descriptor[BANDS + 1].max(strength);
+        }
+    }
+    descriptor[BANDS + 2] = tempo_descriptor(end_s - start_s);
+    descriptor
+}
+
+/// The tempo part of a descriptor: `log2(local tempo / 120 bpm)` for a beat of `period_s`.
+pub(crate) fn tempo_descriptor(period_s: f64) -> f32 {
+    (60.0 / period_s.max(1e-3) / 120.0).log2() as f32
 }
 
 #[cfg(test)]

@@ -56,6 +56,89 @@ pub(crate) fn search(
     read_back(&layers)
 }
 
+/// Where a live dance stands when it chooses its next unit: the unit danced now, where it
+/// leaves the dancer, and what the dance remembers (as a path of the beam does).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Standing {
+    pub unit: usize,
+    /// World position (x, z) and heading at the end of `unit`.
+    pub x: f64,
+    pub z: f64,
+    pub heading: f64,
+    /// Natural-successor steps in a row so far.
+    pub run: usize,
+    /// The units danced lately, oldest first (what the no-repeat and revisit rules read).
+    pub recent: Vec<usize>,
+}
+
+/// Where a dance that starts with `unit` stands after it (where its training dance had it).
+pub(crate) fn standing_at_start(library: &Library, unit: usize) -> Standing {
+    let u = &library.units[unit];
+    let start = library.clips[u.clip].sample(u.start_s);
+    let (x, z, heading) = place(library, unit, start.root.x, start.root.z, start.yaw);
+    Standing {
+        unit,
+        x,
+        z,
+        heading,
+        run: 0,
+        recent: vec![unit],
+    }
+}
+
+/// The unit to dance after `standing`, on the first beat interval of `ahead` (the beats the
+/// dancer expects next, with what the music sounds like now), and where it leaves the dancer:
+/// the first step of the best path over all of `ahead`'s beats, by the same beam and scores as
+/// a whole song's. `steps` (the units danced so far) moves the seed's variation on, so that a
+/// live dance varies from step to step. `None` when `ahead` has no interval.
+pub(crate) fn next_unit(
+    library: &Library,
+    ahead: &SongAnalysis,
+    metre: usize,
+    options: &DanceOptions,
+    standing: &Standing,
+    steps: u64,
+) -> Option<Standing> {
+    let mut scores = Scores::new(library, ahead, metre, options, None);
+    scores.first_beat = steps;
+    let start = State {
+        unit: standing.unit,
+        x: standing.x,
+        z: standing.z,
+        heading: standing.heading,
+        run: standing.run,
+        score: 0.0,
+        parent: 0,
+        recent: standing.recent.clone(),
+    };
+    // Each state's `parent` is rewritten to the index of the first step its path took.
+    let mut frontier = vec![start];
+    let mut firsts: Vec<State> = Vec::new();
+    for k in 0..ahead.intervals() {
+        let mut next = best(extend(&scores, &frontier, k, None), options.beam_width);
+        for (index, state) in next.iter_mut().enumerate() {
+            state.parent = if k == 0 {
+                index
+            } else {
+                frontier[state.parent].parent
+            };
+        }
+        if k == 0 {
+            firsts = next.clone();
+        }
+        frontier = next;
+    }
+    let first = firsts.get(frontier.first()?.parent)?;
+    Some(Standing {
+        unit: first.unit,
+        x: first.x,
+        z: first.z,
+        heading: first.heading,
+        run: first.run,
+        recent: first.recent.clone(),
+    })
+}
+
 /// Every part of a unit's score on a beat, and where it takes the dancer.
 struct Scores<'a> {
     library: &'a Library,
@@ -68,6 +151,9 @@ struct Scores<'a> {
     settle_weight: f64,
     /// The graph's largest join distance: transitions are scored as a share of it.
     threshold: f64,
+    /// The dance's beat index of the song's first interval, for the seed's variation (0 for a
+    /// whole song; a live dance's steps so far).
+    first_beat: u64,
 }
 
 impl<'a> Scores<'a> {
@@ -88,6 +174,7 @@ impl<'a> Scores<'a> {
             tempo_weight: if random { 0.0 } else { options.tempo_weight },
             settle_weight: if random { 0.0 } else { options.settle_weight },
             threshold: library.graph_options.max_distance.max(1e-6),
+            first_beat: 0,
         }
     }
 
@@ -124,7 +211,8 @@ impl<'a> Scores<'a> {
 
     /// The seed's say: a small random preference, fixed per (beat, unit).
     fn variation(&self, k: usize, unit: usize) -> f64 {
-        uniform(self.options.seed, k as u64, unit as u64) * self.options.variation_weight
+        uniform(self.options.seed, self.first_beat + k as u64, unit as u64)
+            * self.options.variation_weight
     }
 
     /// Leaving the asked area, or the floor the training dancers used.
@@ -164,10 +252,15 @@ impl<'a> Scores<'a> {
 
     /// Where the dancer is after `unit`, danced from (x, z) facing `heading`.
     fn place(&self, unit: usize, x: f64, z: f64, heading: f64) -> (f64, f64, f64) {
-        let u = &self.library.units[unit];
-        let step = yaw_rotation(heading) * DVec3::new(u.displacement[0], 0.0, u.displacement[1]);
-        (x + step.x, z + step.z, heading + u.turn)
+        place(self.library, unit, x, z, heading)
     }
+}
+
+/// Where the dancer is after `unit` of `library`, danced from (x, z) facing `heading`.
+fn place(library: &Library, unit: usize, x: f64, z: f64, heading: f64) -> (f64, f64, f64) {
+    let u = &library.units[unit];
+    let step = yaw_rotation(heading) * DVec3::new(u.displacement[0], 0.0, u.displacement[1]);
+    (x + step.x, z + step.z, heading + u.turn)
 }
 
 /// The bar position of beat interval `k` of `song` in a metre of `metre` beats.
@@ -403,7 +496,7 @@ fn start_of(library: &Library, unit: usize) -> [f64; 2] {
 }
 
 /// Per clip of the library, whether an edge leads from one of its units into another clip.
-fn open_clips(library: &Library) -> Vec<bool> {
+pub(crate) fn open_clips(library: &Library) -> Vec<bool> {
     let mut open = vec![false; library.clips.len()];
     for (unit, edges) in library.graph.edges.iter().enumerate() {
         let clip = library.units[unit].clip;
@@ -421,4 +514,85 @@ fn best(mut states: Vec<State>, width: usize) -> Vec<State> {
     states.retain(|s| seen.insert(s.unit));
     states.truncate(width);
     states
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use audio_features::synthetic::{Groove, SongSpec, synthesize};
+
+    /// The live dancer's chooser is the whole-song search's own: given the rest of the song as
+    /// its look ahead, and standing where the song's dance stands after its first unit, it
+    /// takes the unit the dance takes next. Checked on the built-in library and a pop song
+    /// (backbeat, bass and chords), over 32 seeds (each starts elsewhere).
+    #[test]
+    fn the_live_choice_over_the_rest_of_a_song_is_the_song_dance_s_next_unit() {
+        let builtin = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/builtin/choreography"
+        );
+        let library = Library::load(builtin).unwrap();
+        let spec = SongSpec::steady(Groove::Backbeat, 124.0, 12.0);
+        let signal = synthesize(&spec, 22_050).samples;
+        let song = crate::music::analyse_song(&signal, 22_050, true).unwrap();
+        let metre = 4;
+        let (mut choices, mut jumps) = (0, 0);
+        // The default options, and a seed's variation that outweighs the rest.
+        for (seed, variation_weight) in (0..32).flat_map(|s| [(s, 0.5), (s, 4.0)]) {
+            let options = DanceOptions {
+                seed,
+                variation_weight,
+                ..DanceOptions::default()
+            };
+            let path = search(&library, &song, metre, &options, None, None);
+            // The rest of the song after its first beat interval, counted from there.
+            let rest = SongAnalysis {
+                beats: song.beats[1..].to_vec(),
+                descriptors: song.descriptors[1..].to_vec(),
+                downbeat_phase: (song.downbeat_phase % metre + metre - 1) % metre,
+                beats_per_bar: metre,
+                ..song.clone()
+            };
+            assert_eq!(bar_position(&rest, metre, 0), bar_position(&song, metre, 1));
+            let standing = standing_at_start(&library, path[0]);
+            let next = next_unit(&library, &rest, metre, &options, &standing, 1).unwrap();
+            assert_eq!(next.unit, path[1], "seed {seed}");
+            if library.graph.edges[path[0]].len() > 1 {
+                choices += 1;
+                jumps += usize::from(library.units[path[0]].next != Some(path[1]));
+            }
+        }
+        // A start with a choice is rare (seed 0 starts where only the natural successor
+        // follows); the seeds give several, and some take a jump.
+        assert!(
+            choices >= 10 && jumps >= 2,
+            "{choices} choices, {jumps} jumps"
+        );
+    }
+
+    #[test]
+    fn a_look_ahead_without_beats_chooses_nothing() {
+        let builtin = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/builtin/choreography"
+        );
+        let library = Library::load(builtin).unwrap();
+        let song = SongAnalysis {
+            duration_s: 1.0,
+            tempo_bpm: 120.0,
+            beats: vec![0.0],
+            beats_per_bar: 4,
+            downbeat_phase: 0,
+            metre_confidence: 0.0,
+            warnings: Vec::new(),
+            descriptors: Vec::new(),
+        };
+        let unit = library
+            .units
+            .iter()
+            .position(|u| u.beats_per_bar == 4)
+            .unwrap();
+        let standing = standing_at_start(&library, unit);
+        assert!(next_unit(&library, &song, 4, &DanceOptions::default(), &standing, 0).is_none());
+    }
 }

@@ -77,7 +77,12 @@ pub const REFINE_SPAN: f64 = 1.3;
 /// Seconds of onset function the period is refined on.
 pub const LOCAL_WINDOW_S: f64 = 3.0;
 /// Cost of moving the period at a refinement, per unit of |ln ratio|, in units of
-/// autocorrelation (a 5 % move costs 0.03: a clearer periodicity wins it at once).
+/// autocorrelation (a 5 % move costs 0.03: a clearer periodicity wins it at once). It stops
+/// growing at a [`JUMP`]: a change of tempo costs what a large drift costs, so that it is
+/// followed as soon as the last seconds say so. On five training songs with their second part
+/// at 0.8x and 1.25x the tempo, the live dance kept to the new beat after 1.6 bars on average,
+/// against 1.9 with the cost growing on; the agreement with the offline beats on the shared
+/// songs moved from a median F of 0.928 to 0.923 (worst 0.464 to 0.512).
 const PERIOD_MOVE_COST: f64 = 1.5;
 /// Cost of a period away from the level, per unit of |ln ratio|: the level analysis of the
 /// whole window vouches for it, the last seconds alone can mislead (a rumba's 3 + 3 + 2 repeats
@@ -235,6 +240,12 @@ impl OnlineBeatTracker {
         Some(next)
     }
 
+    /// The features of the last seconds heard (at most [`HISTORY_S`] and a second), and the
+    /// song time of their first frame, seconds: what the music sounds like now.
+    pub fn recent_frames(&self) -> (&FrameFeatures, f64) {
+        (&self.recent, self.first_frame as f64 / self.frame_rate)
+    }
+
     /// Frames seen so far (the index of the next one).
     fn frames_seen(&self) -> usize {
         self.first_frame + self.recent.len()
@@ -389,7 +400,7 @@ impl OnlineBeatTracker {
         let steps = (REFINE_SPAN.ln() / GRID_STEP.ln()).round() as i32;
         let score = |p: f64| {
             beats::periodicity(row, p)
-                - PERIOD_MOVE_COST * (p / current).ln().abs()
+                - PERIOD_MOVE_COST * (p / current).ln().abs().min(JUMP.ln())
                 - LEVEL_PULL * (p / level).ln().abs()
         };
         let best = (-steps..=steps)
