@@ -24,7 +24,6 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-
 #[derive(Args)]
 pub struct LiveArgs {
     /// The song (wav, mp3, flac or ogg), fed with --simulate; or --stdin or --mic instead.

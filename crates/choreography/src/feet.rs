@@ -19,6 +19,7 @@
 use bvh::Skeleton;
 pub use bvh::two_bone;
 use rotations::{DQuat, DVec3};
+use std::collections::VecDeque;
 
 /// Height above the nearby lowest ankle height below which an ankle may be in contact.
 pub const CONTACT_HEIGHT: f64 = 4.0;
@@ -114,7 +115,7 @@ pub fn lock_feet(skeleton: &Skeleton, local: &mut [DQuat], roots: &[DVec3], fps:
                     .min(((end - f) as f64) / (FADE_FRAMES + 1) as f64)
                     .min(1.0);
                 let target = DVec3::new(mean.x, track[f].y, mean.z).lerp(track[f], 1.0 - fade);
-                pin(
+                pin_leg(
                     skeleton,
                     &mut local[f * joints..(f + 1) * joints],
                     roots[f],
@@ -126,6 +127,95 @@ pub fn lock_feet(skeleton: &Skeleton, local: &mut [DQuat], roots: &[DVec3], fps:
         }
     }
     locked
+}
+
+/// [`lock_feet`] for frames that come one at a time (a live dance), with only the frames
+/// before to go by: the same contact test on the last [`FLOOR_WINDOW_S`] and the last frame's
+/// speed; a contact is pinned where the ankle is when it has lasted [`MIN_CONTACT_FRAMES`],
+/// the lock fades in over [`FADE_FRAMES`] from then and out over as many once the contact
+/// ends (the whole-motion lock pins the contact's mean place and fades out before its end,
+/// which a live dance cannot know).
+#[derive(Debug, Clone)]
+pub struct FootLockAsItComes {
+    legs: Vec<Leg>,
+    fps: f64,
+    tracks: Vec<AnkleTrack>,
+}
+
+/// What the lock of one leg remembers.
+#[derive(Debug, Clone, Default)]
+struct AnkleTrack {
+    /// The ankle's heights over the last [`FLOOR_WINDOW_S`], newest last.
+    heights: VecDeque<f64>,
+    /// The ankle's position in the last frame (before the lock).
+    last: Option<DVec3>,
+    /// Frames in contact in a row.
+    contact_frames: usize,
+    /// Where the ankle is pinned, and how far the lock has faded in (0 to 1).
+    pin: Option<DVec3>,
+    weight: f64,
+}
+
+impl FootLockAsItComes {
+    /// A lock for the legs of `skeleton` ([`find_legs`]; none: frames are left as they are), at
+    /// `fps` frames a second.
+    pub fn new(skeleton: &Skeleton, fps: f64) -> FootLockAsItComes {
+        let legs = find_legs(skeleton);
+        FootLockAsItComes {
+            tracks: vec![AnkleTrack::default(); legs.len()],
+            legs,
+            fps,
+        }
+    }
+
+    /// Locks the feet of the next frame: `local`, the local rotation of every skeleton joint
+    /// (identity where a joint has none), and the root's world position. Changes the hip, knee
+    /// and ankle rotations of the legs in place.
+    pub fn next_frame(&mut self, skeleton: &Skeleton, local: &mut [DQuat], root: DVec3) {
+        if self.legs.is_empty() || local.len() != skeleton.joints.len() {
+            return;
+        }
+        let (_, position) = forward(skeleton, local, root);
+        let reach = (FLOOR_WINDOW_S * self.fps).round().max(1.0) as usize;
+        let step = 1.0 / (FADE_FRAMES + 1) as f64;
+        for (leg, track) in self.legs.iter().zip(&mut self.tracks) {
+            let ankle = position[leg.ankle];
+            track.heights.push_back(ankle.y);
+            if track.heights.len() > reach + 1 {
+                track.heights.pop_front();
+            }
+            let mut heights: Vec<f64> = track.heights.iter().copied().collect();
+            heights.sort_by(f64::total_cmp);
+            let low = heights[heights.len() / 10];
+            let speed = track
+                .last
+                .map_or(0.0, |p| (ankle.x - p.x).hypot(ankle.z - p.z) * self.fps);
+            track.last = Some(ankle);
+            let in_contact = ankle.y <= low + CONTACT_HEIGHT && speed < CONTACT_SPEED;
+            track.contact_frames = if in_contact {
+                track.contact_frames + 1
+            } else {
+                0
+            };
+            if track.contact_frames == MIN_CONTACT_FRAMES {
+                track.pin = Some(ankle);
+            }
+            track.weight = if track.contact_frames >= MIN_CONTACT_FRAMES {
+                (track.weight + step).min(1.0)
+            } else {
+                (track.weight - step).max(0.0)
+            };
+            let Some(pin) = track.pin else {
+                continue;
+            };
+            if track.weight <= 0.0 {
+                track.pin = None;
+                continue;
+            }
+            let target = ankle.lerp(DVec3::new(pin.x, ankle.y, pin.z), track.weight);
+            pin_leg(skeleton, local, root, *leg, target);
+        }
+    }
 }
 
 /// The contacts of one ankle track: `(first frame, frame after the last)`.
@@ -165,7 +255,7 @@ fn contacts(track: &[DVec3], fps: f64) -> Vec<(usize, usize)> {
 
 /// Turns the hip and knee of `leg` in one frame so that its ankle reaches `target`, the foot
 /// keeping its world orientation.
-fn pin(skeleton: &Skeleton, local: &mut [DQuat], root: DVec3, leg: Leg, target: DVec3) {
+fn pin_leg(skeleton: &Skeleton, local: &mut [DQuat], root: DVec3, leg: Leg, target: DVec3) {
     let (world, position) = forward(skeleton, local, root);
     let (at_hip, at_knee) = two_bone(
         position[leg.hip],
@@ -181,4 +271,94 @@ fn pin(skeleton: &Skeleton, local: &mut [DQuat], root: DVec3, leg: Leg, target: 
     local[leg.hip] = (parent_of_hip.inverse() * hip_world).normalize();
     local[leg.knee] = (hip_world.inverse() * knee_world).normalize();
     local[leg.ankle] = (knee_world.inverse() * world[leg.ankle]).normalize();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One leg under a root: hip 10 cm to the side, thigh and shin 45 cm each.
+    fn leg() -> Skeleton {
+        let text = "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition \
+                    Zposition Zrotation Xrotation Yrotation\n JOINT LeftUpLeg\n {\n  OFFSET 10 0 \
+                    0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  JOINT LeftLeg\n  {\n   \
+                    OFFSET 0 -45 0\n   CHANNELS 3 Zrotation Xrotation Yrotation\n   JOINT \
+                    LeftFoot\n   {\n    OFFSET 0 -45 0\n    CHANNELS 3 Zrotation Xrotation \
+                    Yrotation\n    End Site\n    {\n     OFFSET 0 0 10\n    }\n   }\n  }\n }\n}\n\
+                    MOTION\nFrames: 0\nFrame Time: 0.04\n";
+        bvh::Bvh::parse(text).unwrap().skeleton
+    }
+
+    /// A slightly bent leg whose root sways 5 cm either side along X at 0.5 Hz for 3 s (the
+    /// ankle glides at under 16 cm/s, low: a contact), then rises 30 cm over 0.5 s and stays up.
+    fn swaying(fps: f64) -> (Vec<DQuat>, Vec<DVec3>) {
+        let pose = [
+            DQuat::IDENTITY,
+            DQuat::from_rotation_x(-0.2),
+            DQuat::from_rotation_x(0.4),
+            DQuat::from_rotation_x(-0.2),
+        ];
+        let frames = (5.0 * fps) as usize;
+        let roots = (0..frames)
+            .map(|f| {
+                let t = f as f64 / fps;
+                let sway = 5.0 * (std::f64::consts::PI * t).sin();
+                let rise = 30.0 * ((t - 3.0) / 0.5).clamp(0.0, 1.0);
+                DVec3::new(sway, 90.0 + rise, 0.0)
+            })
+            .collect();
+        (pose.repeat(frames), roots)
+    }
+
+    fn ankles(skeleton: &Skeleton, local: &[DQuat], roots: &[DVec3]) -> Vec<DVec3> {
+        let joints = skeleton.joints.len();
+        roots
+            .iter()
+            .enumerate()
+            .map(|(f, root)| forward(skeleton, &local[f * joints..(f + 1) * joints], *root).1[3])
+            .collect()
+    }
+
+    /// The foot on the floor stays where it is, both in the whole-motion lock and frame by
+    /// frame; once it is lifted, the leg is left as it was (after the lock's fade).
+    #[test]
+    fn a_gliding_planted_foot_is_pinned_and_a_lifted_one_left_alone() {
+        let skeleton = leg();
+        let fps = 25.0;
+        let (local, roots) = swaying(fps);
+        let free = ankles(&skeleton, &local, &roots);
+        let spread = |track: &[DVec3]| {
+            let xs = track.iter().map(|p| p.x);
+            xs.clone().fold(f64::MIN, f64::max) - xs.fold(f64::MAX, f64::min)
+        };
+        // Planted: from a second in (the lock faded in) to 2.8 s.
+        let planted = 25..70;
+        assert!(
+            spread(&free[planted.clone()]) > 8.0,
+            "the free ankle glides"
+        );
+        let mut whole = local.clone();
+        assert_eq!(lock_feet(&skeleton, &mut whole, &roots, fps), 1);
+        let mut live = local.clone();
+        let mut lock = FootLockAsItComes::new(&skeleton, fps);
+        let joints = skeleton.joints.len();
+        for (f, root) in roots.iter().enumerate() {
+            lock.next_frame(&skeleton, &mut live[f * joints..(f + 1) * joints], *root);
+        }
+        for (name, locked) in [("whole motion", &whole), ("frame by frame", &live)] {
+            let track = ankles(&skeleton, locked, &roots);
+            assert!(
+                spread(&track[planted.clone()]) < 0.5,
+                "{name}: the planted ankle moved {} cm",
+                spread(&track[planted.clone()])
+            );
+            // Up in the air (from 3.5 s on), the leg is the motion's own.
+            for f in 90..roots.len() {
+                assert!(
+                    (track[f] - free[f]).length() < 1e-9,
+                    "{name}: frame {f} changed in the air"
+                );
+            }
+        }
+    }
 }

@@ -59,7 +59,7 @@ pub use clip::{Clip, Pose, heading, unwrap_angles, wrap_pi};
 pub use direction::{Area, Direction, KeyPose};
 pub use energy::{ENERGY_GAIN, TRAVEL_RANGE};
 pub use error::{ChoreographyError, Result};
-pub use feet::{Leg, find_legs, lock_feet, two_bone};
+pub use feet::{FootLockAsItComes, Leg, find_legs, lock_feet, two_bone};
 pub use graph::{Edge, Graph, GraphOptions, GraphStats, build_graph};
 pub use keys::{KeyGuide, pose_of_frame};
 pub use library::{AnalysedPair, Floor, Library, TrainingPair, library_dir};

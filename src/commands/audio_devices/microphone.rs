@@ -23,14 +23,7 @@ const WAIT: Duration = Duration::from_millis(200);
 pub struct Microphone {
     /// Kept open while the dance listens (dropping it stops the device).
     _stream: cpal::Stream,
-    name: String,
-    buffers: Receiver<Vec<f32>>,
-    resampler: StreamResampler,
-    ready: Vec<f32>,
-    /// The device's error, once it reported one.
-    failure: super::Failure,
-    /// Device buffers dropped because the dance fell behind.
-    dropped: Arc<AtomicU64>,
+    heard: Heard,
 }
 
 impl Microphone {
@@ -66,10 +59,55 @@ impl Microphone {
         stream
             .play()
             .with_context(|| format!("starting the audio input {name:?}"))?;
-        let resampler = StreamResampler::new(config.sample_rate(), ANALYSIS_SAMPLE_RATE)
-            .with_context(|| format!("the audio input's rate, {} Hz", config.sample_rate()))?;
+        let heard = Heard::new(name, buffers, config.sample_rate(), failure, dropped)?;
         Ok(Microphone {
             _stream: stream,
+            heard,
+        })
+    }
+
+    /// The device's name.
+    pub fn name(&self) -> &str {
+        &self.heard.name
+    }
+
+    /// The next `want` samples, mono at the analysis rate, as they are heard; `None` once the
+    /// device failed or went away (said on standard error), or once `stop` is set.
+    pub fn next(&mut self, want: usize, stop: &AtomicBool) -> Option<Vec<f32>> {
+        self.heard.next(want, stop)
+    }
+
+    /// What was lost because the dance fell behind, if anything.
+    pub fn dropped_note(&self) -> Option<String> {
+        self.heard.dropped_note()
+    }
+}
+
+/// The dance's side of an input: the device thread's mono buffers, resampled to the analysis
+/// rate, until the device fails or goes away (apart from the stream, so that a test can play
+/// the device's thread).
+struct Heard {
+    name: String,
+    buffers: Receiver<Vec<f32>>,
+    resampler: StreamResampler,
+    ready: Vec<f32>,
+    /// The device's error, once it reported one.
+    failure: super::Failure,
+    /// Device buffers dropped because the dance fell behind.
+    dropped: Arc<AtomicU64>,
+}
+
+impl Heard {
+    fn new(
+        name: String,
+        buffers: Receiver<Vec<f32>>,
+        rate: u32,
+        failure: super::Failure,
+        dropped: Arc<AtomicU64>,
+    ) -> Result<Heard> {
+        let resampler = StreamResampler::new(rate, ANALYSIS_SAMPLE_RATE)
+            .with_context(|| format!("the audio input's rate, {rate} Hz"))?;
+        Ok(Heard {
             name,
             buffers,
             resampler,
@@ -79,14 +117,9 @@ impl Microphone {
         })
     }
 
-    /// The device's name.
-    pub fn name(&self) -> &str {
-        &self.name
-    }
-
-    /// The next `want` samples, mono at the analysis rate, as they are heard; `None` once the
-    /// device failed or went away (said on standard error), or once `stop` is set.
-    pub fn next(&mut self, want: usize, stop: &AtomicBool) -> Option<Vec<f32>> {
+    /// See [`Microphone::next`]. A device that reported an error ends the music once the
+    /// buffers it gave before are taken, and one whose thread is gone at once.
+    fn next(&mut self, want: usize, stop: &AtomicBool) -> Option<Vec<f32>> {
         while self.ready.len() < want {
             if stop.load(Ordering::Relaxed) {
                 return None;
@@ -111,8 +144,7 @@ impl Microphone {
         Some(self.ready.drain(..want).collect())
     }
 
-    /// What was lost because the dance fell behind, if anything.
-    pub fn dropped_note(&self) -> Option<String> {
+    fn dropped_note(&self) -> Option<String> {
         let dropped = self.dropped.load(Ordering::Relaxed);
         (dropped > 0).then(|| {
             format!(
@@ -157,4 +189,58 @@ where
         on_error,
         None,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A device unplugged mid-song, as cpal reports it: its thread stops sending and its error
+    /// callback says the device is not available. What it gave before is heard, then the music
+    /// ends (within the wait and a block, not never), and nothing panics; a device whose thread
+    /// is gone ends it at once.
+    #[test]
+    fn an_input_unplugged_mid_song_ends_the_music_after_what_it_gave() {
+        let (sender, buffers) = sync_channel(QUEUE);
+        let (failure, mut on_error) = super::super::failure_recorder();
+        let dropped = Arc::new(AtomicU64::new(0));
+        let mut heard = Heard::new("USB mic".into(), buffers, 44_100, failure, dropped).unwrap();
+        let device = std::thread::spawn(move || {
+            // One second of sound in 10-ms buffers, then the plug is pulled.
+            for _ in 0..100 {
+                sender.send(vec![0.25f32; 441]).unwrap();
+            }
+            on_error(cpal::Error::new(cpal::ErrorKind::DeviceNotAvailable));
+            // The stream object lives on (cpal keeps it until it is dropped): no disconnect.
+            std::thread::sleep(Duration::from_secs(2));
+            drop(sender);
+        });
+        let stop = AtomicBool::new(false);
+        let started = std::time::Instant::now();
+        let mut samples = 0;
+        while let Some(block) = heard.next(512, &stop) {
+            assert!(
+                block
+                    .iter()
+                    .all(|s| (s - 0.25).abs() < 0.05 || samples < 1024)
+            );
+            samples += block.len();
+        }
+        let seconds = samples as f64 / f64::from(ANALYSIS_SAMPLE_RATE);
+        assert!(
+            (0.9..=1.0).contains(&seconds),
+            "{seconds} s of the 1 s the device gave were heard"
+        );
+        assert!(
+            started.elapsed() < Duration::from_millis(1500),
+            "the failure ended the music after {:?}",
+            started.elapsed()
+        );
+        device.join().unwrap();
+        let (sender, buffers) = sync_channel::<Vec<f32>>(QUEUE);
+        drop(sender);
+        let (failure, _) = super::super::failure_recorder();
+        let mut gone = Heard::new("gone".into(), buffers, 48_000, failure, Arc::default()).unwrap();
+        assert!(gone.next(512, &stop).is_none());
+    }
 }

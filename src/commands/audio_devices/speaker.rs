@@ -19,6 +19,13 @@ const QUEUE: usize = 128;
 pub struct Speaker {
     /// Kept open while the song plays (dropping it stops the device).
     _stream: cpal::Stream,
+    queue: Queue,
+}
+
+/// The dance's side of an output: blocks resampled to the device's rate and queued for its
+/// thread, until the device fails or goes away (apart from the stream, so that a test can play
+/// the device's thread).
+struct Queue {
     name: String,
     blocks: SyncSender<Vec<f32>>,
     resampler: StreamResampler,
@@ -60,16 +67,18 @@ impl Speaker {
             .with_context(|| format!("the audio output's rate, {} Hz", config.sample_rate()))?;
         Ok(Speaker {
             _stream: stream,
-            name,
-            blocks,
-            resampler,
-            failure,
+            queue: Queue {
+                name,
+                blocks,
+                resampler,
+                failure,
+            },
         })
     }
 
     /// The device's name.
     pub fn name(&self) -> &str {
-        &self.name
+        &self.queue.name
     }
 
     /// Plays `block` (mono, at the analysis rate) after what is queued.
@@ -77,6 +86,13 @@ impl Speaker {
     /// # Errors
     /// The device failed or went away.
     pub fn play(&mut self, block: &[f32]) -> Result<()> {
+        self.queue.play(block)
+    }
+}
+
+impl Queue {
+    /// See [`Speaker::play`].
+    fn play(&mut self, block: &[f32]) -> Result<()> {
         if let Some(failure) = super::failure_of(&self.failure) {
             return Err(anyhow!(
                 "{}: the audio output stopped: {failure}",
@@ -134,4 +150,51 @@ where
         on_error,
         None,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An output unplugged mid-song, as cpal reports it (its error callback says the device is
+    /// not available): the next block is refused naming the device and the cause, so that the
+    /// dance goes on without the sound; one whose thread is gone is refused too.
+    #[test]
+    fn an_output_unplugged_mid_song_refuses_the_next_block() {
+        let (blocks, queued) = sync_channel(QUEUE);
+        let (failure, mut on_error) = super::super::failure_recorder();
+        let mut queue = Queue {
+            name: "USB speakers".into(),
+            blocks,
+            resampler: StreamResampler::new(ANALYSIS_SAMPLE_RATE, 48_000).unwrap(),
+            failure,
+        };
+        for _ in 0..10 {
+            queue.play(&[0.5; 512]).unwrap();
+        }
+        let played: usize = queued.try_iter().map(|b| b.len()).sum();
+        let expected = 10.0 * 512.0 * 48_000.0 / f64::from(ANALYSIS_SAMPLE_RATE);
+        // The resampler holds back its filter's reach (some tens of milliseconds).
+        assert!(
+            (played as f64) <= expected && (played as f64) > 0.8 * expected,
+            "{played} samples at 48 kHz for 10 blocks"
+        );
+        on_error(cpal::Error::new(cpal::ErrorKind::DeviceNotAvailable));
+        let error = format!("{:#}", queue.play(&[0.5; 512]).unwrap_err());
+        assert!(
+            error.contains("USB speakers") && error.contains("stopped"),
+            "{error}"
+        );
+        let (blocks, queued) = sync_channel(QUEUE);
+        drop(queued);
+        let (failure, _) = super::super::failure_recorder();
+        let mut gone = Queue {
+            name: "gone".into(),
+            blocks,
+            resampler: StreamResampler::new(ANALYSIS_SAMPLE_RATE, 44_100).unwrap(),
+            failure,
+        };
+        let error = format!("{:#}", gone.play(&[0.5; 512]).unwrap_err());
+        assert!(error.contains("went away"), "{error}");
+    }
 }
