@@ -156,6 +156,69 @@ fn speed_paces_the_song_and_is_checked() {
     assert!(refused(&["live", "--speed", "2", "-o", "x.bvh"]).contains("--simulate"));
 }
 
+/// 30 s of silence mid-song: the tracker keeps the pulse a while, then loses the beat and the
+/// dancer holds its pose (said on standard error); when the music is back it dances on from
+/// where it stood, the missed beats not danced all at once (the root never jumps), and the
+/// file is whole.
+#[test]
+fn thirty_seconds_of_silence_hold_the_dancer_and_the_dance_goes_on_after() {
+    let dir = tempfile::tempdir().unwrap();
+    let rate = 22_050;
+    let part = synthesize(&SongSpec::steady(Groove::Backbeat, 116.0, 10.0), rate).samples;
+    let mut samples = part.clone();
+    samples.extend(std::iter::repeat_n(0.0f32, 30 * rate as usize));
+    samples.extend(&part);
+    let song = dir.path().join("silence.wav");
+    test_support::write_wav_f32(&song, rate, 1, &samples);
+    let out = dir.path().join("live.bvh");
+    let output = Command::new(CHOREO)
+        .args(["live", "--simulate", "-o"])
+        .arg(&out)
+        .arg(&song)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(stderr.contains("no beat heard"), "{stderr}");
+    assert!(stderr.contains("the beat is back"), "{stderr}");
+    let dance = bvh::Bvh::from_path(&out).unwrap();
+    let fps = 26.0;
+    assert_eq!(
+        dance.motion.frame_count(),
+        (50.0f64 * fps).floor() as usize + 1
+    );
+    let frames: Vec<Vec<f64>> = dance.motion.frames().map(<[f64]>::to_vec).collect();
+    assert!(frames.iter().flatten().all(|v| v.is_finite()));
+    // The root's step over the floor per frame, and the joints' mean change (degrees).
+    let root_step =
+        |f: usize| (frames[f][0] - frames[f - 1][0]).hypot(frames[f][2] - frames[f - 1][2]);
+    let joint_change = |f: usize| {
+        let (a, b) = (&frames[f][3..], &frames[f - 1][3..]);
+        a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum::<f64>() / a.len() as f64
+    };
+    let fastest = (1..frames.len()).map(root_step).fold(0.0, f64::max);
+    // Dancing the 30 s of missed beats at once would move it metres (it did: 57 cm in a frame
+    // on a song with a silence); 20 cm a frame is 5 m/s, faster than any dancer.
+    assert!(fastest < 20.0, "the root jumped {fastest} cm in a frame");
+    let mean = |range: std::ops::Range<f64>| {
+        let frames: Vec<usize> =
+            ((range.start * fps) as usize..(range.end * fps) as usize).collect();
+        frames.iter().map(|&f| joint_change(f)).sum::<f64>() / frames.len() as f64
+    };
+    // The tracker keeps the pulse for some seconds of quiet (10 s on this song), then lets go.
+    let held = mean(24.0..38.0);
+    let dancing_before = mean(4.0..10.0);
+    let dancing_after = mean(44.0..50.0);
+    assert!(
+        held < 0.01,
+        "the dancer moved {held} degrees a frame in the silence"
+    );
+    assert!(
+        dancing_before > 0.3 && dancing_after > 0.3,
+        "it danced {dancing_before} and {dancing_after} degrees a frame around the silence"
+    );
+}
+
 /// `choreo live SONG --simulate -o OUT` (which must succeed), read back.
 fn simulated_dance(song: &std::path::Path, out: &std::path::Path) -> bvh::Bvh {
     let output = Command::new(CHOREO)

@@ -84,9 +84,10 @@ pub struct LiveArgs {
     /// Another seed, another dance.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Beats a bar to dance in (the online tracker hears beats, not bars).
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u8).range(2..=4))]
-    metre: u8,
+    /// Beats a bar to dance in; without it the dance counts in 4 until the online tracker
+    /// hears the music's metre clearly (some seconds), then in that.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(2..=4))]
+    metre: Option<u8>,
     /// Serve a page (at http://127.0.0.1:8025/, or --listen) that draws the dancer as the
     /// frames are made. With --simulate the song then plays in real time, unless --speed
     /// says otherwise.
@@ -132,10 +133,14 @@ pub fn run(args: LiveArgs) -> Result<()> {
         }
     };
     let mut music = Music::open(&args)?;
-    let dance = generator.live(usize::from(args.metre), args.seed)?;
+    let dance = generator.live(usize::from(args.metre.unwrap_or(4)), args.seed)?;
     let fps = dance.fps();
     let skeleton = dance.skeleton()?;
-    let mut session = LiveSession::new(dance, ANALYSIS_SAMPLE_RATE);
+    let mut session = if args.metre.is_some() {
+        LiveSession::new(dance, ANALYSIS_SAMPLE_RATE)
+    } else {
+        LiveSession::following_the_metre(dance, ANALYSIS_SAMPLE_RATE)
+    };
     let server = args
         .serve
         .then(|| serve_page(&skeleton, &args))
@@ -173,6 +178,8 @@ pub fn run(args: LiveArgs) -> Result<()> {
     let block_s = BLOCK as f64 / f64::from(ANALYSIS_SAMPLE_RATE);
     let mut stopped = false;
     let mut index = 0;
+    let mut beat = BeatWatch::default();
+    let mut metre = session.dance().metre();
     loop {
         if stop.load(Ordering::Relaxed) {
             stopped = true;
@@ -196,6 +203,11 @@ pub fn run(args: LiveArgs) -> Result<()> {
         }
         let arrived = Instant::now();
         let frames = session.hear(&block)?;
+        beat.note(session.heard_s(), session.tempo_bpm());
+        if session.dance().metre() != metre {
+            metre = session.dance().metre();
+            eprintln!("{:.1} s: dancing in {metre} beats a bar", session.heard_s());
+        }
         for frame in &frames {
             if args.bvh_stream {
                 stdout.write_all(frame_line(&skeleton, frame)?.as_bytes())?;
@@ -245,6 +257,30 @@ pub fn run(args: LiveArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Says on standard error when the beat is lost (a silence, music without a pulse) and when
+/// it is back: the dancer holds its pose meanwhile.
+#[derive(Default)]
+struct BeatWatch {
+    heard_one: bool,
+    following: bool,
+}
+
+impl BeatWatch {
+    fn note(&mut self, heard_s: f64, tempo_bpm: f64) {
+        let following = tempo_bpm > 0.0;
+        if following == self.following {
+            return;
+        }
+        if following && self.heard_one {
+            eprintln!("{heard_s:.1} s: the beat is back, {tempo_bpm:.0} bpm");
+        } else if !following {
+            eprintln!("{heard_s:.1} s: no beat heard (silence?); the dancer holds its pose");
+        }
+        self.heard_one |= following;
+        self.following = following;
+    }
 }
 
 /// Each block's time from its arrival to its frames, as a histogram of

@@ -610,3 +610,35 @@ fn the_next_beat_is_predicted() {
     );
     assert!(share >= 0.95, "{share}");
 }
+
+/// The metre heard live: the waltzes of the steady cases (none of them looked at while the
+/// metre's constants were set, on shared training songs) are counted in three within 12 s
+/// and stay so, and the songs in four are never counted in three (two, a half bar of four,
+/// counts as four: a dance in four is danced to it). The metre is `None` or right at every
+/// block.
+#[test]
+fn hears_the_metre_of_waltzes_and_songs_in_four() {
+    for spec in steady_cases().into_iter().chain(steady_held_out()) {
+        let song = synthesize(&spec, SR);
+        let want = if spec.groove == Groove::Waltz { 3 } else { 4 };
+        let right = |m: usize| m == want || (want == 4 && m == 2);
+        let mut tracker = OnlineBeatTracker::new(SR);
+        let mut known_at = None;
+        for chunk in song.samples.chunks(BLOCK) {
+            tracker.push(chunk);
+            match tracker.beats_per_bar() {
+                None => {}
+                Some(m) if right(m) => {
+                    known_at.get_or_insert(tracker.time_s());
+                }
+                Some(m) => panic!("{spec:?}: counted in {m} at {:.1} s", tracker.time_s()),
+            }
+        }
+        let label = format!("{:?} {} bpm", spec.groove, spec.bpm);
+        println!("{label:<24} metre {want} from {known_at:?} s");
+        if want == 3 {
+            let at = known_at.unwrap_or_else(|| panic!("{label}: never counted in three"));
+            assert!(at <= 12.0, "{label}: counted in three from {at:.1} s");
+        }
+    }
+}

@@ -106,8 +106,9 @@ impl LiveDance {
 ///     A song (WAV, MP3, FLAC or OGG).
 /// seed : int
 ///     The same seed and song give the same dance.
-/// metre : int
-///     Beats a bar to dance in, 2 to 4 (the live beat tracker hears beats, not bars).
+/// metre : int, optional
+///     Beats a bar to dance in, 2 to 4; when ``None``, 4 until the live beat tracker hears
+///     the music's metre clearly, then that (as ``choreo live`` without ``--metre``).
 /// model : str or os.PathLike, optional
 ///     A model directory from ``choreo train`` with a choreography library; the built-in
 ///     model when ``None``.
@@ -127,12 +128,12 @@ impl LiveDance {
 /// ModelFileNotFoundError, ModelError
 ///     If ``model`` holds no choreography library.
 #[pyfunction]
-#[pyo3(signature = (path, seed = 0, metre = 4, model = None))]
+#[pyo3(signature = (path, seed = 0, metre = None, model = None))]
 pub fn live(
     py: Python<'_>,
     path: &Bound<'_, PyAny>,
     seed: u64,
-    metre: usize,
+    metre: Option<usize>,
     model: Option<PathBuf>,
 ) -> PyResult<LiveDance> {
     let Some(song) = as_path(path)? else {
@@ -140,7 +141,7 @@ pub fn live(
             "path: expected a str or os.PathLike song file",
         ));
     };
-    if !(2..=4).contains(&metre) {
+    if let Some(metre) = metre.filter(|m| !(2..=4).contains(m)) {
         return Err(model_input_error(
             py,
             format!("metre = {metre}: beats a bar must be 2, 3 or 4"),
@@ -155,13 +156,16 @@ pub fn live(
     })?;
     let dance = model
         .into_generator()
-        .into_live(metre, seed)
+        .into_live(metre.unwrap_or(4), seed)
         .map_err(|error| to_exception(py, error))?;
     let skeleton = dance
         .skeleton()
         .map_err(|error| to_exception(py, ModelError::from(error)))?;
     Ok(LiveDance {
-        session: LiveSession::new(dance, ANALYSIS_SAMPLE_RATE),
+        session: match metre {
+            Some(_) => LiveSession::new(dance, ANALYSIS_SAMPLE_RATE),
+            None => LiveSession::following_the_metre(dance, ANALYSIS_SAMPLE_RATE),
+        },
         skeleton,
         samples: audio.samples,
         heard: 0,

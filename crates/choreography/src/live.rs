@@ -6,9 +6,10 @@
 //! moves. The same library, transitions, placement on the floor and blends as the offline
 //! dance; a causal smoothing in place of its centred one ([`SMOOTHING`]) and the foot lock
 //! frame by frame ([`crate::FootLockAsItComes`]: on the validation songs it lowers the foot
-//! contact score by 4-14 % and raises foot skating by 2-5 %). What the offline dance has and
-//! this has not: the search over the whole song, and bars that start on the music's downbeats
-//! (the online tracker gives beats, not bars).
+//! contact score by 4-14 % and raises foot skating by 2-5 %). With
+//! [`LiveSession::following_the_metre`] it counts in the metre the tracker hears. What the
+//! offline dance has and this has not: the search over the whole song, and bars that start on
+//! the music's downbeats (the dance counts its bars from where it starts).
 //!
 //! Before the look ahead, a chooser of its own (the natural successor half the time, else a
 //! random near jump that fits the tempo) left the dance's beat alignment below a swapped
@@ -116,6 +117,8 @@ pub fn dance_recording(
 pub struct LiveSession<'a> {
     dance: LiveDance<'a>,
     tracker: OnlineBeatTracker,
+    /// Whether the dance takes its metre from the music (the tracker's bars).
+    metre_from_music: bool,
 }
 
 impl<'a> LiveSession<'a> {
@@ -124,6 +127,16 @@ impl<'a> LiveSession<'a> {
         LiveSession {
             dance,
             tracker: OnlineBeatTracker::new(sample_rate),
+            metre_from_music: false,
+        }
+    }
+
+    /// [`LiveSession::new`] whose dance counts in the metre the tracker hears, once it hears
+    /// one clearly ([`OnlineBeatTracker::beats_per_bar`]), from the dance's own until then.
+    pub fn following_the_metre(dance: LiveDance<'a>, sample_rate: u32) -> LiveSession<'a> {
+        LiveSession {
+            metre_from_music: true,
+            ..LiveSession::new(dance, sample_rate)
         }
     }
 
@@ -136,6 +149,13 @@ impl<'a> LiveSession<'a> {
         self.tracker.push(block);
         let tempo = self.tracker.tempo_bpm();
         let period = (tempo > 0.0).then(|| 60.0 / tempo);
+        if let Some(metre) = self
+            .tracker
+            .beats_per_bar()
+            .filter(|_| self.metre_from_music)
+        {
+            self.dance.set_metre(metre);
+        }
         if let Some(period) = period {
             let (frames, frames_start_s) = self.tracker.recent_frames();
             self.dance
@@ -252,13 +272,7 @@ impl<'a> LiveDance<'a> {
                 "the library has no units in {metre} beats a bar"
             )));
         }
-        let of_metre = || library.units.iter().filter(|u| u.beats_per_bar == metre);
-        let mut periods: Vec<f64> = of_metre().map(|u| u.end_s - u.start_s).collect();
-        periods.sort_by(f64::total_cmp);
-        let unit_period_s = periods[periods.len() / 2];
-        let mut speeds: Vec<f32> = of_metre().map(|u| u.motion[0]).collect();
-        speeds.sort_by(f32::total_cmp);
-        let median_speed = speeds[speeds.len() / 2];
+        let (unit_period_s, median_speed) = metre_norms(&library, metre);
         let joints = library.clips[0].joints;
         let feet = FootLockAsItComes::new(&library.skeleton.skeleton, fps);
         Ok(LiveDance {
@@ -334,6 +348,23 @@ impl<'a> LiveDance<'a> {
         self.frames
     }
 
+    /// Beats a bar it dances in now.
+    pub fn metre(&self) -> usize {
+        self.metre
+    }
+
+    /// Dances in `beats_per_bar` from the next unit on, as the offline dance would (a metre
+    /// the library has no units in is danced in one it has: 2 in 4): the next unit starts a
+    /// bar of the new metre, a jump from the last one.
+    pub fn set_metre(&mut self, beats_per_bar: usize) {
+        let metre = crate::synth::chosen_metre(&self.library, beats_per_bar);
+        if metre == self.metre || !self.library.units.iter().any(|u| u.beats_per_bar == metre) {
+            return;
+        }
+        self.metre = metre;
+        (self.unit_period_s, self.median_speed) = metre_norms(&self.library, metre);
+    }
+
     /// The unit danced now, as a step of an offline dance: its song span runs to the beat it
     /// is timed to land on now (which a later prediction may still move). `None` before the
     /// first frame.
@@ -388,7 +419,14 @@ impl<'a> LiveDance<'a> {
                 if t < current.end_s {
                     break;
                 }
-                let start = current.end_s;
+                // A unit that ended more than a beat ago (the beat was lost in a silence, and
+                // the dancer held its last pose) is not caught up beat by beat, which would
+                // dance all the missed units in one frame: the dance goes on from now.
+                let start = if t - current.end_s > period {
+                    t
+                } else {
+                    current.end_s
+                };
                 // The grid point a period on, where the tracker's prediction puts it.
                 let end = next_beat
                     .map(|b| b + ((start + period - b) / period).round() * period)
@@ -511,7 +549,13 @@ impl<'a> LiveDance<'a> {
     fn choose(&mut self, start: f64) -> usize {
         let standing = self.standing.take().expect("started before stepping");
         let library: &Library = &self.library;
-        let position = (library.units[standing.unit].bar_position + 1) % self.metre;
+        // The beat after the current unit's; the first of a bar when the metre changed.
+        let now = &library.units[standing.unit];
+        let position = if now.beats_per_bar == self.metre {
+            (now.bar_position + 1) % self.metre
+        } else {
+            0
+        };
         let mut music = self.music.unwrap_or_else(|| {
             std::array::from_fn(|d| library.matcher.music.mean.get(d).copied().unwrap_or(0.0))
         });
@@ -600,6 +644,18 @@ impl<'a> LiveDance<'a> {
         }
         frame_values(&self.library, pose, root, self.fps)
     }
+}
+
+/// The median length (seconds) and speed (motion descriptor 0) of `library`'s units in
+/// `metre` beats a bar, which has some: the beat the dancers danced to, and how lively a unit
+/// the dance starts on.
+fn metre_norms(library: &Library, metre: usize) -> (f64, f32) {
+    let of_metre = || library.units.iter().filter(|u| u.beats_per_bar == metre);
+    let mut periods: Vec<f64> = of_metre().map(|u| u.end_s - u.start_s).collect();
+    periods.sort_by(f64::total_cmp);
+    let mut speeds: Vec<f32> = of_metre().map(|u| u.motion[0]).collect();
+    speeds.sort_by(f32::total_cmp);
+    (periods[periods.len() / 2], speeds[speeds.len() / 2])
 }
 
 /// Song beats per unit: of ½, 1 and 2, the one whose grid (`heard` seconds a beat times it)

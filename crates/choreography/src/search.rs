@@ -401,7 +401,7 @@ fn extend(scores: &Scores, previous: &[State], k: usize, area: Option<AreaGuide>
 
 /// Whether `unit` may follow `state` on a beat at bar position `position`: not a copy of the
 /// training dance longer than `max_copy_bars`, not a unit danced in the last `no_repeat_bars`,
-/// and on its place in the bar.
+/// and on its place in the bar of the metre danced (a live dance whose metre changed jumps).
 fn allowed(scores: &Scores, state: &State, unit: usize, position: usize) -> bool {
     let library = scores.library;
     let options = scores.options;
@@ -415,7 +415,8 @@ fn allowed(scores: &Scores, state: &State, unit: usize, position: usize) -> bool
             .rev()
             .take(no_repeat_len)
             .any(|&u| u == unit)
-        || library.units[unit].bar_position != position)
+        || library.units[unit].bar_position != position
+        || library.units[unit].beats_per_bar != scores.metre)
 }
 
 /// A jump into a dance used in the last few bars costs: variety comes from drawing on many

@@ -467,7 +467,7 @@ pub(crate) fn within_song(mut song: SongAnalysis) -> SongAnalysis {
 /// The song's metre if the library has units in it; a bar of two (6/8 in dotted quarters,
 /// 2/4) as a bar of four, two bars at a time, when it has those; else the library's most
 /// common metre.
-fn chosen_metre(library: &Library, wanted: usize) -> usize {
+pub(crate) fn chosen_metre(library: &Library, wanted: usize) -> usize {
     let count = |m: usize| {
         library
             .units

@@ -70,6 +70,17 @@ pub const OTHER_CONFIRMATIONS: usize = 4;
 const KEEP_MARGIN: f64 = 0.3;
 /// Analyses in a row that find no beat before the tracker stops counting.
 const MISSES_BEFORE_LOSING: usize = 3;
+/// Level analyses before the tracker counts in any metre ...
+pub const METRE_VOTES: usize = 4;
+/// Each level analysis adds its metre confidence to its metre's evidence, and all evidence
+/// fades by this factor an analysis (a half-life of 23 analyses). These three were chosen on
+/// the shared data's training songs (the waltzes counted in three for 86 % of their time, the
+/// songs in four in four for 99.9 %; a metre heard by 4 analyses in a row: 81 % and 100 %) ...
+const METRE_MEMORY: f64 = 0.97;
+/// ... and a metre is counted in when its evidence is this many times any other's.
+const METRE_LEAD: f64 = 1.5;
+/// The least evidence (summed metre confidences, each in `[0, 1)`) a metre is counted on.
+const METRE_EVIDENCE: f64 = 1.5;
 /// Seconds between refinements of the period.
 pub const REFINE_EVERY_S: f64 = 0.25;
 /// The refined period stays within this factor of the level.
@@ -132,6 +143,11 @@ pub struct OnlineBeatTracker {
     misses: usize,
     /// How clearly the window pulses at the level, in `[0, 1]`.
     confidence: f64,
+    /// Level analyses so far, the fading evidence for 2, 3 and 4 beats a bar, and the metre
+    /// counted in.
+    metre_votes: usize,
+    metre_evidence: [f64; 3],
+    metre: Option<usize>,
     frames_to_level: usize,
     frames_to_refine: usize,
     /// Beats given out that are still in the window: `(frame, time s)`.
@@ -162,6 +178,9 @@ impl OnlineBeatTracker {
             challenger: None,
             misses: 0,
             confidence: 0.0,
+            metre_votes: 0,
+            metre_evidence: [0.0; 3],
+            metre: None,
             frames_to_level: frames_in(MIN_HISTORY_S, frame_rate),
             frames_to_refine: 0,
             given: VecDeque::new(),
@@ -199,6 +218,12 @@ impl OnlineBeatTracker {
     /// The tempo followed, bpm; 0 while none is (at the start, in silence, in noise).
     pub fn tempo_bpm(&self) -> f64 {
         self.period.map_or(0.0, |p| 60.0 * self.frame_rate / p)
+    }
+
+    /// Beats a bar (2, 3 or 4) that the level analyses so far hear most clearly; `None` until
+    /// one leads.
+    pub fn beats_per_bar(&self) -> Option<usize> {
+        self.metre
     }
 
     /// How clearly the last seconds pulse at the tempo followed, in `[0, 1]` (the pulse clarity
@@ -314,6 +339,7 @@ impl OnlineBeatTracker {
         }
         self.misses = 0;
         self.confidence = track.pulse_clarity.clamp(0.0, 1.0);
+        self.vote_metre(&analysis.rhythm);
         let found = 60.0 * self.frame_rate / track.tempo_bpm;
         let Some(level) = self.level else {
             self.switch_to(found);
@@ -359,6 +385,34 @@ impl OnlineBeatTracker {
             self.switch_to(found);
         } else {
             self.challenger = Some((found, wins));
+        }
+    }
+
+    /// Adds the window's metre, weighted by its confidence, to the fading evidence, and counts
+    /// in the metre whose evidence leads by [`METRE_LEAD`] (a window of 8 s tips either way
+    /// more often than a whole song: one analysis decides nothing).
+    fn vote_metre(&mut self, rhythm: &super::Rhythm) {
+        for score in &mut self.metre_evidence {
+            *score *= METRE_MEMORY;
+        }
+        if rhythm.beats.len() >= 8 && (2..=4).contains(&rhythm.beats_per_bar) {
+            self.metre_evidence[rhythm.beats_per_bar - 2] += rhythm.metre_confidence;
+        }
+        self.metre_votes += 1;
+        let best = (2..=4)
+            .max_by(|&a, &b| self.metre_evidence[a - 2].total_cmp(&self.metre_evidence[b - 2]))
+            .expect("three metres");
+        let lead = self.metre_evidence[best - 2];
+        let against = |m: usize| self.metre_evidence[m - 2];
+        let decided = match self.metre {
+            None => {
+                self.metre_votes >= METRE_VOTES
+                    && (2..=4).all(|m| m == best || lead >= METRE_LEAD * against(m))
+            }
+            Some(now) => best != now && lead >= METRE_LEAD * against(now),
+        };
+        if decided && lead >= METRE_EVIDENCE {
+            self.metre = Some(best);
         }
     }
 

@@ -329,7 +329,7 @@ class LiveDance:
 def live(
     path: _Path,
     seed: int = 0,
-    metre: int = 4,
+    metre: int | None = None,
     model: _Path | None = None,
 ) -> LiveDance:
     """A dance made while the song plays: an iterator of its frames (float64, shape
