@@ -522,17 +522,22 @@ mod tests {
     use super::*;
     use audio_features::synthetic::{Groove, SongSpec, synthesize};
 
+    /// The built-in model's library.
+    fn builtin() -> Library {
+        let dir = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../models/builtin/choreography"
+        );
+        Library::load(dir).unwrap()
+    }
+
     /// The live dancer's chooser is the whole-song search's own: given the rest of the song as
     /// its look ahead, and standing where the song's dance stands after its first unit, it
     /// takes the unit the dance takes next. Checked on the built-in library and a pop song
     /// (backbeat, bass and chords), over 32 seeds (each starts elsewhere).
     #[test]
     fn the_live_choice_over_the_rest_of_a_song_is_the_song_dance_s_next_unit() {
-        let builtin = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../models/builtin/choreography"
-        );
-        let library = Library::load(builtin).unwrap();
+        let library = builtin();
         let spec = SongSpec::steady(Groove::Backbeat, 124.0, 12.0);
         let signal = synthesize(&spec, 22_050).samples;
         let song = crate::music::analyse_song(&signal, 22_050, true).unwrap();
@@ -573,11 +578,7 @@ mod tests {
 
     #[test]
     fn a_look_ahead_without_beats_chooses_nothing() {
-        let builtin = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../models/builtin/choreography"
-        );
-        let library = Library::load(builtin).unwrap();
+        let library = builtin();
         let song = SongAnalysis {
             duration_s: 1.0,
             tempo_bpm: 120.0,
