@@ -33,11 +33,7 @@ impl Microphone {
     /// No such device (naming the ones there are), no input device at all, or one that
     /// refuses a stream.
     pub fn open(device: Option<&str>) -> Result<Microphone> {
-        let device = super::find_device(device, super::Direction::Input)?;
-        let name = super::device_name(&device);
-        let config = device
-            .default_input_config()
-            .with_context(|| format!("the audio input {name:?} has no usable format"))?;
+        let (device, name, config) = super::open_device(device, super::Direction::Input)?;
         let (sender, buffers) = sync_channel(QUEUE);
         let (failure, on_error) = super::failure_recorder();
         let dropped = Arc::new(AtomicU64::new(0));

@@ -108,6 +108,25 @@ pub fn find_device(wanted: Option<&str>, direction: Direction) -> Result<cpal::D
     ))
 }
 
+/// The device named `wanted` (the machine's default when `None`) that goes `direction`, its
+/// name, and its default stream configuration.
+///
+/// # Errors
+/// As [`find_device`]; a device that offers no configuration.
+pub fn open_device(
+    wanted: Option<&str>,
+    direction: Direction,
+) -> Result<(cpal::Device, String, cpal::SupportedStreamConfig)> {
+    let device = find_device(wanted, direction)?;
+    let name = device_name(&device);
+    let config = match direction {
+        Direction::Input => device.default_input_config(),
+        Direction::Output => device.default_output_config(),
+    }
+    .with_context(|| format!("the {} {name:?} has no usable format", direction.noun()))?;
+    Ok((device, name, config))
+}
+
 /// A device's name, as `--device` takes it.
 pub fn device_name(device: &cpal::Device) -> String {
     device

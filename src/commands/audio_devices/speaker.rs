@@ -38,11 +38,7 @@ impl Speaker {
     /// # Errors
     /// No such device, no output at all, or one that refuses a stream.
     pub fn open(device: Option<&str>) -> Result<Speaker> {
-        let device = super::find_device(device, super::Direction::Output)?;
-        let name = super::device_name(&device);
-        let config = device
-            .default_output_config()
-            .with_context(|| format!("the audio output {name:?} has no usable format"))?;
+        let (device, name, config) = super::open_device(device, super::Direction::Output)?;
         let (blocks, queued) = sync_channel(QUEUE);
         let (failure, on_error) = super::failure_recorder();
         let feed = Feed {
